@@ -1,0 +1,26 @@
+"""The click group and the options every command shares."""
+
+from __future__ import annotations
+
+import logging
+
+import click
+
+from lmpath import __version__
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]})
+@click.option("-v", "--verbose", count=True, help="More log output (repeat for debug).")
+@click.option("-q", "--quiet", is_flag=True, help="Only errors.")
+@click.version_option(__version__, prog_name="lmpath")
+def cli(verbose: int, quiet: bool) -> None:
+    """Plan UAV search missions from a semantic prior."""
+    level = (
+        logging.ERROR if quiet else (logging.WARNING, logging.INFO, logging.DEBUG)[min(verbose, 2)]
+    )
+    logger = logging.getLogger("lmpath")
+    logger.setLevel(level)
+    if not logger.handlers:
+        handler = logging.StreamHandler()
+        handler.setFormatter(logging.Formatter("lmpath: %(levelname)s: %(message)s"))
+        logger.addHandler(handler)

@@ -1,0 +1,1 @@
+"""Core commands: ``plan`` and ``demo`` (filled in by the pipeline)."""

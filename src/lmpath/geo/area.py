@@ -1,0 +1,96 @@
+"""Build the searchable area: union of inclusion zones minus the no-fly zones, in a local frame."""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+from shapely.geometry import Point, Polygon
+from shapely.geometry.base import BaseGeometry
+from shapely.validation import explain_validity
+
+from lmpath.errors import PlanFileError
+from lmpath.geo.frame import LocalFrame
+from lmpath.mission.model import PlanFile, Zone
+from lmpath.types import SearchArea
+
+_CIRCLE_SEGMENTS = 32  # per quarter circle: < 0.05 % area error
+
+
+def zone_geometry(zone: Zone, frame: LocalFrame, *, source: str = "plan") -> BaseGeometry:
+    """A zone as a shapely polygon in ``frame``; a self-intersecting polygon is a :class:`PlanFileError`."""
+    if zone.is_circle:
+        assert zone.center_lonlat is not None and zone.radius_m is not None
+        c = frame.to_local(zone.center_lonlat.reshape(1, 2))[0]
+        return Point(c).buffer(zone.radius_m, quad_segs=_CIRCLE_SEGMENTS)
+    assert zone.polygon_lonlat is not None
+    poly = Polygon(frame.to_local(zone.polygon_lonlat))
+    if not poly.is_valid:
+        kind = "inclusion" if zone.inclusion else "exclusion"
+        raise PlanFileError(
+            f"{kind} polygon is invalid ({explain_validity(poly)}); "
+            "fix its vertex order so its edges do not cross",
+            path=source,
+        )
+    return poly
+
+
+def _zone_points(zone: Zone) -> np.ndarray:
+    if zone.polygon_lonlat is not None:
+        return zone.polygon_lonlat
+    assert zone.center_lonlat is not None
+    return zone.center_lonlat.reshape(1, 2)
+
+
+def build_search_area(
+    plan: PlanFile,
+    *,
+    launch_lonlat: np.ndarray | None = None,
+    frame: LocalFrame | None = None,
+) -> SearchArea:
+    """The searchable area of ``plan`` in its local UTM frame.
+
+    Parameters
+    ----------
+    plan
+        A parsed plan with at least one inclusion zone.
+    launch_lonlat
+        Override of the plan's home position (lon, lat).
+    frame
+        Local frame to use; by default the UTM zone of the fence's centroid.
+
+    Raises
+    ------
+    PlanFileError
+        No inclusion zone, an invalid polygon, no-fly zones covering the whole fence, or a launch point
+        outside the fence or inside a no-fly zone.
+    """
+    source = str(plan.path) if plan.path else "plan"
+    incl = plan.inclusion_zones
+    if not incl:
+        raise PlanFileError(
+            "the geofence has no inclusion polygon or circle: nothing to search", path=source
+        )
+    if frame is None:
+        pts = np.vstack([_zone_points(z) for z in incl])
+        frame = LocalFrame.for_lonlat(float(pts[:, 0].mean()), float(pts[:, 1].mean()))
+    fence = shapely.union_all([zone_geometry(z, frame, source=source) for z in incl])
+    no_fly = tuple(zone_geometry(z, frame, source=source) for z in plan.exclusion_zones)
+    area = fence.difference(shapely.union_all(no_fly)) if no_fly else fence
+    if area.is_empty or area.area < 1.0:
+        raise PlanFileError(
+            "the no-fly zones cover the whole inclusion fence: nothing to search", path=source
+        )
+    launch_ll = (
+        plan.home_lonlat if launch_lonlat is None else np.asarray(launch_lonlat, dtype=float)
+    )
+    launch = frame.to_local(launch_ll.reshape(1, 2))[0]
+    lp = Point(launch)
+    where = f"launch point (lat {launch_ll[1]:.7f}, lon {launch_ll[0]:.7f})"
+    if fence.distance(lp) > 0.5:
+        raise PlanFileError(
+            f"{where} is {fence.distance(lp):.1f} m outside the inclusion fence", path=source
+        )
+    for i, nf in enumerate(no_fly):
+        if nf.contains(lp):
+            raise PlanFileError(f"{where} lies inside no-fly zone {i + 1}", path=source)
+    return SearchArea(frame=frame, fence=fence, no_fly=no_fly, area=area, launch_xy=launch)

@@ -1,0 +1,233 @@
+"""Per-stage settings that compose into one :class:`Params`, loadable from a TOML file.
+
+Each stage owns one small frozen dataclass that validates itself. A TOML file has one table per
+stage (``[camera]``, ``[imagery]``, ...); every key is optional, unknown keys are an error.
+
+Examples
+--------
+>>> p = Params.from_toml_text("[planner]\\nname = 'threshold'\\n")
+>>> p.planner.name
+'threshold'
+>>> Params().planner.name
+'min-time'
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, TypeVar
+
+from lmpath.errors import ConfigError
+
+T = TypeVar("T")
+
+
+def _check(cond: bool, section: str, msg: str) -> None:
+    if not cond:
+        raise ConfigError(f"[{section}] {msg}")
+
+
+@dataclass(frozen=True)
+class SurveyParams:
+    """Camera and flight geometry (QGC CameraCalc semantics)."""
+
+    camera: str = "dji-mavic-3e"
+    altitude_m: float = 60.0
+    front_overlap: float = 0.0
+    side_overlap: float = 0.0
+    speed_m_s: float = 10.0
+
+    def __post_init__(self) -> None:
+        _check(
+            0 < self.altitude_m <= 1000,
+            "survey",
+            f"altitude_m must be in (0, 1000], got {self.altitude_m}",
+        )
+        _check(
+            0 < self.speed_m_s <= 100,
+            "survey",
+            f"speed_m_s must be in (0, 100], got {self.speed_m_s}",
+        )
+        for name in ("front_overlap", "side_overlap"):
+            v = getattr(self, name)
+            _check(0 <= v < 1, "survey", f"{name} must be in [0, 1), got {v}")
+
+
+@dataclass(frozen=True)
+class ImageryParams:
+    """Where the satellite image comes from."""
+
+    source: str = ""  # a path, a provider name (esri, mapbox, google) or an XYZ URL template
+    gsd_m: float | None = 0.5
+    zoom: int | None = None
+    cache_dir: str | None = None
+    max_tiles: int = 2500
+    offline: bool = False
+    allow_missing: bool = False
+    margin_m: float = 20.0
+
+    def __post_init__(self) -> None:
+        _check(self.max_tiles > 0, "imagery", "max_tiles must be positive")
+        _check(self.gsd_m is None or self.gsd_m > 0, "imagery", "gsd_m must be positive")
+        _check(self.zoom is None or 0 <= self.zoom <= 24, "imagery", "zoom must be in [0, 24]")
+
+
+@dataclass(frozen=True)
+class LabelParams:
+    """How the target word becomes context labels."""
+
+    llm: str = "offline"
+    model: str = "gpt-4o-mini"
+    base_url: str | None = None
+    n_labels: int = 4
+    override: tuple[str, ...] = ()
+    cache_dir: str | None = None
+    timeout_s: float = 30.0
+
+    def __post_init__(self) -> None:
+        _check(
+            1 <= self.n_labels <= 12, "labels", f"n_labels must be in [1, 12], got {self.n_labels}"
+        )
+
+
+@dataclass(frozen=True)
+class PriorParams:
+    """Segmentation over sliding windows and fusion into the heatmap."""
+
+    segmenter: str = "default"
+    model: str | None = None
+    window_m: float = 100.0
+    overlap: float = 0.75
+    fusion: str = "sum"
+    score_threshold: float = 0.3
+    mask_threshold: float = 0.5
+    workers: int = 1
+
+    def __post_init__(self) -> None:
+        _check(self.window_m > 0, "prior", "window_m must be positive")
+        _check(0 <= self.overlap < 1, "prior", f"overlap must be in [0, 1), got {self.overlap}")
+        _check(self.workers >= 1, "prior", "workers must be >= 1")
+
+
+@dataclass(frozen=True)
+class PlannerParams:
+    """Which planner, and the travel model every planner shares."""
+
+    name: str = "min-time"
+    time_limit_s: float = 30.0
+    seed: int = 0
+    threshold: float | None = None
+    keep_mass: float | None = None
+    budget_m: float | None = None
+    budget_s: float | None = None
+    dwell_s: float = 0.0
+    turn_penalty_s: float = 0.0
+    safety_margin_m: float = 5.0
+
+    def __post_init__(self) -> None:
+        _check(self.time_limit_s > 0, "planner", "time_limit_s must be positive")
+        _check(self.dwell_s >= 0, "planner", "dwell_s must be >= 0")
+        _check(self.turn_penalty_s >= 0, "planner", "turn_penalty_s must be >= 0")
+        _check(self.safety_margin_m >= 0, "planner", "safety_margin_m must be >= 0")
+        _check(
+            self.keep_mass is None or 0 < self.keep_mass <= 1,
+            "planner",
+            "keep_mass must be in (0, 1]",
+        )
+        _check(self.threshold is None or self.threshold >= 0, "planner", "threshold must be >= 0")
+        _check(self.budget_m is None or self.budget_m > 0, "planner", "budget_m must be positive")
+        _check(self.budget_s is None or self.budget_s > 0, "planner", "budget_s must be positive")
+
+
+@dataclass(frozen=True)
+class MissionParams:
+    """How the mission is written."""
+
+    trigger: str = "photo"  # "photo": capture at each waypoint; "distance": distance trigger
+    photo_dwell_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        _check(
+            self.trigger in ("photo", "distance"),
+            "mission",
+            "trigger must be 'photo' or 'distance'",
+        )
+        _check(self.photo_dwell_s >= 0, "mission", "photo_dwell_s must be >= 0")
+
+
+@dataclass(frozen=True)
+class Params:
+    """All settings of one run."""
+
+    survey: SurveyParams = field(default_factory=SurveyParams)
+    imagery: ImageryParams = field(default_factory=ImageryParams)
+    labels: LabelParams = field(default_factory=LabelParams)
+    prior: PriorParams = field(default_factory=PriorParams)
+    planner: PlannerParams = field(default_factory=PlannerParams)
+    mission: MissionParams = field(default_factory=MissionParams)
+
+    @classmethod
+    def from_toml_text(cls, text: str, *, source: str = "<toml>") -> Params:
+        """Parse settings from TOML text."""
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ConfigError(f"not valid TOML: {exc}", path=source) from None
+        return cls.from_dict(data, source=source)
+
+    @classmethod
+    def from_toml(cls, path: str | Path) -> Params:
+        """Load settings from a TOML file."""
+        p = Path(path)
+        try:
+            text = p.read_text(encoding="utf-8")
+        except OSError as exc:
+            raise ConfigError(f"cannot read: {exc.strerror}", path=p) from None
+        return cls.from_toml_text(text, source=str(p))
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any], *, source: str = "<dict>") -> Params:
+        """Build from a dict of tables; unknown tables or keys raise :class:`ConfigError`."""
+        kinds: dict[str, Any] = {f.name: f.default_factory for f in dataclasses.fields(cls)}
+        unknown = set(data) - set(kinds)
+        if unknown:
+            raise ConfigError(
+                f"unknown section(s) {sorted(unknown)}; known: {sorted(kinds)}", path=source
+            )
+        parts: dict[str, Any] = {
+            name: _build(kinds[name], data.get(name, {}), name, source) for name in kinds
+        }
+        return cls(**parts)
+
+    def replace(self, section: str, **changes: Any) -> Params:
+        """A copy with some fields of one section changed (None values are ignored)."""
+        changes = {k: v for k, v in changes.items() if v is not None}
+        if not changes:
+            return self
+        current = getattr(self, section)
+        try:
+            new = dataclasses.replace(current, **changes)
+        except TypeError as exc:
+            raise ConfigError(f"[{section}] {exc}") from None
+        return dataclasses.replace(self, **{section: new})
+
+
+def _build(factory: type[T], table: Any, name: str, source: str) -> T:
+    if not isinstance(table, dict):
+        raise ConfigError(f"[{name}] must be a table", path=source)
+    known = {f.name for f in dataclasses.fields(factory)}  # type: ignore[arg-type]
+    unknown = set(table) - known
+    if unknown:
+        raise ConfigError(
+            f"[{name}] unknown key(s) {sorted(unknown)}; known: {sorted(known)}", path=source
+        )
+    values = {k: tuple(v) if isinstance(v, list) else v for k, v in table.items()}
+    try:
+        return factory(**values)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(str(exc), path=source) from None
+    except ConfigError as exc:
+        raise ConfigError(exc.message, path=source) from None
