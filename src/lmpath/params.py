@@ -39,8 +39,14 @@ class SurveyParams:
     front_overlap: float = 0.0
     side_overlap: float = 0.0
     speed_m_s: float = 10.0
+    cell_weighting: str = "paper"  # "paper": mean density of the Voronoi cell; "mass": its mass
 
     def __post_init__(self) -> None:
+        _check(
+            self.cell_weighting in ("paper", "mass"),
+            "survey",
+            "cell_weighting must be 'paper' or 'mass'",
+        )
         _check(
             0 < self.altitude_m <= 1000,
             "survey",
@@ -146,8 +152,9 @@ class PlannerParams:
 class MissionParams:
     """How the mission is written."""
 
-    trigger: str = "photo"  # "photo": capture at each waypoint; "distance": distance trigger
-    photo_dwell_s: float = 1.0
+    # "photo": a capture at each search waypoint, holding [planner] dwell_s there;
+    # "distance": a distance trigger at the camera's trigger distance for the whole route.
+    trigger: str = "photo"
 
     def __post_init__(self) -> None:
         _check(
@@ -155,7 +162,6 @@ class MissionParams:
             "mission",
             "trigger must be 'photo' or 'distance'",
         )
-        _check(self.photo_dwell_s >= 0, "mission", "photo_dwell_s must be >= 0")
 
 
 @dataclass(frozen=True)
