@@ -14,6 +14,7 @@ from lmpath.mission.model import PlanFile, Zone
 from lmpath.types import SearchArea
 
 _CIRCLE_SEGMENTS = 32  # per quarter circle: < 0.05 % area error
+_EDGE_TOLERANCE_M = 0.5  # a launch this close to a zone edge counts as on it (GPS is coarser)
 
 
 def zone_geometry(zone: Zone, frame: LocalFrame, *, source: str = "plan") -> BaseGeometry:
@@ -86,11 +87,16 @@ def build_search_area(
     launch = frame.to_local(launch_ll.reshape(1, 2))[0]
     lp = Point(launch)
     where = f"launch point (lat {launch_ll[1]:.7f}, lon {launch_ll[0]:.7f})"
-    if fence.distance(lp) > 0.5:
+    if fence.distance(lp) > _EDGE_TOLERANCE_M:
         raise PlanFileError(
             f"{where} is {fence.distance(lp):.1f} m outside the inclusion fence", path=source
         )
     for i, nf in enumerate(no_fly):
-        if nf.contains(lp):
-            raise PlanFileError(f"{where} lies inside no-fly zone {i + 1}", path=source)
+        # On the edge of a no-fly zone is allowed (QGC plans put home on a shared edge); which
+        # side of the edge projection rounding puts it on must not decide.
+        if nf.contains(lp) and nf.boundary.distance(lp) > _EDGE_TOLERANCE_M:
+            depth = nf.boundary.distance(lp)
+            raise PlanFileError(
+                f"{where} lies {depth:.1f} m inside no-fly zone {i + 1}", path=source
+            )
     return SearchArea(frame=frame, fence=fence, no_fly=no_fly, area=area, launch_xy=launch)
