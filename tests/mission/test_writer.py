@@ -1,12 +1,15 @@
 from __future__ import annotations
 
 import json
+import logging
 import os
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lmpath.errors import ConfigError, PlanFileError
 from lmpath.mission import PlanFile, Trigger, build_mission, parse_plan, read_plan, write_plan
@@ -124,11 +127,31 @@ def test_vehicle_specific_items(
     assert m["mission"]["vehicleType"] == vehicle_type
 
 
-def test_fixed_wing_takeoff_pitch(small_plan_obj: dict[str, Any]) -> None:
+def test_fixed_wing_takeoff_pitch_and_course(
+    small_plan_obj: dict[str, Any], caplog: pytest.LogCaptureFixture
+) -> None:
     small_plan_obj["mission"]["vehicleType"] = 1
-    m = build_mission(parse_plan(small_plan_obj), PATH, FLAGS, altitude_m=80, speed_m_s=16)
-    assert _items(m)[0]["params"][0] == 15.0
+    with caplog.at_level(logging.WARNING, logger="lmpath"):
+        m = build_mission(parse_plan(small_plan_obj), PATH, FLAGS, altitude_m=80, speed_m_s=16)
+    assert "distance" in caplog.text  # photo mode on a plane is warned about
+    takeoff = _items(m)[0]
+    assert takeoff["params"][0] == 15.0
+    assert takeoff["params"][4:6] == [PATH[1, 1], PATH[1, 0]]  # towards the first leg
     assert m["mission"]["cruiseSpeed"] == 16 and m["mission"]["hoverSpeed"] == 5
+
+
+def test_numpy_scalars_are_accepted(plan: PlanFile) -> None:
+    m = build_mission(
+        plan, PATH.tolist(), FLAGS.tolist(), altitude_m=np.float32(40), speed_m_s=np.int64(6)
+    )
+    assert m["mission"]["hoverSpeed"] == 6.0 and type(m["mission"]["hoverSpeed"]) is float
+    json.dumps(m, allow_nan=False)
+
+
+def test_high_altitude_warns(plan: PlanFile, caplog: pytest.LogCaptureFixture) -> None:
+    with caplog.at_level(logging.WARNING, logger="lmpath"):
+        build_mission(plan, PATH, FLAGS, altitude_m=150, speed_m_s=6)
+    assert "150 m" in caplog.text
 
 
 def test_ardupilot_keeps_firmware_and_takeoff(small_plan_obj: dict[str, Any]) -> None:
@@ -155,6 +178,9 @@ def test_only_launch_gives_takeoff_and_return(plan: PlanFile) -> None:
 BAD_ARGS: dict[str, tuple[dict[str, Any], str]] = {
     "altitude 0": ({"altitude_m": 0.0}, "altitude_m"),
     "altitude NaN": ({"altitude_m": float("nan")}, "altitude_m"),
+    "altitude string": ({"altitude_m": "40"}, "altitude_m"),
+    "altitude bool": ({"altitude_m": True}, "altitude_m"),
+    "path strings": ({"path_lonlat": [["a", "b"]] * 6}, "array of numbers"),
     "speed negative": ({"speed_m_s": -3.0}, "speed_m_s"),
     "dwell negative": ({"photo_dwell_s": -1.0}, "photo_dwell_s"),
     "trigger unknown": ({"trigger": "video"}, "'photo', 'distance'"),
@@ -287,3 +313,29 @@ def test_unwritable_target_is_plan_file_error(tmp_path: Path, plan: PlanFile) ->
     (tmp_path / "a_dir").mkdir()
     with pytest.raises(PlanFileError, match="cannot write"):
         write_plan(tmp_path / "a_dir", m)
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    lon=st.floats(-179.0, 179.0),
+    lat=st.floats(-84.0, 84.0),
+    offsets=st.lists(
+        st.tuples(st.floats(-0.01, 0.01), st.floats(-0.01, 0.01), st.booleans()),
+        min_size=0,
+        max_size=8,
+    ),
+)
+def test_waypoints_survive_json_round_trip(
+    lon: float, lat: float, offsets: list[tuple[float, float, bool]]
+) -> None:
+    home = np.array([lon, lat])
+    plan = parse_plan({"fileType": "Plan", "mission": {"plannedHomePosition": [lat, lon, 10.0]}})
+    inner = np.array([[lon + dx, lat + dy] for dx, dy, _ in offsets]).reshape(-1, 2)
+    path = np.vstack([home, inner, home])
+    flags = np.array([False, *(f for _, _, f in offsets), False])
+    m = build_mission(plan, path, flags, altitude_m=35.0, speed_m_s=5.0)
+    items = json.loads(json.dumps(m, allow_nan=False))["mission"]["items"]
+    wps = np.array([it["params"][4:6] for it in items if it["command"] == 16]).reshape(-1, 2)
+    np.testing.assert_array_equal(wps, inner[:, ::-1])
+    assert sum(it["command"] == 2000 for it in items) == int(flags.sum())
+    assert parse_plan(m).home_lonlat.tolist() == [lon, lat]

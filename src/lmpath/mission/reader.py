@@ -200,6 +200,8 @@ class _Reader:
         if "mission" not in obj:
             self.fail("mission", "missing: the plan has no mission object (and so no home)")
         mission = self.obj(obj["mission"], "mission")
+        if "items" in mission:
+            self.array(mission["items"], "mission.items")  # not interpreted: lmpath writes anew
         home = self.home(mission)
         zones, breach, fence_raw = self.geofence(obj.get("geoFence"))
         return PlanFile(
@@ -216,8 +218,6 @@ class _Reader:
         )
 
     def home(self, mission: dict[str, Any]) -> tuple[float, float, float]:
-        if "items" in mission:
-            self.array(mission["items"], "mission.items")
         if mission.get("plannedHomePosition") is None:
             self.fail(
                 "mission.plannedHomePosition",

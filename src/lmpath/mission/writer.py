@@ -2,11 +2,13 @@
 
 The item sequence, all QGC ``SimpleItem`` objects with 7 params and ``doJumpId`` 1, 2, ...:
 
-1. **Take-off** at the launch point to the search altitude (frame 3). ArduCopter will not leave
-   the ground in AUTO without a ``NAV_TAKEOFF`` (22); PX4 accepts one and otherwise inserts its own
-   or refuses the mission (``MIS_TKO_LAND_REQ``), so it is always written for aircraft: 22 for
-   multirotors and planes (param 1 = 15 deg minimum pitch for planes), ``NAV_VTOL_TAKEOFF`` (84)
-   for VTOLs. Rovers and boats get none.
+1. **Take-off** to the search altitude (frame 3). ArduCopter will not leave the ground in AUTO
+   without a ``NAV_TAKEOFF`` (22); PX4 accepts one and otherwise inserts its own or refuses the
+   mission (``MIS_TKO_LAND_REQ``), so it is always written for aircraft: 22 for multirotors (at
+   the launch point) and planes, ``NAV_VTOL_TAKEOFF`` (84) for VTOLs. Planes and VTOLs get the
+   first path vertex as the take-off position, because PX4 takes the climb-out course from
+   launch towards it (ArduPilot ignores it), and planes a 15 deg minimum pitch (param 1, the value
+   QGC-made plans carry). Rovers and boats get no take-off.
 2. **Speed**, ``DO_CHANGE_SPEED`` (178): ground speed (type 1) for multirotors, airspeed (type 0)
    for planes and VTOLs, throttle -1 (unchanged).
 3. **Gimbal nadir**, ``DO_MOUNT_CONTROL`` (205) with pitch -90 deg and mount mode
@@ -39,6 +41,7 @@ from __future__ import annotations
 import copy
 import logging
 import math
+import numbers
 import os
 from enum import StrEnum
 from pathlib import Path
@@ -63,7 +66,8 @@ logger = logging.getLogger("lmpath")
 
 _NAN = float("nan")
 _SAME_POINT_M = 0.5  # launch this close to the plan's home is the plan's home
-_FIXED_WING_TAKEOFF_PITCH_DEG = 15.0  # QGC's default minimum take-off pitch for planes
+_MANY_ITEMS = 700  # above this, small autopilot storage may refuse the upload
+_FIXED_WING_TAKEOFF_PITCH_DEG = 15.0  # minimum climb-out pitch, as in QGC-made plans
 
 
 class Trigger(StrEnum):
@@ -130,61 +134,87 @@ def build_mission(
     """
     mode = _trigger(trigger)
     path, flags = _check_path(path_lonlat, is_waypoint)
-    _check_positive("altitude_m", altitude_m)
-    _check_positive("speed_m_s", speed_m_s)
-    if not (math.isfinite(photo_dwell_s) and photo_dwell_s >= 0):
-        raise ConfigError(f"photo_dwell_s must be a finite number >= 0, got {photo_dwell_s}")
+    altitude = _positive("altitude_m", altitude_m)
+    speed = _positive("speed_m_s", speed_m_s)
+    dwell = _positive("photo_dwell_s", photo_dwell_s, zero_ok=True)
+    spacing = None
     if mode is Trigger.DISTANCE:
         if trigger_distance_m is None:
             raise ConfigError("trigger 'distance' needs trigger_distance_m (metres between photos)")
-        _check_positive("trigger_distance_m", trigger_distance_m)
-    if altitude_m > 120.0:
-        logger.warning(
-            "flight altitude %.0f m is above the 120 m limit of many countries", altitude_m
-        )
+        spacing = _positive("trigger_distance_m", trigger_distance_m)
     kind = vehicle_kind(plan.vehicle_type)
-    if kind is VehicleKind.FIXED_WING and mode is Trigger.PHOTO:
-        logger.warning(
-            "photo trigger on a fixed-wing plan: planes cannot hold over a waypoint, so photos "
-            "are taken in passing; the 'distance' trigger is the usual choice for planes"
-        )
-    items = _Items(altitude_m)
-    launch = path[0]
-    if kind is not VehicleKind.SURFACE:
-        items.takeoff(kind, launch)
-    speed_type = 1.0 if kind is VehicleKind.MULTIROTOR or kind is VehicleKind.SURFACE else 0.0
-    items.command(MavCmd.DO_CHANGE_SPEED, [speed_type, speed_m_s, -1.0, 0.0])
-    items.command(
-        MavCmd.DO_MOUNT_CONTROL, [-90.0, 0.0, 0.0, 0.0, 0.0, 0.0, MAV_MOUNT_MODE_MAVLINK_TARGETING]
+    _warn_oddities(kind, mode, altitude)
+    items = _mission_items(
+        kind, path, flags, altitude=altitude, speed=speed, dwell=dwell, spacing=spacing
     )
-    if mode is Trigger.DISTANCE:
-        assert trigger_distance_m is not None
-        items.command(MavCmd.DO_SET_CAM_TRIGG_DIST, [trigger_distance_m, 0.0, 1.0])
-    for lonlat, search in zip(path[1:-1], flags[1:-1], strict=True):
-        photo = bool(search) and mode is Trigger.PHOTO
-        items.waypoint(lonlat, hold_s=photo_dwell_s if photo else 0.0)
-        if photo:
-            items.command(MavCmd.IMAGE_START_CAPTURE, [0.0, 0.0, 1.0, 0.0])
-    if mode is Trigger.DISTANCE:
-        items.command(MavCmd.DO_SET_CAM_TRIGG_DIST, [0.0, 0.0, 0.0])
-    items.command(MavCmd.NAV_RETURN_TO_LAUNCH, [])
     return {
         "fileType": "Plan",
         "geoFence": _geofence_v2(plan.geofence_raw),
         "groundStation": "QGroundControl",
         "mission": {
-            "cruiseSpeed": plan.cruise_speed if kind is VehicleKind.MULTIROTOR else speed_m_s,
+            "cruiseSpeed": plan.cruise_speed if kind is VehicleKind.MULTIROTOR else speed,
             "firmwareType": plan.firmware_type,
             "globalPlanAltitudeMode": QGC_ALTITUDE_MODE_RELATIVE,
-            "hoverSpeed": speed_m_s if kind is not VehicleKind.FIXED_WING else plan.hover_speed,
-            "items": items.items,
-            "plannedHomePosition": _home(plan, launch),
+            "hoverSpeed": speed if kind is not VehicleKind.FIXED_WING else plan.hover_speed,
+            "items": items,
+            "plannedHomePosition": _home(plan, path[0]),
             "vehicleType": plan.vehicle_type,
             "version": 2,
         },
         "rallyPoints": _rally_v2(plan.rally_raw),
         "version": 1,
     }
+
+
+def _mission_items(
+    kind: VehicleKind,
+    path: np.ndarray,
+    flags: np.ndarray,
+    *,
+    altitude: float,
+    speed: float,
+    dwell: float,
+    spacing: float | None,
+) -> list[dict[str, Any]]:
+    """The item sequence of the module docstring; ``spacing`` None means photo mode."""
+    items = _Items(altitude)
+    if kind is not VehicleKind.SURFACE:
+        # Planes and VTOLs take off towards the first leg; PX4 takes the course from it.
+        ahead = path[1] if kind is not VehicleKind.MULTIROTOR and len(path) > 2 else path[0]
+        items.takeoff(kind, ahead)
+    speed_type = 1.0 if kind in (VehicleKind.MULTIROTOR, VehicleKind.SURFACE) else 0.0
+    items.command(MavCmd.DO_CHANGE_SPEED, [speed_type, speed, -1.0, 0.0])
+    nadir = [-90.0, 0.0, 0.0, 0.0, 0.0, 0.0, MAV_MOUNT_MODE_MAVLINK_TARGETING]
+    items.command(MavCmd.DO_MOUNT_CONTROL, nadir)
+    if spacing is not None:
+        items.command(MavCmd.DO_SET_CAM_TRIGG_DIST, [spacing, 0.0, 1.0])
+    for lonlat, search in zip(path[1:-1], flags[1:-1], strict=True):
+        photo = bool(search) and spacing is None
+        items.waypoint(lonlat, hold_s=dwell if photo else 0.0)
+        if photo:
+            items.command(MavCmd.IMAGE_START_CAPTURE, [0.0, 0.0, 1.0, 0.0])
+    if spacing is not None:
+        items.command(MavCmd.DO_SET_CAM_TRIGG_DIST, [0.0, 0.0, 0.0])
+    items.command(MavCmd.NAV_RETURN_TO_LAUNCH, [])
+    if len(items.items) > _MANY_ITEMS:
+        logger.warning(
+            "the mission has %d items: check that the autopilot can store that many "
+            "(ArduPilot's limit depends on the board's storage)",
+            len(items.items),
+        )
+    return items.items
+
+
+def _warn_oddities(kind: VehicleKind, mode: Trigger, altitude: float) -> None:
+    if altitude > 120.0:
+        logger.warning(
+            "flight altitude %.0f m is above the 120 m limit of many countries", altitude
+        )
+    if kind is VehicleKind.FIXED_WING and mode is Trigger.PHOTO:
+        logger.warning(
+            "photo trigger on a fixed-wing plan: planes cannot hold over a waypoint, so photos "
+            "are taken in passing; the 'distance' trigger is the usual choice for planes"
+        )
 
 
 def write_plan(
@@ -275,13 +305,21 @@ def _trigger(value: str) -> Trigger:
         raise ConfigError(f"unknown trigger {value!r}; choose one of {choices}") from None
 
 
-def _check_positive(name: str, value: float) -> None:
-    if not (isinstance(value, int | float) and math.isfinite(value) and value > 0):
-        raise ConfigError(f"{name} must be a positive number, got {value!r}")
+def _positive(name: str, value: object, *, zero_ok: bool = False) -> float:
+    """``value`` as a float, if it is a finite number > 0 (>= 0 with ``zero_ok``)."""
+    ok = isinstance(value, numbers.Real) and not isinstance(value, bool)
+    v = float(value) if ok else math.nan  # type: ignore[arg-type]
+    if not (math.isfinite(v) and (v > 0 or (zero_ok and v == 0))):
+        bound = ">= 0" if zero_ok else "> 0"
+        raise ConfigError(f"{name} must be a finite number {bound}, got {value!r}")
+    return v
 
 
 def _check_path(path_lonlat: np.ndarray, is_waypoint: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    path = np.asarray(path_lonlat, dtype=np.float64)
+    try:
+        path = np.asarray(path_lonlat, dtype=np.float64)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"path_lonlat must be an (k, 2) array of numbers: {exc}") from None
     if path.ndim != 2 or path.shape[1] != 2 or len(path) < 2:
         raise ConfigError(f"path_lonlat must have shape (k, 2) with k >= 2, got {path.shape}")
     if not np.isfinite(path).all():
