@@ -339,3 +339,19 @@ def test_waypoints_survive_json_round_trip(
     np.testing.assert_array_equal(wps, inner[:, ::-1])
     assert sum(it["command"] == 2000 for it in items) == int(flags.sum())
     assert parse_plan(m).home_lonlat.tolist() == [lon, lat]
+
+
+def test_many_items_warn(plan: PlanFile, caplog: pytest.LogCaptureFixture) -> None:
+    inner = HOME_LONLAT + np.column_stack([np.linspace(1e-4, 1e-3, 400), np.zeros(400)])
+    path = np.vstack([HOME_LONLAT, inner, HOME_LONLAT])
+    flags = np.array([False, *([True] * 400), False])
+    with caplog.at_level(logging.WARNING, logger="lmpath"):
+        m = build_mission(plan, path, flags, altitude_m=30, speed_m_s=5)
+    assert len(_items(m)) == 804
+    assert "804 items" in caplog.text
+    caplog.clear()
+    with caplog.at_level(logging.WARNING, logger="lmpath"):
+        build_mission(
+            plan, path, flags, altitude_m=30, speed_m_s=5, trigger="distance", trigger_distance_m=10
+        )  # one item per waypoint: 406
+    assert "items" not in caplog.text
