@@ -1,0 +1,150 @@
+"""The planner family: a :class:`Planner` protocol and the registry keyed by ``--planner`` name."""
+
+from __future__ import annotations
+
+import time
+from typing import Protocol
+
+import numpy as np
+
+from lmpath.errors import ConfigError
+from lmpath.params import PlannerParams
+from lmpath.planning.problem import PlanningProblem
+from lmpath.planning.route import best_direction, route_from_order
+from lmpath.planning.solve import exact_module, solve_min_latency
+from lmpath.planning.tsp import tsp_tour
+from lmpath.progress import ProgressFactory, get_progress
+from lmpath.registry import Registry
+from lmpath.types import Route
+
+
+class Planner(Protocol):
+    """Plans a route on a problem; ``name`` is its registry key."""
+
+    name: str
+
+    def plan(
+        self, problem: PlanningProblem, params: PlannerParams, *, progress: ProgressFactory | None
+    ) -> Route: ...
+
+
+planners: Registry[Planner] = Registry("planner")
+
+
+class MinLatencyPlanner:
+    """Minimise the expected time to find, sum_i p_i t_i, with one of the matrix methods."""
+
+    def __init__(self, name: str, method: str) -> None:
+        self.name = name
+        self.method = method
+
+    def plan(
+        self, problem: PlanningProblem, params: PlannerParams, *, progress: ProgressFactory | None
+    ) -> Route:
+        """Solve on the problem's time matrix; the return leg is not counted."""
+        bar = get_progress(progress)(None, f"planning ({self.name})")
+        try:
+            res = solve_min_latency(
+                problem.time_s,
+                problem.weights,
+                0,
+                method=self.method,
+                time_limit_s=params.time_limit_s,
+                seed=params.seed,
+            )
+        finally:
+            bar.close()
+        return route_from_order(
+            problem,
+            res.order - 1,
+            self.name,
+            objective=res.objective,
+            bound=res.bound,
+            gap=res.gap,
+            solver_seconds=res.seconds,
+        )
+
+
+class TourPlanner:
+    """A TSP tour through the waypoints that pass a filter, flown in the better direction."""
+
+    def __init__(self, name: str) -> None:
+        self.name = name
+
+    def select(self, problem: PlanningProblem, params: PlannerParams) -> np.ndarray:
+        """Waypoints to visit (all of them)."""
+        return np.arange(problem.m)
+
+    def plan(
+        self, problem: PlanningProblem, params: PlannerParams, *, progress: ProgressFactory | None
+    ) -> Route:
+        """TSP over the selection (fast-tsp), the direction chosen by expected time."""
+        t0 = time.perf_counter()
+        keep = self.select(problem, params)
+        order = tsp_tour(problem.dist_m, keep + 1, time_limit_s=min(params.time_limit_s, 10.0)) - 1
+        order = best_direction(problem, order)
+        return route_from_order(problem, order, self.name, solver_seconds=time.perf_counter() - t0)
+
+
+class ThresholdPlanner(TourPlanner):
+    """Paper II-B.2: drop p_i < rho (or keep the smallest set holding ``keep_mass``), then a TSP."""
+
+    def select(self, problem: PlanningProblem, params: PlannerParams) -> np.ndarray:
+        """Waypoints kept by ``threshold`` or ``keep_mass`` (exactly one must be set)."""
+        return threshold_selection(problem.waypoints.p, params.threshold, params.keep_mass)
+
+
+def threshold_selection(p: np.ndarray, rho: float | None, keep_mass: float | None) -> np.ndarray:
+    """Indices kept: p_i >= rho, or the fewest highest-p waypoints whose mass reaches keep_mass.
+
+    Examples
+    --------
+    >>> threshold_selection(np.array([0.1, 0.5, 0.4]), None, 0.8).tolist()
+    [1, 2]
+    >>> threshold_selection(np.array([0.1, 0.5, 0.4]), 0.2, None).tolist()
+    [1, 2]
+    """
+    if (rho is None) == (keep_mass is None):
+        raise ConfigError("the threshold planner needs exactly one of threshold or keep_mass")
+    if rho is not None:
+        keep = np.flatnonzero(p >= rho)
+    else:
+        assert keep_mass is not None
+        idx = np.argsort(-p, kind="stable")
+        cum = np.cumsum(p[idx])
+        k = int(np.searchsorted(cum, keep_mass * cum[-1] * (1 - 1e-12))) + 1 if len(p) else 0
+        keep = np.sort(idx[: min(k, len(p))])
+    if not len(keep):
+        raise ConfigError(f"threshold {rho} drops every waypoint (largest p is {p.max():.3g})")
+    return keep
+
+
+class ExactPlanner(MinLatencyPlanner):
+    """``paper-ilp`` or ``exact``: only available where ``lmpath.planning.exact`` is installed."""
+
+    def __init__(self, name: str, method: str) -> None:
+        exact_module()  # ConfigError now, not a silent fallback later
+        super().__init__(name, method)
+
+
+planners.register("min-time")(lambda: MinLatencyPlanner("min-time", "auto"))
+planners.register("greedy")(lambda: MinLatencyPlanner("greedy", "greedy"))
+planners.register("coverage-tsp")(lambda: TourPlanner("coverage-tsp"))
+planners.register("threshold")(lambda: ThresholdPlanner("threshold"))
+planners.register("paper-ilp")(lambda: ExactPlanner("paper-ilp", "paper-ilp"))
+planners.register("exact")(lambda: ExactPlanner("exact", "exact"))
+
+
+def plan_route(
+    problem: PlanningProblem, params: PlannerParams, *, progress: ProgressFactory | None = None
+) -> Route:
+    """Plan with the planner named ``params.name``.
+
+    Raises
+    ------
+    ConfigError
+        An unknown planner name or settings the planner cannot use.
+    PlanningError
+        A planner that cannot produce a route.
+    """
+    return planners.create(params.name).plan(problem, params, progress=progress)

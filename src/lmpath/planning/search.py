@@ -1,0 +1,191 @@
+"""Local search on the weighted latency: 2-opt descent (the greedy baseline) and GILS-RVND.
+
+GILS-RVND (Silva, Subramanian, Vidal, Ochi, EJOR 2012): GRASP construction, then iterated local
+search whose descent is a randomised variable neighbourhood descent over swap, 2-opt and or-opt
+(1, 2, 3), and whose perturbation is a double bridge. Every move is priced in O(1) by subsequence
+concatenation (:class:`~lmpath.planning.latency.Tour`); a neighbourhood is one numpy expression.
+Beyond ``FULL_MAX`` nodes the neighbourhoods are granular: only moves that create an edge to one of
+the ``K_NEAR`` nearest nodes are tried.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+from lmpath.planning.latency import Tour, greedy_order
+
+FULL_MAX = 250
+K_NEAR = 20
+ALPHAS = np.arange(0.0, 0.26, 0.01)
+NEIGHBOURHOODS = ("swap", "two_opt", "or1", "or2", "or3")
+
+
+class Neighbours:
+    """Candidate moves for a tour: all of them for small tours, granular ones for large."""
+
+    def __init__(self, times: np.ndarray, movable: np.ndarray, start: int) -> None:
+        self.full = len(movable) <= FULL_MAX
+        if not self.full:
+            nodes = np.r_[start, movable]
+            sub = times[np.ix_(nodes, nodes)] + times[np.ix_(nodes, nodes)].T
+            np.fill_diagonal(sub, np.inf)
+            k = min(K_NEAR, len(nodes) - 1)
+            near = np.argpartition(sub, k - 1, axis=1)[:, :k]
+            self.knn = np.full((len(times), k), start, dtype=np.int64)
+            self.knn[nodes] = nodes[near]
+
+    def pairs(self, tour: Tour, kind: str) -> tuple[np.ndarray, np.ndarray]:
+        """(i, j) position pairs with 1 <= i < j <= n - 1 for ``two_opt`` or ``swap``."""
+        n = tour.n
+        if self.full:
+            iu, ju = np.triu_indices(n - 1, 1)
+            return iu + 1, ju + 1
+        a = np.repeat(np.arange(n), self.knn.shape[1])
+        q = tour.pos[self.knn[tour.seq[:n]].ravel()]
+        if kind == "two_opt":
+            i = np.r_[a + 1, q]
+            j = np.r_[q, a - 1]
+        else:
+            i = np.r_[a + 1, a - 1]
+            j = np.r_[q, q]
+        lo, hi = np.minimum(i, j), np.maximum(i, j)
+        ok = (lo >= 1) & (hi <= n - 1) & (lo < hi)
+        return lo[ok], hi[ok]
+
+    def inserts(self, tour: Tour, size: int) -> tuple[np.ndarray, np.ndarray]:
+        """(i, p): move seq[i..i+size-1] after position p."""
+        n = tour.n
+        if self.full:
+            gi, gp = np.meshgrid(np.arange(1, n - size + 1), np.arange(n), indexing="ij")
+            i, p = gi.ravel(), gp.ravel()
+        else:
+            k = self.knn.shape[1]
+            i0 = np.arange(1, max(n - size + 1, 1))
+            i = np.repeat(i0, k)
+            p1 = tour.pos[self.knn[tour.seq[i0]].ravel()]
+            p2 = tour.pos[self.knn[tour.seq[i0 + size - 1]].ravel()] - 1
+            i, p = np.r_[i, i], np.r_[p1, p2]
+        ok = (p >= 0) & (p <= n - 1) & ((p < i - 1) | (p >= i + size)) & (i + size - 1 <= n - 1)
+        return i[ok], p[ok]
+
+
+def _best(tour: Tour, nb: Neighbours, kind: str) -> tuple[float, str, int, int, int]:
+    if kind in ("swap", "two_opt"):
+        i, j = nb.pairs(tour, kind)
+        fn = tour.best_swap if kind == "swap" else tour.best_two_opt
+        d, a, b = fn(i, j)
+        return d, kind, a, b, 1
+    size = int(kind[-1])
+    i, p = nb.inserts(tour, size)
+    d, a, b = tour.best_or_opt(i, p, size)
+    return d, "or", a, b, size
+
+
+def descend(
+    tour: Tour,
+    nb: Neighbours,
+    kinds: tuple[str, ...],
+    rng: np.random.Generator | None,
+    deadline: float,
+) -> None:
+    """Improve ``tour`` in place until no move in ``kinds`` improves it (RVND if ``rng`` is set)."""
+    left = list(kinds)
+    while left and time.perf_counter() < deadline:
+        k = int(rng.integers(len(left))) if rng is not None else 0
+        d, move, a, b, size = _best(tour, nb, left[k])
+        if d < -1e-9 * max(1.0, abs(tour.cost)):
+            tour.apply(move, a, b, size)
+            left = list(kinds)
+        else:
+            left.pop(k)
+
+
+def construct(
+    times: np.ndarray,
+    weights: np.ndarray,
+    start: int,
+    movable: np.ndarray,
+    alpha: float,
+    rng: np.random.Generator,
+) -> np.ndarray:
+    """GRASP: pick at random among the best ``alpha`` share of candidates by Smith's ratio."""
+    if alpha <= 0:
+        return greedy_order(times, weights, start, movable)
+    left = movable.copy()
+    order = np.empty(len(left), dtype=np.int64)
+    cur = start
+    floor = 1e-12 * max(float(weights[left].max()) if len(left) else 1.0, 1e-300)
+    for k in range(len(order)):
+        score = (weights[left] + floor) / np.maximum(times[cur, left], 1e-9)
+        rcl = max(1, int(np.ceil(alpha * len(left))))
+        top = np.argpartition(-score, rcl - 1)[:rcl] if rcl < len(left) else np.arange(len(left))
+        b = int(top[rng.integers(len(top))])
+        cur = int(left[b])
+        order[k] = cur
+        left = np.delete(left, b)
+    return order
+
+
+def double_bridge(seq: np.ndarray, rng: np.random.Generator) -> np.ndarray:
+    """Swap two random non-overlapping segments of the movable part (start and end stay)."""
+    inner = seq[1:-1]
+    n = len(inner)
+    if n < 4:
+        return seq.copy()
+    lmax = max(1, int(np.ceil(n / 10)))
+    l1, l2 = int(rng.integers(1, lmax + 1)), int(rng.integers(1, lmax + 1))
+    l1, l2 = min(l1, n // 2), min(l2, n // 2)
+    a = int(rng.integers(0, n - l1 - l2 + 1))
+    b = int(rng.integers(a + l1, n - l2 + 1))
+    s1, s2 = inner[a : a + l1], inner[b : b + l2]
+    new = np.r_[inner[:a], s2, inner[a + l1 : b], s1, inner[b + l2 :]]
+    return np.r_[seq[0], new, seq[-1]]
+
+
+def gils_rvnd(
+    times: np.ndarray,
+    weights: np.ndarray,
+    seq0: np.ndarray,
+    *,
+    deadline: float,
+    rng: np.random.Generator,
+    max_restarts: int = 10,
+    ils_iterations: int | None = None,
+    on_improve: Callable[[float], None] | None = None,
+) -> np.ndarray:
+    """Best sequence found; ``seq0`` (start ... end) is the first restart's starting point."""
+    movable = seq0[1:-1]
+    start, end = int(seq0[0]), int(seq0[-1])
+    n = len(movable)
+    i_ils = ils_iterations if ils_iterations is not None else min(100, max(n, 1))
+    nb = Neighbours(times, movable, start)
+    best = seq0.copy()
+    best_cost = Tour(times, weights, best).cost
+    for r in range(max_restarts):
+        if time.perf_counter() >= deadline:
+            break
+        if r == 0:
+            seq = seq0.copy()
+        else:
+            alpha = float(rng.choice(ALPHAS[1:]))
+            order = construct(times, weights, start, movable, alpha, rng)
+            seq = np.r_[start, order, end]
+        tour = Tour(times, weights, seq)
+        descend(tour, nb, NEIGHBOURHOODS, rng, deadline)
+        local, local_cost = tour.seq.copy(), tour.cost
+        it = 0
+        while it < i_ils and time.perf_counter() < deadline:
+            tour.set(double_bridge(local, rng))
+            descend(tour, nb, NEIGHBOURHOODS, rng, deadline)
+            if tour.cost < local_cost - 1e-9 * max(1.0, abs(local_cost)):
+                local, local_cost, it = tour.seq.copy(), tour.cost, 0
+            else:
+                it += 1
+        if local_cost < best_cost - 1e-9 * max(1.0, abs(best_cost)):
+            best, best_cost = local, local_cost
+            if on_improve is not None:
+                on_improve(best_cost)
+    return best

@@ -1,0 +1,92 @@
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from lmpath.errors import ConfigError, PlanningError
+from lmpath.params import PlannerParams
+from lmpath.planning import PlanningProblem, check_route, plan_route, planners
+
+HEURISTIC = ("min-time", "greedy", "coverage-tsp")
+
+
+@pytest.mark.parametrize("name", HEURISTIC)
+@pytest.mark.parametrize("fixture", ["square_problem", "l_problem"])
+def test_every_planner_passes_the_checker(
+    name: str, fixture: str, request: pytest.FixtureRequest
+) -> None:
+    problem: PlanningProblem = request.getfixturevalue(fixture)
+    route = plan_route(problem, PlannerParams(name=name, time_limit_s=3.0))
+    check_route(route, problem)
+    assert route.planner == name
+    assert sorted(route.order.tolist()) == list(range(problem.m))
+
+
+def test_min_time_beats_coverage_tsp_on_expected_time(square_problem: PlanningProblem) -> None:
+    mt = plan_route(square_problem, PlannerParams(name="min-time", time_limit_s=3.0))
+    cov = plan_route(square_problem, PlannerParams(name="coverage-tsp", time_limit_s=3.0))
+    assert mt.expected_time_s < cov.expected_time_s
+    assert cov.path_length_m <= mt.path_length_m * 1.001
+
+
+def test_threshold_keeps_the_mass_and_passes_the_checker(square_problem: PlanningProblem) -> None:
+    route = plan_route(square_problem, PlannerParams(name="threshold", keep_mass=0.5))
+    check_route(route, square_problem)
+    p = square_problem.waypoints.p
+    assert p[route.order].sum() >= 0.5
+    assert len(route.order) < square_problem.m
+    assert np.isinf(route.visit_times_s).sum() == square_problem.m - len(route.order)
+
+
+def test_threshold_needs_one_setting(square_problem: PlanningProblem) -> None:
+    with pytest.raises(ConfigError, match="exactly one"):
+        plan_route(square_problem, PlannerParams(name="threshold"))
+    with pytest.raises(ConfigError, match="drops every waypoint"):
+        plan_route(square_problem, PlannerParams(name="threshold", threshold=0.9))
+
+
+def test_routes_go_round_the_no_fly_box(square_problem: PlanningProblem) -> None:
+    route = plan_route(square_problem, PlannerParams(name="greedy"))
+    assert (~route.path_is_waypoint[1:-1]).any()  # some corner points were inserted
+
+
+def test_unknown_planner_lists_the_choices(square_problem: PlanningProblem) -> None:
+    with pytest.raises(ConfigError, match="coverage-tsp"):
+        plan_route(square_problem, PlannerParams(name="nope"))
+
+
+def test_exact_planners_fail_loudly_when_absent(square_problem: PlanningProblem) -> None:
+    try:
+        import lmpath.planning.exact  # noqa: F401
+    except ImportError:
+        with pytest.raises(ConfigError, match="not installed"):
+            planners.create("paper-ilp")
+    else:
+        pytest.skip("the exact solvers are installed")
+
+
+def test_same_seed_same_route(square_problem: PlanningProblem) -> None:
+    a = plan_route(square_problem, PlannerParams(name="min-time", seed=3, time_limit_s=30))
+    b = plan_route(square_problem, PlannerParams(name="min-time", seed=3, time_limit_s=30))
+    assert a.order.tolist() == b.order.tolist()
+
+
+def test_checker_catches_a_broken_route(square_problem: PlanningProblem) -> None:
+    import dataclasses
+
+    route = plan_route(square_problem, PlannerParams(name="greedy"))
+    bad = dataclasses.replace(route, expected_time_s=route.expected_time_s + 1.0)
+    with pytest.raises(PlanningError, match="expected_time_s"):
+        check_route(bad, square_problem)
+    path = route.path_xy.copy()
+    keep = np.r_[True, route.path_is_waypoint[1:-1] | (np.arange(1, len(path) - 1) < 0), True]
+    straight = dataclasses.replace(
+        route,
+        path_xy=path[keep],
+        path_is_waypoint=route.path_is_waypoint[keep],
+        path_length_m=float(np.sum(np.hypot(*np.diff(path[keep], axis=0).T))),
+    )
+    with pytest.raises(PlanningError, match="no-fly zone"):
+        check_route(straight, square_problem)
+    with pytest.raises(PlanningError, match="budget"):
+        check_route(route, square_problem, budget_m=route.path_length_m / 2)
