@@ -73,6 +73,7 @@ class ImageryParams:
         _check(self.max_tiles > 0, "imagery", "max_tiles must be positive")
         _check(self.gsd_m is None or self.gsd_m > 0, "imagery", "gsd_m must be positive")
         _check(self.zoom is None or 0 <= self.zoom <= 24, "imagery", "zoom must be in [0, 24]")
+        _check(self.margin_m >= 0, "imagery", f"margin_m must be >= 0, got {self.margin_m}")
 
 
 @dataclass(frozen=True)
