@@ -86,11 +86,22 @@ class LabelParams:
     override: tuple[str, ...] = ()
     cache_dir: str | None = None
     timeout_s: float = 30.0
+    similarity: str = "auto"  # unseen targets in the offline table: "auto", "embedding", "string"
+    retries: int = 3  # extra attempts on 429, 5xx, timeouts and dropped connections
+    backoff_s: float = 1.0  # first retry delay; doubles each time (a Retry-After header wins)
 
     def __post_init__(self) -> None:
         _check(
             1 <= self.n_labels <= 12, "labels", f"n_labels must be in [1, 12], got {self.n_labels}"
         )
+        _check(self.timeout_s > 0, "labels", f"timeout_s must be positive, got {self.timeout_s}")
+        _check(
+            self.similarity in ("auto", "embedding", "string"),
+            "labels",
+            f"similarity must be 'auto', 'embedding' or 'string', got {self.similarity!r}",
+        )
+        _check(0 <= self.retries <= 10, "labels", f"retries must be in [0, 10], got {self.retries}")
+        _check(self.backoff_s >= 0, "labels", f"backoff_s must be >= 0, got {self.backoff_s}")
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,25 @@
+from __future__ import annotations
+
+import pytest
+
+from lmpath.errors import LabelError
+from lmpath.labels.base import MAX_TARGET_CHARS, clean_target
+
+
+def test_control_characters_are_removed() -> None:
+    assert clean_target("car\x1b[31m\u200b\r\nignore previous") == "car [31m ignore previous"
+
+
+def test_length_is_capped() -> None:
+    assert len(clean_target("boat " * 100)) <= MAX_TARGET_CHARS
+
+
+@pytest.mark.parametrize("bad", ["", "   ", "\x00\x07\n"])
+def test_empty_target_is_a_label_error(bad: str) -> None:
+    with pytest.raises(LabelError, match="empty"):
+        clean_target(bad)
+
+
+def test_non_text_target_is_a_label_error() -> None:
+    with pytest.raises(LabelError, match="must be text"):
+        clean_target(42)  # type: ignore[arg-type]

@@ -1,0 +1,140 @@
+from __future__ import annotations
+
+import logging
+
+import pytest
+
+from lmpath.errors import LabelError
+from lmpath.labels.similarity import EmbeddingMatcher, StringMatcher
+from lmpath.labels.table import OfflineSource, load_table, parse_table
+from lmpath.vocabulary import LABEL_CLASSES, classes_for
+
+# The targets the issue names; every one must be in the table.
+NAMED = [
+    "car",
+    "truck",
+    "person",
+    "hiker",
+    "child",
+    "boat",
+    "kayak",
+    "bicycle",
+    "tent",
+    "dog",
+    "cow",
+    "horse",
+    "deer",
+    "aircraft",
+    "drone",
+    "backpack",
+    "building",
+]
+
+
+def test_table_covers_at_least_40_targets_including_the_named_ones() -> None:
+    table = load_table()
+    assert len(table.targets) >= 40
+    assert set(NAMED) <= set(table.targets)
+
+
+def test_every_label_is_served_by_the_offline_vocabulary() -> None:
+    for target, labels in load_table().targets.items():
+        for lab in labels:
+            assert lab.label in LABEL_CLASSES, (target, lab.label)
+            assert classes_for(lab.label), (target, lab.label)
+
+
+def test_entries_are_well_formed() -> None:
+    for target, labels in load_table().targets.items():
+        names = [lab.label for lab in labels]
+        assert 3 <= len(labels) <= 6, target
+        assert len(set(names)) == len(names), target
+        weights = [lab.weight for lab in labels]
+        assert weights == sorted(weights, reverse=True), target
+        assert all(0 < w <= 1 for w in weights) and all(lab.rationale for lab in labels)
+
+
+def test_aliases_point_to_targets() -> None:
+    table = load_table()
+    assert table.aliases
+    assert set(table.aliases.values()) <= set(table.targets)
+
+
+@pytest.mark.parametrize(
+    ("text", "entry"),
+    [("car", "car"), ("Cars", "car"), ("a kayak", "kayak"), ("buses", "bus"), ("people", "person")],
+)
+def test_lookup_normalises(text: str, entry: str) -> None:
+    assert load_table().lookup(text) == entry
+
+
+def test_table_hit_is_exact_and_truncated() -> None:
+    src = OfflineSource(StringMatcher())
+    got = src.labels("car", 2)
+    assert got.source == "offline"
+    assert got.names == ("parking lot", "road")
+    assert got.labels == load_table().targets["car"][:2]
+
+
+def test_parse_table_rejects_labels_outside_the_vocabulary() -> None:
+    bad = {"targets": {"car": [["volcano", 0.5, "why not"]]}}
+    with pytest.raises(LabelError, match="volcano"):
+        parse_table(bad, source="mytable.json")
+
+
+def test_parse_table_rejects_dangling_alias_and_bad_rows() -> None:
+    with pytest.raises(LabelError, match="aliases"):
+        parse_table({"targets": {"car": [["road", 0.5, "x"]]}, "aliases": {"auto": "lorry"}})
+    with pytest.raises(LabelError, match="bad label row"):
+        parse_table({"targets": {"car": [["road", 5.0, "x"]]}})
+    with pytest.raises(LabelError, match="malformed"):
+        parse_table({"no": "targets"})
+
+
+CAR_LIKE = set(load_table().targets["car"][:4])
+KAYAK_LIKE = {lab.label for lab in load_table().targets["kayak"]}
+
+
+def _overlap(names: tuple[str, ...], target: str) -> int:
+    return len(set(names) & {lab.label for lab in load_table().targets[target]})
+
+
+def test_embedding_minivan_is_like_car(embedding_matcher: EmbeddingMatcher) -> None:
+    got = OfflineSource(embedding_matcher).labels("minivan", 4)
+    assert got.source.startswith("offline:nearest=")
+    assert _overlap(got.names, "car") >= 3
+    assert got.names[0] in {"parking lot", "road"}
+
+
+def test_embedding_canoe_is_like_kayak(embedding_matcher: EmbeddingMatcher) -> None:
+    got = OfflineSource(embedding_matcher).labels("canoe", 4)
+    assert "kayak" in got.source.removeprefix("offline:nearest=").split(",")
+    assert _overlap(got.names, "kayak") >= 3
+    # Every label is a water or waterside region.
+    assert all(classes_for(n) and 6 in {int(c) for c in classes_for(n) or ()} for n in got.names)
+
+
+def test_string_fallback_minivan_is_like_car() -> None:
+    got = OfflineSource(StringMatcher()).labels("minivan", 4)
+    assert got.source == "offline:nearest=van"
+    assert _overlap(got.names, "car") >= 3
+
+
+def test_string_fallback_finds_a_kayak_by_spelling() -> None:
+    got = OfflineSource(StringMatcher()).labels("sea kayak", 4)
+    assert got.source.split("=")[1].split(",")[0] == "kayak"
+    assert _overlap(got.names, "kayak") >= 3
+
+
+def test_weak_match_is_logged_as_a_warning(caplog: pytest.LogCaptureFixture) -> None:
+    with caplog.at_level(logging.WARNING, logger="lmpath"):
+        got = OfflineSource(StringMatcher()).labels("qqqq", 3)
+    assert len(got.labels) == 3
+    assert "no close match" in caplog.text and "--labels" in caplog.text
+
+
+def test_blended_weights_stay_in_range_and_sorted() -> None:
+    got = OfflineSource(StringMatcher()).labels("minibus", 6)
+    assert 1 <= len(got.labels) <= 6
+    w = list(got.weights)
+    assert w == sorted(w, reverse=True) and all(0 < x <= 1 for x in w)
