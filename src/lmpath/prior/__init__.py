@@ -1,0 +1,41 @@
+"""The exploration prior: text-prompted segmentation over sliding windows, fused into a heatmap.
+
+:func:`build_prior` is the pure heart (image + labels in, :class:`Prior` out); :func:`write_prior`
+writes it. Segmenters sit behind :class:`Segmenter` and the :data:`segmenters` registry
+(``default``: offline colour/texture/shape; ``sam3``: Hugging Face SAM 3).
+"""
+
+from __future__ import annotations
+
+from lmpath.prior import default as _default  # noqa: F401  registers "default"
+from lmpath.prior.base import Segmenter, segmenters
+from lmpath.prior.build import Prior, build_prior
+from lmpath.prior.convert import as_rgb8
+from lmpath.prior.default import DefaultSegmenter
+from lmpath.prior.fusion import Fusion
+from lmpath.prior.output import write_prior
+from lmpath.prior.windows import (
+    ProcessPoolWindowExecutor,
+    SerialExecutor,
+    WindowExecutor,
+    WindowSpec,
+    ground_pixel_size,
+    window_grid,
+)
+
+__all__ = [
+    "DefaultSegmenter",
+    "Fusion",
+    "Prior",
+    "ProcessPoolWindowExecutor",
+    "Segmenter",
+    "SerialExecutor",
+    "WindowExecutor",
+    "WindowSpec",
+    "as_rgb8",
+    "build_prior",
+    "ground_pixel_size",
+    "segmenters",
+    "window_grid",
+    "write_prior",
+]

@@ -1,0 +1,72 @@
+"""The segmenter interface every backend implements, and the registry keyed by the CLI name.
+
+A segmenter turns one RGB window into one soft mask per label. Backends that encode an image once
+and then answer many prompts (SAM 3, CLIPSeg) must encode each window once for all its labels.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Protocol, runtime_checkable
+
+import numpy as np
+
+from lmpath.errors import SegmentationError
+from lmpath.registry import Registry
+
+
+@runtime_checkable
+class Segmenter(Protocol):
+    """Text-prompted segmentation of one window.
+
+    ``segment`` takes an (h, w, 3) uint8 RGB window and the labels to find, and returns an
+    (L, h, w) float32 array in [0, 1], one (soft or binary) mask per label in the order given.
+    ``supports`` tells whether the backend can serve a label at all; :func:`~lmpath.prior.build_prior`
+    only passes supported labels and reports the others.
+    """
+
+    name: str
+
+    def segment(self, window: np.ndarray, labels: Sequence[str]) -> np.ndarray:
+        """One mask per label, shape (L, h, w), float32 in [0, 1]."""
+        ...
+
+    def supports(self, label: str) -> bool:
+        """Whether ``label`` can be segmented by this backend."""
+        ...
+
+
+#: Segmenter factories by CLI name; each factory takes the :class:`~lmpath.params.PriorParams`.
+segmenters: Registry[Segmenter] = Registry("segmenter")
+
+
+def check_window(window: np.ndarray) -> np.ndarray:
+    """Validate a window: (h, w, 3) uint8 with h, w >= 1; returns it unchanged.
+
+    Examples
+    --------
+    >>> check_window(np.zeros((4, 5, 3), np.uint8)).shape
+    (4, 5, 3)
+    """
+    if window.ndim != 3 or window.shape[2] != 3 or window.dtype != np.uint8:
+        raise SegmentationError(
+            f"a window must be (h, w, 3) uint8 RGB, got shape {window.shape} dtype {window.dtype}"
+        )
+    if window.shape[0] < 1 or window.shape[1] < 1:
+        raise SegmentationError(f"empty window of shape {window.shape}")
+    return window
+
+
+def check_masks(
+    masks: np.ndarray, window: np.ndarray, labels: Sequence[str], who: str
+) -> np.ndarray:
+    """Validate a segmenter's answer for ``window``: (L, h, w) float32 in [0, 1]."""
+    want = (len(labels), window.shape[0], window.shape[1])
+    if masks.shape != want:
+        raise SegmentationError(
+            f"segmenter {who!r} returned masks of shape {masks.shape}, want {want}"
+        )
+    m = masks.astype(np.float32, copy=False)
+    if not np.isfinite(m).all() or (m.size and (m.min() < 0.0 or m.max() > 1.0)):
+        raise SegmentationError(f"segmenter {who!r} returned mask values outside [0, 1]")
+    return m

@@ -1,0 +1,181 @@
+"""``build_prior``: segment the image over sliding windows and fuse the masks into the heatmap."""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from lmpath.errors import SegmentationError
+from lmpath.params import PriorParams
+from lmpath.prior.base import Segmenter, check_masks, segmenters
+from lmpath.prior.fusion import Fusion, MaskAccumulator, fuse, normalise
+from lmpath.prior.windows import (
+    WindowExecutor,
+    WindowSpec,
+    ground_pixel_size,
+    make_executor,
+    window_grid,
+)
+from lmpath.progress import ProgressFactory, get_progress
+from lmpath.types import GeoRaster, LabelSet
+
+log = logging.getLogger("lmpath")
+
+
+@dataclass(frozen=True, eq=False)
+class Prior:
+    """The exploration prior over an image.
+
+    Attributes
+    ----------
+    heatmap
+        float32 (H, W) on the image's grid; sums to 1 over the searchable pixels, 0 elsewhere.
+    per_label
+        The mean mask M_l of each served label, float32 (H, W) in [0, 1].
+    weights_used
+        The weight each served label had in the fusion.
+    unsupported
+        Labels the segmenter cannot serve (they got no mask and no weight).
+    warnings
+        Recoverable oddities, e.g. the uniform fallback of an empty prior.
+    n_windows
+        Windows segmented.
+    """
+
+    heatmap: GeoRaster
+    per_label: dict[str, GeoRaster]
+    weights_used: dict[str, float]
+    unsupported: tuple[str, ...]
+    warnings: tuple[str, ...]
+    n_windows: int
+
+
+@dataclass(frozen=True)
+class _WindowTask:
+    """Segment one window; a picklable callable so process pools and clusters can run it."""
+
+    segmenter: Segmenter
+    labels: tuple[str, ...]
+
+    def __call__(self, item: tuple[WindowSpec, np.ndarray]) -> tuple[WindowSpec, np.ndarray]:
+        spec, pixels = item
+        masks = self.segmenter.segment(pixels, self.labels)
+        return spec, check_masks(masks, pixels, self.labels, getattr(self.segmenter, "name", "?"))
+
+
+def _search_mask(image: GeoRaster, mask: np.ndarray | None) -> np.ndarray:
+    shape = (image.height, image.width)
+    if mask is None:
+        m = np.ones(shape, dtype=bool)
+    else:
+        m = np.asarray(mask)
+        if m.shape != shape:
+            raise SegmentationError(f"search mask has shape {m.shape}, the image {shape}")
+        m = m.astype(bool, copy=False)
+    if image.valid is not None:
+        m = m & image.valid
+    if not m.any():
+        raise SegmentationError("the search mask holds no pixel of the image: nothing to search")
+    return m
+
+
+def _check_image(image: GeoRaster) -> None:
+    d = image.data
+    if d.ndim != 3 or d.shape[2] != 3 or d.dtype != np.uint8:
+        raise SegmentationError(
+            f"the prior needs an RGB uint8 image (H, W, 3), got shape {d.shape} dtype {d.dtype}; "
+            "convert it with lmpath.prior.as_rgb8"
+        )
+
+
+def _items(
+    image: GeoRaster, specs: Sequence[WindowSpec]
+) -> Iterator[tuple[WindowSpec, np.ndarray]]:
+    for spec in specs:
+        yield spec, image.data[spec.slices]
+
+
+def build_prior(
+    image: GeoRaster,
+    labels: LabelSet,
+    params: PriorParams,
+    *,
+    mask: np.ndarray | None = None,
+    segmenter: Segmenter | None = None,
+    progress: ProgressFactory | None = None,
+    executor: WindowExecutor | None = None,
+) -> Prior:
+    """The prior heatmap of ``labels`` over ``image`` (the paper's sliding-window fusion).
+
+    Parameters
+    ----------
+    image
+        RGB uint8 (H, W, 3) in any CRS; ``params.window_m`` is measured in ground metres.
+    labels
+        The context labels and their weights.
+    params
+        Window size, overlap, fusion rule, segmenter name and workers.
+    mask
+        (H, W) bool, True where the target may be; pixels outside carry no probability.
+    segmenter
+        A ready segmenter; None builds ``params.segmenter`` from the registry.
+    progress
+        Progress bar factory (one step per window).
+    executor
+        Runs the windows; None is serial for ``params.workers == 1``, else a process pool.
+
+    Raises
+    ------
+    SegmentationError
+        The image is not RGB uint8, the mask is empty or mis-shaped, or the segmenter fails.
+    """
+    _check_image(image)
+    search = _search_mask(image, mask)
+    rule = Fusion.parse(params.fusion)
+    gsd = ground_pixel_size(image)
+    if segmenter is None:
+        segmenter = segmenters.create(params.segmenter, params, gsd_m=float(np.mean(gsd)))
+    served = [lab for lab in labels.labels if segmenter.supports(lab.label)]
+    unsupported = tuple(lab.label for lab in labels.labels if not segmenter.supports(lab.label))
+    warnings: list[str] = []
+    if unsupported:
+        warnings.append(
+            f"segmenter {segmenter.name!r} cannot serve label(s) {', '.join(unsupported)}"
+        )
+    side_px = (max(1, round(params.window_m / gsd[1])), max(1, round(params.window_m / gsd[0])))
+    specs = window_grid(search.shape, side_px, params.overlap, mask=search) if served else []
+    log.info(
+        "prior: %d windows of %dx%d px (%.0f m, %.2f m/px), %d label(s) via %s",
+        len(specs), side_px[1], side_px[0], params.window_m, float(np.mean(gsd)),
+        len(served), segmenter.name,
+    )  # fmt: skip
+    acc = MaskAccumulator(len(served), search.shape)
+    task = _WindowTask(segmenter, tuple(lab.label for lab in served))
+    runner = executor if executor is not None else make_executor(params.workers)
+    bar = get_progress(progress)(len(specs), "windows")
+    try:
+        for spec, masks in runner.map(task, _items(image, specs)):
+            acc.add(spec, masks)
+            bar.update(1)
+    finally:
+        bar.close()
+    means = acc.means()
+    weights = [1.0 if rule is not Fusion.WEIGHTED else lab.weight for lab in served]
+    heat, empty = normalise(fuse(means, weights, rule), search)
+    if empty:
+        warnings.append(
+            "empty prior: no label was found anywhere in the search area; using a uniform prior"
+        )
+        log.warning(warnings[-1])
+    per_label = {lab.label: image.with_data(means[i], valid=search) for i, lab in enumerate(served)}
+    return Prior(
+        heatmap=image.with_data(heat, valid=search),
+        per_label=per_label,
+        weights_used={lab.label: w for lab, w in zip(served, weights, strict=True)},
+        unsupported=unsupported,
+        warnings=tuple(warnings),
+        n_windows=len(specs),
+    )

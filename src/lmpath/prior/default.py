@@ -1,0 +1,211 @@
+"""The offline default segmenter: overhead surface classes from colour, texture and shape.
+
+No download, no model: each window is scored per :class:`~lmpath.vocabulary.SurfaceClass` from
+pixel features (:mod:`lmpath.prior.features`), then the grey (impervious) surfaces are split by shape:
+
+* vegetation by excess green; trees are the darker or rougher part of it, grass the rest;
+* water is blue-dominant and smooth; bare soil is warm (red over blue) and moderately saturated;
+* impervious is unsaturated and neither dark shadow nor any of the above. Its parts narrower than
+  ``road_width_m`` that are long are roads; wide parts with many edges (stall lines, cars) are parking;
+  wide smooth parts and short compact narrow parts are buildings, as are saturated smooth roofs
+  beside a cast shadow.
+
+A panchromatic window (three equal bands) carries no colour: only brightness, texture and shape
+speak, so vegetation, water and bare soil get no mass and roads, parking and buildings are guessed
+from shape alone. A label is served when :func:`~lmpath.vocabulary.classes_for` maps it to classes;
+its mask is the sum of those classes' memberships, capped at 1.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections.abc import Sequence
+
+import numpy as np
+from scipy import ndimage as ndi
+
+from lmpath.errors import SegmentationError
+from lmpath.params import PriorParams
+from lmpath.prior.base import check_window, segmenters
+from lmpath.prior.features import Features, compute_features, px, sigmoid
+from lmpath.vocabulary import SurfaceClass, classes_for
+
+log = logging.getLogger("lmpath")
+
+C = SurfaceClass
+N_CLASSES = len(SurfaceClass)
+
+
+def _opening(mask: np.ndarray, radius_px: float) -> np.ndarray:
+    """Binary opening by a disk, through two Euclidean distance transforms (fast for big disks)."""
+    if not mask.any():
+        return mask
+    eroded = ndi.distance_transform_edt(mask) > radius_px
+    if not eroded.any():
+        return eroded
+    return np.asarray(ndi.distance_transform_edt(~eroded) <= radius_px)
+
+
+def _colour_scores(f: Features, gsd_m: float) -> dict[SurfaceClass, np.ndarray]:
+    """Soft memberships of the colour-defined classes; ROAD holds the impervious candidate."""
+    dark = sigmoid(f.value, 0.2, -0.03)
+    water = sigmoid(f.blue, 0.06, 0.015) * sigmoid(f.texture, 0.05, -0.012) * (1 - dark)
+    veg = sigmoid(f.exg, 0.05, 0.015) * (1 - water)
+    # Trees: darker than grass, or rough over ~2 m (crowns and their gaps).
+    shade = ndi.uniform_filter(f.luma, size=px(2.0, gsd_m), mode="reflect")
+    rough = np.maximum(sigmoid(f.texture, 0.09, 0.015), sigmoid(shade, 0.26, -0.03))
+    bare = sigmoid(f.warm, 0.09, 0.02) * sigmoid(f.saturation, 0.18, 0.04) * (1 - veg) * (1 - dark)
+    grey = sigmoid(f.saturation, 0.2, -0.04) * (1 - veg) * (1 - water) * (1 - bare) * (1 - dark)
+    return {
+        C.TREES: veg * rough,
+        C.GRASS: veg * (1 - rough),
+        C.WATER: water,
+        C.BARE: bare,
+        C.ROAD: grey,  # split by shape below
+        C.BACKGROUND: dark * (1 - veg),  # shadow: kept apart, used to find buildings
+    }
+
+
+def _grey_scores(f: Features, gsd_m: float) -> dict[SurfaceClass, np.ndarray]:
+    """Panchromatic: impervious is smooth and not dark; nothing else can be told apart."""
+    smooth = sigmoid(f.texture, 0.06, -0.015)
+    lit = sigmoid(f.luma, 0.2, 0.04)
+    return {C.ROAD: smooth * lit, C.BACKGROUND: sigmoid(f.luma, 0.15, -0.03)}
+
+
+def _per_component(labels: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Broadcast per-component values (index 0 = component 1) back to the pixels; False outside."""
+    table = np.concatenate([[False], values])
+    return np.asarray(table[labels], dtype=bool)
+
+
+def _shadow_beside(labels: np.ndarray, n: int, shadow: np.ndarray, ring_px: int) -> np.ndarray:
+    """Per component: the fraction of a ring around it that is cast shadow."""
+    grown = ndi.grey_dilation(labels, size=2 * ring_px + 1)
+    ring = (labels == 0) & (grown > 0)
+    idx = np.arange(1, n + 1)
+    ring_n = np.asarray(ndi.sum(ring, grown, idx), dtype=np.float64)
+    shade_n = np.asarray(ndi.sum(ring & shadow, grown, idx), dtype=np.float64)
+    return shade_n / np.maximum(ring_n, 1.0)
+
+
+def _split_impervious(scores: np.ndarray, f: Features, gsd_m: float, road_width_m: float) -> None:
+    """Split the impervious candidate (in ROAD) into road, parking and building, in place.
+
+    Thin and long parts are road; wide parts with many edges inside (stall lines, cars) are
+    parking; the rest of the wide parts and short compact thin parts are buildings. Warm saturated
+    areas (BARE) with a cast shadow beside them are roofs too.
+    """
+    imperv = scores[C.ROAD].copy()
+    shadow = scores[C.BACKGROUND] > 0.5
+    hard = ndi.binary_closing(
+        imperv > 0.5, structure=np.ones((3, 3), bool), iterations=px(1.0, gsd_m)
+    )
+    hard &= imperv > 0.1
+    wide = _opening(hard, road_width_m / (2 * gsd_m)) & hard
+    thin = hard & ~wide
+    labels, n = ndi.label(thin)
+    road = np.zeros(imperv.shape, bool)
+    if n:
+        half_w = np.asarray(
+            ndi.maximum(ndi.distance_transform_edt(thin), labels, np.arange(1, n + 1))
+        )
+        objs = ndi.find_objects(labels)
+        length = np.array([np.hypot(s[0].stop - s[0].start, s[1].stop - s[1].start) for s in objs])
+        road = _per_component(labels, length > 8.0 * np.maximum(half_w, 1.0))
+    wlabels, wn = ndi.label(wide)
+    parking = np.zeros(imperv.shape, bool)
+    if wn:
+        inner = ndi.binary_erosion(wide, iterations=px(2.0, gsd_m))
+        busy = np.asarray(ndi.mean(f.edges, wlabels * inner, np.arange(1, wn + 1)))
+        parking = _per_component(wlabels, np.nan_to_num(busy) > 0.06)
+    # Corners that the disk opening cut off a parking lot belong to the lot.
+    rest, rn = ndi.label(hard & ~road)
+    if rn and parking.any():
+        parking = _per_component(
+            rest, np.asarray(ndi.maximum(parking, rest, np.arange(1, rn + 1))) > 0
+        )
+    building = hard & ~road & ~parking
+    scores[C.ROAD] = imperv * road
+    scores[C.PARKING] = imperv * parking
+    scores[C.BUILDING] = imperv * building
+    bare = scores[C.BARE]
+    blabels, bn = ndi.label(bare > 0.5)
+    if bn:
+        roofs = _per_component(blabels, _shadow_beside(blabels, bn, shadow, px(2.0, gsd_m)) > 0.2)
+        scores[C.BUILDING] += np.where(roofs, bare, 0.0)
+        scores[C.BARE] = np.where(roofs, 0.0, bare)
+
+
+def class_scores(window: np.ndarray, gsd_m: float, *, road_width_m: float = 16.0) -> np.ndarray:
+    """Soft memberships (N_CLASSES, h, w) float32, one row per SurfaceClass, summing to <= 1.
+
+    Row 0 (BACKGROUND) holds cast shadow and anything unclassified is left at 0 everywhere.
+    """
+    check_window(window)
+    f = compute_features(window, gsd_m)
+    colour = _grey_scores(f, gsd_m) if f.grey else _colour_scores(f, gsd_m)
+    out = np.zeros((N_CLASSES, *window.shape[:2]), dtype=np.float32)
+    for cls, score in colour.items():
+        out[cls] = score
+    _split_impervious(out, f, gsd_m, road_width_m)
+    total = out.sum(axis=0)
+    np.divide(out, np.maximum(total, 1.0), out=out)
+    return out
+
+
+class DefaultSegmenter:
+    """Offline colour/texture/shape segmenter over the shared surface classes.
+
+    Parameters
+    ----------
+    gsd_m
+        Ground metres per pixel of the windows; None infers it as ``window_m / max(h, w)``.
+    window_m
+        Nominal window side, used only to infer ``gsd_m``.
+    road_width_m
+        Impervious parts narrower than this (and long) are roads.
+
+    Examples
+    --------
+    >>> seg = DefaultSegmenter(gsd_m=0.5)
+    >>> seg.supports("parking lot"), seg.supports("volcano")
+    (True, False)
+    >>> seg.segment(np.full((40, 40, 3), (60, 140, 50), np.uint8), ["lawn"]).shape
+    (1, 40, 40)
+    """
+
+    name = "default"
+
+    def __init__(
+        self, gsd_m: float | None = None, *, window_m: float = 100.0, road_width_m: float = 16.0
+    ) -> None:
+        if gsd_m is not None and not gsd_m > 0:
+            raise SegmentationError(f"gsd_m must be positive, got {gsd_m}")
+        self.gsd_m = gsd_m
+        self.window_m = window_m
+        self.road_width_m = road_width_m
+
+    def supports(self, label: str) -> bool:
+        """True when the label maps to surface classes."""
+        return classes_for(label) is not None
+
+    def segment(self, window: np.ndarray, labels: Sequence[str]) -> np.ndarray:
+        """One soft mask per label, (L, h, w) float32 in [0, 1]."""
+        check_window(window)
+        gsd = self.gsd_m or self.window_m / max(window.shape[:2])
+        scores = class_scores(window, gsd, road_width_m=self.road_width_m)
+        out = np.zeros((len(labels), *window.shape[:2]), dtype=np.float32)
+        for i, label in enumerate(labels):
+            classes = classes_for(label)
+            if classes is None:
+                raise SegmentationError(f"the default segmenter cannot serve label {label!r}")
+            for cls in classes:
+                out[i] += scores[cls]
+        np.minimum(out, 1.0, out=out)
+        return out
+
+
+@segmenters.register("default")
+def _make_default(params: PriorParams, gsd_m: float | None = None) -> DefaultSegmenter:
+    return DefaultSegmenter(gsd_m, window_m=params.window_m)

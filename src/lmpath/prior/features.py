@@ -1,0 +1,104 @@
+"""Pixel features of an overhead RGB window for the offline segmenter (numpy + scipy.ndimage).
+
+Every feature is a float32 (h, w) array. Scales are in ground metres and converted to pixels with the
+window's ground sample distance, so the same settings work at 5 cm and at 0.5 m per pixel.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import ndimage as ndi
+
+_EPS = np.float32(1e-6)
+
+
+@dataclass(frozen=True)
+class Features:
+    """Per-pixel features of one window (all float32, shape (h, w)).
+
+    Attributes
+    ----------
+    value, saturation
+        HSV value (max of R, G, B) and saturation, in [0, 1].
+    luma
+        Rec. 601 luma in [0, 1].
+    exg
+        Excess green on chromatic coordinates, ``2g - r - b``: > ~0.05 on vegetation.
+    vari
+        Visible atmospherically resistant index ``(G - R) / (G + R - B)``, clipped to [-1, 1].
+    warm, blue
+        Chromatic ``r - b`` (tan soil, tile roofs) and ``b - r`` (water, some roofs).
+    texture
+        Local standard deviation of luma over ~1.5 m.
+    edges
+        Local density of strong luma edges over ~6 m (stall lines, cars, lane markings).
+    grey
+        True when the window has no colour (a panchromatic image spread to three bands).
+    """
+
+    value: np.ndarray
+    saturation: np.ndarray
+    luma: np.ndarray
+    exg: np.ndarray
+    vari: np.ndarray
+    warm: np.ndarray
+    blue: np.ndarray
+    texture: np.ndarray
+    edges: np.ndarray
+    grey: bool
+
+
+def px(metres: float, gsd_m: float) -> int:
+    """A ground length as a whole number of pixels (at least 1).
+
+    >>> px(3.0, 0.5)
+    6
+    """
+    return max(1, round(metres / gsd_m))
+
+
+def local_std(x: np.ndarray, size: int) -> np.ndarray:
+    """Standard deviation of ``x`` over a ``size`` x ``size`` box (float32)."""
+    m = ndi.uniform_filter(x, size=size, mode="reflect")
+    m2 = ndi.uniform_filter(x * x, size=size, mode="reflect")
+    return np.sqrt(np.maximum(m2 - m * m, 0.0)).astype(np.float32)
+
+
+def compute_features(window: np.ndarray, gsd_m: float) -> Features:
+    """The features of an (h, w, 3) uint8 window whose pixels are ``gsd_m`` ground metres."""
+    rgb = window.astype(np.float32) * np.float32(1.0 / 255.0)
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    vmax = rgb.max(axis=2)
+    vmin = rgb.min(axis=2)
+    total = r + g + b + _EPS
+    cr, cg, cb = r / total, g / total, b / total
+    luma = (0.299 * r + 0.587 * g + 0.114 * b).astype(np.float32)
+    den = g + r - b
+    vari = np.where(np.abs(den) > 0.02, (g - r) / np.where(np.abs(den) > 0.02, den, 1.0), 0.0)
+    grey = bool(np.abs(rgb - luma[..., None]).max() < 2.5 / 255.0)
+    grad = np.hypot(ndi.sobel(luma, axis=0), ndi.sobel(luma, axis=1)).astype(np.float32)
+    strong = (grad > 0.5).astype(np.float32)  # Sobel gain 4: a step of ~0.12 in luma
+    return Features(
+        value=vmax,
+        saturation=((vmax - vmin) / (vmax + _EPS)).astype(np.float32),
+        luma=luma,
+        exg=(2 * cg - cr - cb).astype(np.float32),
+        vari=np.clip(vari, -1.0, 1.0).astype(np.float32),
+        warm=(cr - cb).astype(np.float32),
+        blue=(cb - cr).astype(np.float32),
+        texture=local_std(luma, px(1.5, gsd_m) | 1),
+        edges=ndi.uniform_filter(strong, size=px(6.0, gsd_m), mode="reflect"),
+        grey=grey,
+    )
+
+
+def sigmoid(x: np.ndarray, centre: float, width: float) -> np.ndarray:
+    """Soft step from 0 to 1 around ``centre`` (``width`` > 0 rising, < 0 falling), float32.
+
+    >>> sigmoid(np.array([0.0, 1.0, 2.0], np.float32), 1.0, 0.1).round(3).tolist()
+    [0.0, 0.5, 1.0]
+    """
+    z = np.clip((x - np.float32(centre)) / np.float32(width), -30.0, 30.0)
+    return (1.0 / (1.0 + np.exp(-z))).astype(np.float32)

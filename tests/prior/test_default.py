@@ -1,0 +1,89 @@
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from lmpath.errors import SegmentationError
+from lmpath.params import PriorParams
+from lmpath.prior import DefaultSegmenter, segmenters
+from lmpath.prior.default import class_scores
+from lmpath.vocabulary import SurfaceClass as C
+
+from .helpers import assert_segmenter_contract
+from .scenes import GSD_M, mini_town
+
+
+def _iou(a: np.ndarray, b: np.ndarray) -> float:
+    return float((a & b).sum() / max((a | b).sum(), 1))
+
+
+@pytest.fixture(scope="module")
+def town() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    img, truth = mini_town()
+    return img, truth, class_scores(img, GSD_M)
+
+
+@pytest.mark.parametrize(
+    ("cls", "min_iou"),
+    [
+        (C.ROAD, 0.8),
+        (C.PARKING, 0.7),
+        (C.BUILDING, 0.7),
+        (C.GRASS, 0.8),
+        (C.TREES, 0.5),
+        (C.WATER, 0.8),
+        (C.BARE, 0.8),
+    ],
+)
+def test_each_class_is_found_in_the_mini_town(
+    town: tuple[np.ndarray, np.ndarray, np.ndarray], cls: C, min_iou: float
+) -> None:
+    _, truth, scores = town
+    pred = scores.argmax(axis=0)
+    assert _iou(pred == cls, truth == cls) >= min_iou
+
+
+def test_scores_are_a_sub_probability(town: tuple[np.ndarray, np.ndarray, np.ndarray]) -> None:
+    _, _, scores = town
+    assert scores.dtype == np.float32 and scores.shape[0] == len(C)
+    assert scores.min() >= 0 and float(scores.sum(axis=0).max()) <= 1.0 + 1e-5
+
+
+def test_segmenter_contract_and_label_mapping(
+    town: tuple[np.ndarray, np.ndarray, np.ndarray],
+) -> None:
+    img, _, scores = town
+    seg = DefaultSegmenter(gsd_m=GSD_M)
+    masks = assert_segmenter_contract(seg, img, ["parking lot", "roads", "pavement"])
+    np.testing.assert_allclose(masks[0], scores[C.PARKING], atol=1e-6)
+    np.testing.assert_allclose(masks[1], scores[C.ROAD], atol=1e-6)
+    want = np.minimum(scores[C.ROAD] + scores[C.PARKING], 1.0)
+    np.testing.assert_allclose(masks[2], want, atol=1e-6)
+
+
+def test_unsupported_labels() -> None:
+    seg = DefaultSegmenter(gsd_m=0.5)
+    assert not seg.supports("volcano") and seg.supports("Car park")
+    with pytest.raises(SegmentationError, match="volcano"):
+        seg.segment(np.zeros((8, 8, 3), np.uint8), ["volcano"])
+    with pytest.raises(SegmentationError, match="uint8"):
+        seg.segment(np.zeros((8, 8, 3), np.float32), ["road"])
+    with pytest.raises(SegmentationError, match="gsd_m"):
+        DefaultSegmenter(gsd_m=0.0)
+
+
+def test_panchromatic_window_gets_no_colour_classes(
+    town: tuple[np.ndarray, np.ndarray, np.ndarray],
+) -> None:
+    img, truth, _ = town
+    grey = np.repeat(img.mean(axis=2, keepdims=True).astype(np.uint8), 3, axis=2)
+    scores = class_scores(grey, GSD_M)
+    for cls in (C.GRASS, C.TREES, C.WATER, C.BARE):
+        assert float(scores[cls].max()) == 0.0
+    imperv = (scores[C.ROAD] + scores[C.PARKING] + scores[C.BUILDING]) > 0.5
+    assert imperv[truth == C.ROAD].mean() > 0.5  # the road is still seen
+
+
+def test_registry_factory_uses_the_ground_sample_distance() -> None:
+    seg = segmenters.create("default", PriorParams(window_m=50.0), gsd_m=0.25)
+    assert isinstance(seg, DefaultSegmenter) and seg.gsd_m == 0.25
