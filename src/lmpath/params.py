@@ -105,9 +105,15 @@ class PriorParams:
     score_threshold: float = 0.3
     mask_threshold: float = 0.5
     workers: int = 1
+    batch_size: int = 4  # windows per model forward pass (learned segmenters)
+    device: str | None = None  # "cuda", "cpu", ...; None: CUDA when present
 
     def __post_init__(self) -> None:
         _check(self.window_m > 0, "prior", "window_m must be positive")
+        for name in ("score_threshold", "mask_threshold"):
+            v = getattr(self, name)
+            _check(0 <= v <= 1, "prior", f"{name} must be in [0, 1], got {v}")
+        _check(self.batch_size >= 1, "prior", "batch_size must be >= 1")
         _check(0 <= self.overlap < 1, "prior", f"overlap must be in [0, 1), got {self.overlap}")
         _check(self.workers >= 1, "prior", "workers must be >= 1")
 

@@ -53,17 +53,32 @@ class Prior:
     n_windows: int
 
 
+Batch = list[tuple[WindowSpec, np.ndarray]]
+
+
 @dataclass(frozen=True)
 class _WindowTask:
-    """Segment one window; a picklable callable so process pools and clusters can run it."""
+    """Segment a batch of windows; a picklable callable so process pools and clusters can run it."""
 
     segmenter: Segmenter
     labels: tuple[str, ...]
 
-    def __call__(self, item: tuple[WindowSpec, np.ndarray]) -> tuple[WindowSpec, np.ndarray]:
-        spec, pixels = item
-        masks = self.segmenter.segment(pixels, self.labels)
-        return spec, check_masks(masks, pixels, self.labels, getattr(self.segmenter, "name", "?"))
+    def __call__(self, batch: Batch) -> Batch:
+        pixels = [p for _, p in batch]
+        many = getattr(self.segmenter, "segment_batch", None)
+        if many is not None:
+            masks = list(many(pixels, self.labels))
+        else:
+            masks = [self.segmenter.segment(p, self.labels) for p in pixels]
+        if len(masks) != len(batch):
+            raise SegmentationError(
+                f"segmenter returned {len(masks)} results for {len(batch)} windows"
+            )
+        who = getattr(self.segmenter, "name", "?")
+        return [
+            (spec, check_masks(m, p, self.labels, who))
+            for (spec, p), m in zip(batch, masks, strict=True)
+        ]
 
 
 def _search_mask(image: GeoRaster, mask: np.ndarray | None) -> np.ndarray:
@@ -91,11 +106,20 @@ def _check_image(image: GeoRaster) -> None:
         )
 
 
-def _items(
-    image: GeoRaster, specs: Sequence[WindowSpec]
-) -> Iterator[tuple[WindowSpec, np.ndarray]]:
-    for spec in specs:
-        yield spec, image.data[spec.slices]
+def _batches(image: GeoRaster, specs: Sequence[WindowSpec], size: int) -> Iterator[Batch]:
+    for i in range(0, len(specs), size):
+        yield [(spec, image.data[spec.slices]) for spec in specs[i : i + size]]
+
+
+def _executor(params: PriorParams, segmenter: Segmenter) -> WindowExecutor:
+    if params.workers > 1 and getattr(segmenter, "single_process", False):
+        log.warning(
+            "segmenter %r runs in one process: ignoring workers = %d",
+            segmenter.name,
+            params.workers,
+        )
+        return make_executor(1)
+    return make_executor(params.workers)
 
 
 def build_prior(
@@ -125,7 +149,8 @@ def build_prior(
     progress
         Progress bar factory (one step per window).
     executor
-        Runs the windows; None is serial for ``params.workers == 1``, else a process pool.
+        Runs the windows (in batches of the segmenter's ``batch_size``, if it has one); None is
+        serial for ``params.workers == 1``, else a process pool.
 
     Raises
     ------
@@ -154,12 +179,14 @@ def build_prior(
     )  # fmt: skip
     acc = MaskAccumulator(len(served), search.shape)
     task = _WindowTask(segmenter, tuple(lab.label for lab in served))
-    runner = executor if executor is not None else make_executor(params.workers)
+    runner = executor if executor is not None else _executor(params, segmenter)
+    batch = max(1, int(getattr(segmenter, "batch_size", 1)))
     bar = get_progress(progress)(len(specs), "windows")
     try:
-        for spec, masks in runner.map(task, _items(image, specs)):
-            acc.add(spec, masks)
-            bar.update(1)
+        for done in runner.map(task, _batches(image, specs, batch)):
+            for spec, masks in done:
+                acc.add(spec, masks)
+            bar.update(len(done))
     finally:
         bar.close()
     means = acc.means()
