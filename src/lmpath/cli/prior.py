@@ -1,0 +1,145 @@
+"""``lmpath prior``: the exploration heatmap of an image for labels or a target word."""
+
+from __future__ import annotations
+
+import importlib
+import logging
+from pathlib import Path
+from typing import Any
+
+import click
+import numpy as np
+
+from lmpath.cli.app import cli
+from lmpath.errors import ConfigError
+from lmpath.params import Params
+from lmpath.prior import as_rgb8, build_prior, segmenters, write_prior
+from lmpath.prior.fusion import Fusion
+from lmpath.progress import tqdm_progress
+from lmpath.raster_io import read_geotiff
+from lmpath.types import GeoRaster, Label, LabelSet
+
+log = logging.getLogger("lmpath")
+
+
+def parse_labels(text: str) -> LabelSet:
+    """``"parking lot=0.9, road"`` -> a LabelSet (weight 1 where none is given).
+
+    >>> parse_labels("parking lot=0.9, road").labels[0]
+    Label(label='parking lot', weight=0.9, rationale='')
+    """
+    labels = []
+    for part in (p.strip() for p in text.split(",")):
+        if not part:
+            continue
+        name, _, weight = part.partition("=")
+        try:
+            labels.append(Label(name.strip(), float(weight) if weight.strip() else 1.0))
+        except ValueError as exc:
+            raise ConfigError(f"--labels: bad entry {part!r}: {exc}") from None
+    if not labels:
+        raise ConfigError(f"--labels: no label in {text!r}")
+    return LabelSet(target="", labels=tuple(labels), source="cli")
+
+
+def _optional(module: str, what: str) -> Any:
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise ConfigError(f"{what} needs {module}, which this build of lmpath lacks") from None
+
+
+def _target_labels(target: str, params: Params) -> LabelSet:
+    labels_mod = _optional("lmpath.labels", "--target")
+    result: LabelSet = labels_mod.get_labels(target, params.labels)
+    return result
+
+
+def plan_mask(plan_path: Path, image: GeoRaster) -> np.ndarray:
+    """Pixels of ``image`` inside the plan's fence and outside its no-fly zones."""
+    import shapely
+    from pyproj import Transformer
+
+    from lmpath.geo.area import build_search_area
+    from lmpath.geo.rasterize import area_mask
+
+    mission = _optional("lmpath.mission", "--plan")
+    area = build_search_area(mission.read_plan(plan_path))
+    to_image = Transformer.from_crs(area.frame.crs, image.crs, always_xy=True)
+    dense = shapely.segmentize(area.area, 5.0)  # metres: keeps edges right after reprojection
+    geom = shapely.transform(
+        dense, lambda xy: np.column_stack(to_image.transform(xy[:, 0], xy[:, 1]))
+    )
+    mask = area_mask(image, geom)
+    if not mask.any():
+        raise ConfigError("the plan's search area does not overlap the image", path=plan_path)
+    return mask
+
+
+@cli.command("prior")
+@click.argument("image", type=click.Path(exists=True, dir_okay=False, path_type=Path))
+@click.option(
+    "--labels",
+    "labels_text",
+    help='Comma-separated labels, optional weights: "parking lot=0.9,road".',
+)
+@click.option("--target", help="Target word; labels come from lmpath.labels (offline by default).")
+@click.option("--segmenter", type=click.Choice(segmenters.names()), help="Segmentation backend.")
+@click.option("--model", help="SAM 3 weights: a local folder or a hub id (facebook/sam3, gated).")
+@click.option("--window-m", type=float, help="Window side in ground metres (default 100).")
+@click.option("--overlap", type=float, help="Window overlap in [0, 1) (default 0.75).")
+@click.option("--fusion", type=click.Choice([f.value for f in Fusion]), help="Label fusion rule.")
+@click.option("--workers", type=int, help="Processes for the default segmenter.")
+@click.option("--plan", "plan_path", type=click.Path(exists=True, dir_okay=False, path_type=Path),
+              help="QGC .plan: only its fence minus no-fly zones carries probability.")  # fmt: skip
+@click.option("--config", "config_path", type=click.Path(exists=True, dir_okay=False, path_type=Path),
+              help="TOML settings file ([prior], [labels] tables).")  # fmt: skip
+@click.option("--out", "out_path", required=True, type=click.Path(dir_okay=False, path_type=Path),
+              help="Heatmap GeoTIFF to write (float32).")  # fmt: skip
+@click.option("--per-label-dir", type=click.Path(file_okay=False, path_type=Path),
+              help="Also write each label's mean mask here.")  # fmt: skip
+@click.option("--overlay", "overlay_path", type=click.Path(dir_okay=False, path_type=Path),
+              help="Also write an overlay PNG of the heatmap on the image.")  # fmt: skip
+def prior_command(
+    image: Path,
+    labels_text: str | None,
+    target: str | None,
+    segmenter: str | None,
+    model: str | None,
+    window_m: float | None,
+    overlap: float | None,
+    fusion: str | None,
+    workers: int | None,
+    plan_path: Path | None,
+    config_path: Path | None,
+    out_path: Path,
+    per_label_dir: Path | None,
+    overlay_path: Path | None,
+) -> None:
+    """Build the exploration heatmap of IMAGE for --labels or a --target word."""
+    if (labels_text is None) == (target is None):
+        raise click.UsageError("give exactly one of --labels or --target")
+    params = Params.from_toml(config_path) if config_path else Params()
+    params = params.replace(
+        "prior", segmenter=segmenter, model=model, window_m=window_m, overlap=overlap,
+        fusion=fusion, workers=workers,
+    )  # fmt: skip
+    labels = (
+        parse_labels(labels_text)
+        if labels_text is not None
+        else _target_labels(str(target), params)
+    )
+    raster = as_rgb8(read_geotiff(image))
+    mask = plan_mask(plan_path, raster) if plan_path is not None else None
+    prior = build_prior(raster, labels, params.prior, mask=mask, progress=tqdm_progress)
+    for w in prior.warnings:
+        log.warning(w)
+    written = write_prior(
+        prior, out_path, per_label_dir=per_label_dir, overlay_png=overlay_path, image=raster
+    )
+    click.echo(f"labels: {', '.join(f'{k} ({v:g})' for k, v in prior.weights_used.items()) or '-'}")
+    if prior.unsupported:
+        click.echo(f"unsupported: {', '.join(prior.unsupported)}")
+    click.echo(f"windows: {prior.n_windows}")
+    for p in written:
+        click.echo(f"wrote {p}")

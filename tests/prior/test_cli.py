@@ -1,0 +1,87 @@
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+
+import numpy as np
+import pytest
+from click.testing import CliRunner
+
+from lmpath.cli import cli, main
+from lmpath.raster_io import read_geotiff, write_geotiff
+
+from ..prior.helpers import utm_image
+from ..prior.scenes import GSD_M, mini_town
+
+
+@pytest.fixture()
+def town_tif(tmp_path: Path) -> Path:
+    img, _ = mini_town()
+    raster = utm_image(*img.shape[:2], gsd=GSD_M).with_data(img)
+    return write_geotiff(tmp_path / "town.tif", raster)
+
+
+def test_prior_with_labels_writes_heatmap_labels_and_overlay(
+    town_tif: Path, tmp_path: Path
+) -> None:
+    out = tmp_path / "out" / "heat.tif"
+    res = CliRunner().invoke(
+        cli,
+        [
+            "prior", str(town_tif), "--labels", "parking lot=0.9,grass,volcano", "--window-m", "40",
+            "--fusion", "weighted", "--out", str(out), "--per-label-dir", str(tmp_path / "lab"),
+            "--overlay", str(tmp_path / "o.png"),
+        ],
+    )  # fmt: skip
+    assert res.exit_code == 0, res.output
+    assert "unsupported: volcano" in res.output
+    assert "parking lot (0.9)" in res.output
+    heat = read_geotiff(out)
+    assert heat.data.dtype == np.float32
+    assert float(heat.data.sum(dtype=np.float64)) == pytest.approx(1.0, abs=1e-4)
+    assert sorted(p.name for p in (tmp_path / "lab").iterdir()) == ["grass.tif", "parking_lot.tif"]
+    assert (tmp_path / "o.png").is_file()
+
+
+def test_usage_and_user_errors_are_one_line_exit_2(
+    town_tif: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = str(tmp_path / "h.tif")
+    for argv in (
+        ["prior", str(town_tif), "--out", out],
+        ["prior", str(town_tif), "--labels", "road", "--target", "car", "--out", out],
+        ["prior", str(town_tif), "--labels", "road=2", "--out", out],
+        ["prior", str(town_tif), "--labels", "road", "--overlap", "1.5", "--out", out],
+    ):
+        with pytest.raises(SystemExit) as exc:
+            main(argv)
+        assert exc.value.code == 2
+        err = capsys.readouterr().err
+        assert err.startswith("lmpath: error:") and err.count("\n") == 1, err
+    assert not Path(out).exists()
+
+
+def test_both_segmenters_are_offered() -> None:
+    res = CliRunner().invoke(cli, ["prior", "--help"])
+    assert res.exit_code == 0 and "[default|sam3]" in res.output
+
+
+@pytest.mark.skipif(
+    importlib.util.find_spec("lmpath.labels") is None, reason="lmpath.labels not merged yet"
+)
+def test_prior_with_target_uses_the_offline_labels(town_tif: Path, tmp_path: Path) -> None:
+    res = CliRunner().invoke(
+        cli,
+        [
+            "prior",
+            str(town_tif),
+            "--target",
+            "car",
+            "--window-m",
+            "40",
+            "--out",
+            str(tmp_path / "h.tif"),
+        ],
+    )
+    assert res.exit_code == 0, res.output
+    assert "labels:" in res.output and (tmp_path / "h.tif").is_file()
