@@ -35,7 +35,7 @@ class SurveyParams:
     """Camera and flight geometry (QGC CameraCalc semantics)."""
 
     camera: str = "dji-mavic-3e"
-    altitude_m: float = 60.0
+    altitude_m: float = 40.0
     front_overlap: float = 0.0
     side_overlap: float = 0.0
     speed_m_s: float = 10.0

@@ -61,3 +61,11 @@ def test_errors() -> None:
         waypoint_lattice(Polygon(), along_m=5, across_m=5)
     with pytest.raises(GeometryError, match="altitude"):
         waypoint_lattice(box(0, 0, 1e5, 1e5), along_m=1, across_m=1)
+
+
+def test_sliver_cell_keeps_its_waypoint_strictly_inside() -> None:
+    # The middle cell keeps only a 0.8 m strip below a no-fly box: thinner than the 1 m inset.
+    area = box(0, 0, 60, 60).difference(box(20, 20.8, 40, 60))
+    pts = waypoint_lattice(area, along_m=20, across_m=20, angle=0.0)
+    assert shapely.contains_xy(area, pts[:, 0], pts[:, 1]).all()
+    assert ((pts[:, 1] > 20) & (pts[:, 1] < 20.8) & (abs(pts[:, 0] - 30) < 10)).sum() == 1

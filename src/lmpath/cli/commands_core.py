@@ -1,1 +1,176 @@
-"""Core commands: ``plan`` and ``demo`` (filled in by the pipeline)."""
+"""Core commands: ``plan`` (the whole pipeline on a .plan) and ``demo`` (the embedded scene)."""
+
+from __future__ import annotations
+
+import json
+import logging
+from pathlib import Path
+from typing import Any
+
+import click
+
+from lmpath.cli.app import cli
+from lmpath.cli.options import (
+    apply_planner_options,
+    config_option,
+    env,
+    load_params,
+    parse_lat_lon,
+    planner_options,
+    split_labels,
+)
+from lmpath.params import Params
+from lmpath.progress import tqdm_progress
+
+log = logging.getLogger("lmpath")
+
+
+def _services(params: Params) -> Any:
+    from lmpath.pipeline import Services
+
+    return Services(
+        llm_api_key=env("OPENAI_API_KEY") if params.labels.llm != "offline" else None,
+        tile_token=env("MAPBOX_ACCESS_TOKEN"),
+        progress=tqdm_progress,
+    )
+
+
+@cli.command("plan")
+@click.argument("plan_path", metavar="PLAN", type=click.Path(dir_okay=False, path_type=Path))
+@click.option("--target", required=True, help='What is searched for, e.g. "car".')
+@click.option(
+    "--imagery",
+    default=None,
+    help="Local raster (GeoTIFF, .mbtiles, z/x/y folder), provider (esri, mapbox, google) "
+    "or an XYZ URL template.",
+)
+@click.option(
+    "--prior",
+    "prior_path",
+    type=click.Path(dir_okay=False, path_type=Path),
+    default=None,
+    help="Plan on this probability GeoTIFF instead (skips imagery, labels, segmentation).",
+)
+@click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path))
+@click.option("--altitude", "altitude_m", type=float, default=None, help="Flight altitude (m AGL).")
+@click.option("--speed", "speed_m_s", type=float, default=None, help="Cruise speed (m/s).")
+@click.option("--camera", default=None, help="Camera preset (see docs; default dji-mavic-3e).")
+@click.option(
+    "--launch", default=None, help="Launch point LAT,LON (overrides plannedHomePosition)."
+)
+@click.option(
+    "--labels", "labels_text", default=None, help='Context labels, e.g. "parking lot,road".'
+)
+@click.option("--llm", default=None, help="Label source: offline (default) or openai.")
+@click.option("--model", "llm_model", default=None, help="LLM model name (openai backend).")
+@click.option(
+    "--base-url", default=None, help="OpenAI-compatible base URL (default: OPENAI_BASE_URL)."
+)
+@click.option("--segmenter", default=None, help="default (offline) or sam3.")
+@click.option(
+    "--trigger",
+    default=None,
+    type=click.Choice(["photo", "distance"]),
+    help="Camera: a photo at each waypoint (default) or a distance trigger.",
+)
+@planner_options
+@config_option
+def plan_cmd(
+    plan_path: Path,
+    target: str,
+    imagery: str | None,
+    prior_path: Path | None,
+    out_dir: Path,
+    altitude_m: float | None,
+    speed_m_s: float | None,
+    camera: str | None,
+    launch: str | None,
+    labels_text: str | None,
+    llm: str | None,
+    llm_model: str | None,
+    base_url: str | None,
+    segmenter: str | None,
+    trigger: str | None,
+    config_path: Path | None,
+    **planner_values: Any,
+) -> None:
+    """Plan a search mission for TARGET over the geofence of PLAN."""
+    from lmpath.pipeline import run_plan, write_outputs
+
+    params = load_params(config_path)
+    params = params.replace("survey", altitude_m=altitude_m, speed_m_s=speed_m_s, camera=camera)
+    params = params.replace(
+        "labels",
+        override=split_labels(labels_text),
+        llm=llm,
+        model=llm_model,
+        base_url=base_url or env("OPENAI_BASE_URL"),
+    )
+    params = params.replace("prior", segmenter=segmenter)
+    params = params.replace("mission", trigger=trigger)
+    params = apply_planner_options(params, planner_values)
+    outcome = run_plan(
+        plan_path,
+        target,
+        params,
+        imagery=imagery,
+        prior=prior_path,
+        launch_lonlat=parse_lat_lon(launch),
+        services=_services(params),
+    )
+    paths = write_outputs(outcome, out_dir, input_plan=plan_path)
+    _report_done(outcome, paths)
+
+
+def _report_done(outcome: Any, paths: dict[str, Path]) -> None:
+    r = outcome.route
+    click.echo(
+        f"{r.planner}: {len(r.order)} of {len(outcome.waypoints)} waypoints, path {r.path_length_m:.0f} m, "
+        f"expected time to find {r.expected_time_s:.0f} s"
+        + (f" (gap {100 * r.gap:.2f} %)" if r.gap is not None else "")
+    )
+    for w in outcome.warnings:
+        click.echo(f"warning: {w}", err=True)
+    click.echo(
+        f"outputs in {paths['mission'].parent}/: " + ", ".join(p.name for p in paths.values())
+    )
+
+
+@cli.command("demo")
+@click.option(
+    "--out",
+    "out_dir",
+    default="demo-out",
+    show_default=True,
+    type=click.Path(file_okay=False, path_type=Path),
+)
+@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the synthetic town.")
+@click.option(
+    "--layout", default="grid", show_default=True, help="Town layout (grid, suburb, industrial)."
+)
+@click.option("--target", default="car", show_default=True)
+@planner_options
+@config_option
+def demo_cmd(
+    out_dir: Path,
+    seed: int,
+    layout: str,
+    target: str,
+    config_path: Path | None,
+    **planner_values: Any,
+) -> None:
+    """Plan a search over the embedded synthetic town (no network, no downloads)."""
+    from lmpath.demo import make_town, write_town
+    from lmpath.pipeline import run_plan, write_outputs
+
+    params = load_params(config_path)
+    params = apply_planner_options(params, planner_values)
+    town = make_town(seed, layout=layout)
+    scene = write_town(town, out_dir / "scene")
+    outcome = run_plan(
+        scene["plan"], target, params, imagery=str(scene["image"]), services=_services(params)
+    )
+    paths = write_outputs(outcome, out_dir, input_plan=scene["plan"])
+    _report_done(outcome, paths)
+    click.echo(f"scene (image, classes, cars, plan) in {out_dir / 'scene'}/")
+    log.debug("summary: %s", json.dumps(outcome.stage_seconds))

@@ -106,8 +106,11 @@ def waypoint_lattice(
 
 
 def _pull_inside(piece: BaseGeometry, centre: BaseGeometry) -> np.ndarray:
-    """The point of ``piece`` nearest ``centre``, moved up to INSET_M inside it."""
+    """The point of ``piece`` nearest ``centre``, moved INSET_M inside it (or any interior point of
+    a sliver thinner than that)."""
     inner = piece.buffer(-INSET_M)
-    target = inner if not inner.is_empty else piece
-    _, near = nearest_points(centre, target)
+    if inner.is_empty:
+        inside = piece.point_on_surface()
+        return np.array([inside.x, inside.y])
+    _, near = nearest_points(centre, inner)
     return np.array([near.x, near.y])

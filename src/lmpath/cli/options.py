@@ -1,0 +1,115 @@
+"""Options shared by several commands, and the mapping from CLI values onto :class:`Params`."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any, TypeVar
+
+import click
+
+from lmpath.errors import ConfigError
+from lmpath.params import Params
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+def config_option(f: F) -> F:
+    """``--config PARAMS.toml``."""
+    return click.option(
+        "--config",
+        "config_path",
+        type=click.Path(dir_okay=False, path_type=Path),
+        default=None,
+        help="TOML file with settings (one table per stage); options given here override it.",
+    )(f)
+
+
+def planner_options(f: F) -> F:
+    """The planner and travel-model options of issue 3."""
+    opts = [
+        click.option(
+            "--planner",
+            default=None,
+            help="min-time (default), greedy, paper-ilp, threshold, "
+            "budget, lawnmower, coverage-tsp.",
+        ),
+        click.option(
+            "--time-limit", "time_limit_s", type=float, default=None, help="Solver time limit (s)."
+        ),
+        click.option(
+            "--seed", type=int, default=None, help="Random seed (same seed, same mission)."
+        ),
+        click.option(
+            "--threshold", type=float, default=None, help="threshold planner: drop p_i < RHO."
+        ),
+        click.option(
+            "--keep-mass",
+            type=float,
+            default=None,
+            help="threshold planner: keep the fewest waypoints holding this probability mass.",
+        ),
+        click.option(
+            "--budget-m", type=float, default=None, help="budget planner: distance budget (m)."
+        ),
+        click.option(
+            "--budget-s", type=float, default=None, help="budget planner: flight-time budget (s)."
+        ),
+        click.option(
+            "--dwell-s", type=float, default=None, help="Hover time at each search waypoint (s)."
+        ),
+    ]
+    for opt in reversed(opts):
+        f = opt(f)
+    return f
+
+
+def load_params(config_path: Path | None) -> Params:
+    """Params from ``--config`` or the defaults."""
+    return Params() if config_path is None else Params.from_toml(config_path)
+
+
+def apply_planner_options(params: Params, values: dict[str, Any]) -> Params:
+    """Overlay the :func:`planner_options` values onto ``params``."""
+    keys = (
+        "planner",
+        "time_limit_s",
+        "seed",
+        "threshold",
+        "keep_mass",
+        "budget_m",
+        "budget_s",
+        "dwell_s",
+    )
+    changes = {("name" if k == "planner" else k): values.get(k) for k in keys}
+    return params.replace("planner", **changes)
+
+
+def parse_lat_lon(text: str | None) -> tuple[float, float] | None:
+    """``"LAT,LON"`` -> (lon, lat)."""
+    if text is None:
+        return None
+    try:
+        lat_s, lon_s = text.split(",")
+        lat, lon = float(lat_s), float(lon_s)
+    except ValueError:
+        raise ConfigError(f"--launch must be LAT,LON in degrees, got {text!r}") from None
+    if not (-90 <= lat <= 90 and -180 <= lon <= 180):
+        raise ConfigError(f"--launch out of range: {text!r}")
+    return lon, lat
+
+
+def split_labels(text: str | None) -> tuple[str, ...] | None:
+    """``"parking lot, road"`` -> ("parking lot", "road")."""
+    if text is None:
+        return None
+    labels = tuple(s.strip() for s in text.split(",") if s.strip())
+    if not labels:
+        raise ConfigError("--labels is empty")
+    return labels
+
+
+def env(name: str) -> str | None:
+    """An environment variable, None when unset or empty (only the CLI reads the environment)."""
+    return os.environ.get(name) or None

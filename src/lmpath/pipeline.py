@@ -1,0 +1,399 @@
+"""The one module that knows the order of the stages.
+
+plan -> searchable area -> imagery -> labels -> prior (segmentation + fusion) -> heatmap ->
+waypoints (lattice + Voronoi probabilities) -> route -> mission. ``--prior HEATMAP.tif`` skips
+imagery, labels and segmentation and plans on a given probability raster.
+
+Stages talk only through the value types of :mod:`lmpath.types` and the public function of each
+stage package; clients (HTTP, LLM, models) come in through :class:`Services`.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+import shapely
+
+from lmpath import __version__
+from lmpath.errors import ConfigError
+from lmpath.geo.area import build_search_area
+from lmpath.geo.rasterize import area_mask
+from lmpath.mission import build_mission, read_plan, write_plan
+from lmpath.mission.model import PlanFile
+from lmpath.params import Params
+from lmpath.progress import ProgressFactory
+from lmpath.raster_io import read_geotiff, write_geotiff
+from lmpath.types import GeoRaster, LabelSet, Route, SearchArea, Waypoints
+from lmpath.waypoints import Footprint, cell_probabilities, footprint, get_camera, waypoint_lattice
+
+if TYPE_CHECKING:
+    import httpx
+
+    from lmpath.planning import PlanningProblem
+
+log = logging.getLogger("lmpath")
+
+
+@dataclass(frozen=True)
+class Services:
+    """Injected clients and credentials (the CLI builds these; tests pass loopback clients)."""
+
+    http: httpx.Client | None = None
+    llm_http: httpx.Client | None = None
+    llm_api_key: str | None = None
+    tile_token: str | None = None
+    progress: ProgressFactory | None = None
+
+
+@dataclass(frozen=True, eq=False)
+class PlanOutcome:
+    """Everything one planning run produced, in memory."""
+
+    plan: PlanFile
+    area: SearchArea
+    heatmap: GeoRaster
+    mask: np.ndarray
+    footprint: Footprint
+    waypoints: Waypoints
+    problem: PlanningProblem
+    route: Route
+    mission: dict[str, Any]
+    params: Params
+    target: str
+    image: GeoRaster | None = None
+    labels: LabelSet | None = None
+    attribution: str | None = None
+    imagery_source: str | None = None
+    prior_info: dict[str, Any] = field(default_factory=dict)
+    warnings: tuple[str, ...] = ()
+    stage_seconds: dict[str, float] = field(default_factory=dict)
+
+
+class _Timer:
+    def __init__(self) -> None:
+        self.seconds: dict[str, float] = {}
+
+    @contextmanager
+    def stage(self, name: str) -> Iterator[None]:
+        t0 = time.perf_counter()
+        log.info("stage %s ...", name)
+        try:
+            yield
+        finally:
+            self.seconds[name] = round(time.perf_counter() - t0, 3)
+
+
+def fence_bounds_lonlat(area: SearchArea) -> tuple[float, float, float, float]:
+    """(min lon, min lat, max lon, max lat) of the fence."""
+    ring = np.asarray(shapely.get_coordinates(area.fence))
+    ll = area.frame.to_wgs84(ring)
+    return (
+        float(ll[:, 0].min()),
+        float(ll[:, 1].min()),
+        float(ll[:, 0].max()),
+        float(ll[:, 1].max()),
+    )
+
+
+def to_local_grid(raster: GeoRaster, area: SearchArea) -> GeoRaster:
+    """``raster`` in the area's local frame (warped only when its CRS differs)."""
+    if raster.crs == area.frame.crs:
+        return raster
+    from lmpath.imagery import reproject_raster
+
+    return reproject_raster(raster, area.frame.crs)
+
+
+def normalise_heatmap(heat: GeoRaster, mask: np.ndarray) -> tuple[GeoRaster, list[str]]:
+    """Zero outside ``mask``, rescale to sum 1 over it; uniform (with a warning) when it holds no mass."""
+    warnings: list[str] = []
+    data = np.where(mask, np.nan_to_num(np.asarray(heat.data, dtype=np.float32), nan=0.0), 0.0)
+    data = np.clip(data, 0.0, None).astype(np.float32)
+    total = float(data.sum(dtype=np.float64))
+    if total <= 0:
+        warnings.append(
+            "the prior holds no probability inside the searchable area: using a uniform prior"
+        )
+        data = mask.astype(np.float32)
+        total = float(data.sum())
+    return heat.with_data((data / total).astype(np.float32)), warnings
+
+
+def _prior_from_file(path: Path, area: SearchArea) -> tuple[GeoRaster, np.ndarray, list[str]]:
+    raw = read_geotiff(path)
+    if raw.data.ndim != 2:
+        raise ConfigError(
+            f"a prior heatmap must have one band, found {raw.data.shape[2]}", path=path
+        )
+    heat = to_local_grid(raw.with_data(raw.data.astype(np.float32)), area)
+    mask = area_mask(heat, area.area)
+    warnings = []
+    if heat.valid is not None:
+        mask &= heat.valid
+    covered = mask.sum() * heat.pixel_area / area.area.area
+    if covered < 0.99:
+        warnings.append(
+            f"the prior raster covers only {100 * covered:.1f} % of the searchable area"
+        )
+    heat, more = normalise_heatmap(heat, mask)
+    return heat, mask, warnings + more
+
+
+def _image_prior(
+    source: str, target: str, area: SearchArea, params: Params, services: Services, timer: _Timer
+) -> dict[str, Any]:
+    from lmpath.imagery import load_imagery
+    from lmpath.labels import get_labels
+    from lmpath.prior import build_prior
+
+    with timer.stage("imagery"):
+        imagery = load_imagery(
+            source,
+            fence_bounds_lonlat(area),
+            params.imagery,
+            client=services.http,
+            token=services.tile_token,
+            progress=services.progress,
+        )
+        image = to_local_grid(imagery.raster, area)
+    with timer.stage("labels"):
+        labels = get_labels(
+            target, params.labels, client=services.llm_http, api_key=services.llm_api_key
+        )
+    with timer.stage("prior"):
+        mask = area_mask(image, area.area)
+        if image.valid is not None:
+            mask &= image.valid
+        prior = build_prior(image, labels, params.prior, mask=mask, progress=services.progress)
+        heat, warn = normalise_heatmap(prior.heatmap, mask)
+    info = {
+        "segmenter": params.prior.segmenter,
+        "fusion": params.prior.fusion,
+        "window_m": params.prior.window_m,
+        "overlap": params.prior.overlap,
+        "n_windows": prior.n_windows,
+        "unsupported_labels": list(prior.unsupported),
+        "weights_used": dict(prior.weights_used),
+    }
+    return {
+        "image": image,
+        "labels": labels,
+        "heatmap": heat,
+        "mask": mask,
+        "warnings": [*prior.warnings, *warn],
+        "attribution": imagery.attribution,
+        "imagery_source": imagery.source,
+        "prior_info": info,
+    }
+
+
+def run_plan(
+    plan: str | Path | PlanFile,
+    target: str,
+    params: Params,
+    *,
+    imagery: str | None = None,
+    prior: str | Path | None = None,
+    launch_lonlat: tuple[float, float] | None = None,
+    services: Services | None = None,
+) -> PlanOutcome:
+    """Plan a search mission for ``target`` over ``plan``'s fence.
+
+    Parameters
+    ----------
+    plan
+        A ``.plan`` path or an already parsed :class:`PlanFile`.
+    target
+        The target word, e.g. ``"car"``.
+    params
+        All stage settings.
+    imagery
+        A local raster path, a tile provider name or an XYZ URL template.
+    prior
+        A probability GeoTIFF; skips imagery, labels and segmentation.
+    launch_lonlat
+        Override of the plan's home position (lon, lat).
+    services
+        Injected clients and credentials.
+    """
+    services = services or Services()
+    if (imagery is None) == (prior is None):
+        raise ConfigError(
+            "give exactly one of --imagery (a raster, provider or URL) or --prior HEATMAP.tif"
+        )
+    timer = _Timer()
+    with timer.stage("plan"):
+        plan_file = plan if isinstance(plan, PlanFile) else read_plan(plan)
+        area = build_search_area(
+            plan_file, launch_lonlat=None if launch_lonlat is None else np.asarray(launch_lonlat)
+        )
+    extra: dict[str, Any]
+    if prior is not None:
+        with timer.stage("prior"):
+            heat, mask, warnings = _prior_from_file(Path(prior), area)
+        extra = {
+            "heatmap": heat,
+            "mask": mask,
+            "warnings": warnings,
+            "prior_info": {"source": str(prior)},
+        }
+    else:
+        assert imagery is not None
+        extra = _image_prior(imagery, target, area, params, services, timer)
+    with timer.stage("waypoints"):
+        fp = footprint(
+            get_camera(params.survey.camera),
+            altitude_m=params.survey.altitude_m,
+            front_overlap=params.survey.front_overlap,
+            side_overlap=params.survey.side_overlap,
+        )
+        xy = waypoint_lattice(area.area, along_m=fp.trigger_distance_m, across_m=fp.line_spacing_m)
+        waypoints = cell_probabilities(
+            xy, extra["heatmap"], extra["mask"], weighting=params.survey.cell_weighting
+        )
+    with timer.stage("route"):
+        from lmpath.planning import build_problem, plan_route
+
+        problem = build_problem(
+            waypoints,
+            area,
+            params.planner,
+            speed_m_s=params.survey.speed_m_s,
+            line_spacing_m=fp.line_spacing_m,
+            footprint_m=(fp.side_m, fp.front_m),
+        )
+        route = plan_route(problem, params.planner, progress=services.progress)
+    with timer.stage("mission"):
+        mission = build_mission(
+            plan_file,
+            area.frame.to_wgs84(route.path_xy),
+            route.path_is_waypoint,
+            altitude_m=params.survey.altitude_m,
+            speed_m_s=params.survey.speed_m_s,
+            trigger=params.mission.trigger,
+            photo_dwell_s=params.planner.dwell_s,
+            trigger_distance_m=fp.trigger_distance_m,
+        )
+    return PlanOutcome(
+        plan=plan_file,
+        area=area,
+        footprint=fp,
+        waypoints=waypoints,
+        problem=problem,
+        route=route,
+        mission=mission,
+        params=params,
+        target=target,
+        image=extra.get("image"),
+        labels=extra.get("labels"),
+        heatmap=extra["heatmap"],
+        mask=extra["mask"],
+        attribution=extra.get("attribution"),
+        imagery_source=extra.get("imagery_source"),
+        prior_info=extra.get("prior_info", {}),
+        warnings=tuple(extra["warnings"]),
+        stage_seconds=timer.seconds,
+    )
+
+
+def summary(outcome: PlanOutcome) -> dict[str, Any]:
+    """The ``summary.json`` record of a run."""
+    r, fp, p = outcome.route, outcome.footprint, outcome.params
+    labels = outcome.labels
+
+    def num(x: float | None) -> float | None:
+        return None if x is None or not np.isfinite(x) else round(float(x), 6)
+
+    return {
+        "lmpath_version": __version__,
+        "target": outcome.target,
+        "labels": []
+        if labels is None
+        else [
+            {"label": lab.label, "weight": lab.weight, "rationale": lab.rationale}
+            for lab in labels.labels
+        ],
+        "label_source": None if labels is None else labels.source,
+        "n_waypoints": len(outcome.waypoints),
+        "n_waypoints_visited": len(r.order),
+        "planner": r.planner,
+        "expected_time_to_find_s": num(r.expected_time_s),
+        "probability_covered": num(
+            float(outcome.waypoints.p[r.order].sum()) if len(r.order) else 0.0
+        ),
+        "path_length_m": num(r.path_length_m),
+        "flight_time_s": num(_flight_time(r, outcome)),
+        "objective": num(r.objective),
+        "bound": num(r.bound),
+        "gap": num(r.gap),
+        "solver_seconds": num(r.solver_seconds),
+        "seed": p.planner.seed,
+        "time_limit_s": p.planner.time_limit_s,
+        "camera": {
+            "name": p.survey.camera,
+            "altitude_m": fp.altitude_m,
+            "gsd_cm": round(fp.gsd_cm, 4),
+            "footprint_m": [round(fp.side_m, 3), round(fp.front_m, 3)],
+            "line_spacing_m": round(fp.line_spacing_m, 3),
+            "trigger_distance_m": round(fp.trigger_distance_m, 3),
+        },
+        "speed_m_s": p.survey.speed_m_s,
+        "dwell_s": p.planner.dwell_s,
+        "cell_weighting": p.survey.cell_weighting,
+        "crs": outcome.area.frame.crs,
+        "searchable_area_m2": round(float(outcome.area.area.area), 1),
+        "imagery": {"source": outcome.imagery_source, "attribution": outcome.attribution},
+        "prior": outcome.prior_info,
+        "warnings": list(outcome.warnings),
+        "stage_seconds": outcome.stage_seconds,
+    }
+
+
+def _flight_time(route: Route, outcome: PlanOutcome) -> float:
+    n_photo = int(route.path_is_waypoint.sum())
+    return (
+        route.path_length_m / outcome.params.survey.speed_m_s
+        + n_photo * outcome.params.planner.dwell_s
+    )
+
+
+def write_outputs(
+    outcome: PlanOutcome, out_dir: str | Path, *, input_plan: str | Path | None = None
+) -> dict[str, Path]:
+    """Write the mission and its layers into ``out_dir``; returns name -> path."""
+    from lmpath.outputs import route_geojson, waypoints_geojson, write_geojson
+    from lmpath.report import write_overview
+
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    frame = outcome.area.frame
+    paths = {
+        "mission": write_plan(out / "mission.plan", outcome.mission, input_path=input_plan),
+        "heatmap": write_geotiff(out / "heatmap.tif", outcome.heatmap),
+        "waypoints": write_geojson(
+            out / "waypoints.geojson", waypoints_geojson(outcome.waypoints, frame, outcome.route)
+        ),
+        "route": write_geojson(out / "route.geojson", route_geojson(outcome.route, frame)),
+        "overview": write_overview(
+            out / "overview.png",
+            area=outcome.area,
+            heatmap=outcome.heatmap,
+            image=outcome.image,
+            waypoints=outcome.waypoints,
+            route=outcome.route,
+            title=f"lmpath: {outcome.target!r}, planner {outcome.route.planner}",
+        ),
+    }
+    outcome.stage_seconds["outputs"] = round(time.perf_counter() - t0, 3)
+    from lmpath.atomic import write_json
+
+    paths["summary"] = write_json(out / "summary.json", summary(outcome))
+    return paths

@@ -1,0 +1,119 @@
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from lmpath.cli import main
+from tests.scenes import field_plan, write_field
+
+
+def _run(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
+    with pytest.raises(SystemExit) as exc:
+        main(args)
+    out = capsys.readouterr()
+    return int(exc.value.code or 0), out.out, out.err
+
+
+def test_plan_with_prior(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    plan, heat = write_field(tmp_path)
+    try:
+        main(
+            [
+                "plan",
+                str(plan),
+                "--target",
+                "car",
+                "--prior",
+                str(heat),
+                "--planner",
+                "greedy",
+                "--altitude",
+                "30",
+                "--out",
+                str(tmp_path / "out"),
+            ]
+        )
+    except SystemExit as exc:  # pragma: no cover - a failure shows the message
+        pytest.fail(f"exit {exc.code}: {capsys.readouterr().err}")
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert s["planner"] == "greedy" and s["camera"]["altitude_m"] == 30
+    assert "expected time to find" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("content", "needle"),
+    [
+        ("{not json", "JSON"),
+        (json.dumps({"fileType": "Mission"}), "fileType"),
+        (
+            json.dumps({**field_plan(), "geoFence": {"version": 2, "polygons": [], "circles": []}}),
+            "inclusion",
+        ),
+        (json.dumps(field_plan(launch=(500.0, 500.0))), "outside"),
+        (json.dumps(field_plan(launch=(145.0, 105.0))), "no-fly"),
+    ],
+)
+def test_user_errors_are_one_line_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], content: str, needle: str
+) -> None:
+    plan = tmp_path / "bad.plan"
+    plan.write_text(content)
+    _, heat = write_field(tmp_path)
+    code, _, err = _run(
+        ["plan", str(plan), "--target", "car", "--prior", str(heat), "--out", str(tmp_path / "o")],
+        capsys,
+    )
+    assert code == 2
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and needle in lines[0] and "bad.plan" in lines[0], err
+
+
+def test_bad_option_values(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    plan, heat = write_field(tmp_path)
+    base = [
+        "plan",
+        str(plan),
+        "--target",
+        "car",
+        "--prior",
+        str(heat),
+        "--out",
+        str(tmp_path / "o"),
+    ]
+    for extra, needle in (
+        (["--planner", "nope"], "choose one of"),
+        (["--altitude", "-5"], "altitude"),
+        (["--camera", "potato"], "camera"),
+        (["--launch", "x"], "LAT,LON"),
+    ):
+        code, _, err = _run(base + extra, capsys)
+        assert code == 2 and needle in err and len(err.strip().splitlines()) == 1, err
+
+
+def test_console_script_exit_code(tmp_path: Path) -> None:
+    bad = tmp_path / "x.plan"
+    bad.write_text("[]")
+    proc = subprocess.run(
+        [
+            sys.executable,
+            "-c",
+            "from lmpath.cli import main; main()",
+            "plan",
+            str(bad),
+            "--target",
+            "car",
+            "--prior",
+            str(bad),
+            "--out",
+            str(tmp_path / "o"),
+        ],
+        capture_output=True,
+        text=True,
+        check=False,
+    )
+    assert proc.returncode == 2 and "Traceback" not in proc.stderr
+    assert len(proc.stderr.strip().splitlines()) == 1

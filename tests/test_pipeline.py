@@ -1,0 +1,94 @@
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import rasterio
+import shapely
+
+from lmpath.errors import ConfigError, PlanFileError
+from lmpath.params import Params
+from lmpath.pipeline import run_plan, write_outputs
+from tests.scenes import write_field
+
+
+def test_prior_file_run_writes_the_contract(tmp_path: Path) -> None:
+    plan, heat = write_field(tmp_path)
+    params = Params().replace("survey", altitude_m=30.0).replace("planner", name="greedy")
+    outcome = run_plan(plan, "car", params, prior=heat)
+    paths = write_outputs(outcome, tmp_path / "out", input_plan=plan)
+    assert {p.name for p in paths.values()} == {
+        "mission.plan",
+        "heatmap.tif",
+        "waypoints.geojson",
+        "route.geojson",
+        "overview.png",
+        "summary.json",
+    }
+    with rasterio.open(paths["heatmap"]) as ds:
+        h = ds.read(1)
+        assert ds.dtypes[0] == "float32" and ds.crs is not None
+    assert h.sum() == pytest.approx(1.0, abs=1e-4)
+    # No mass inside the no-fly zones or outside the fence.
+    area = outcome.area
+    assert h.shape == outcome.mask.shape and not h[~outcome.mask].any()
+    assert (
+        h[95, 145] == 0 and h[0, 0] == 0 and h[20, 250] > 0
+    )  # no-fly box, outside fence, hot corner
+    wp = json.loads(paths["waypoints"].read_text())
+    ps = np.array([f["properties"]["p"] for f in wp["features"]])
+    assert ps.sum() == pytest.approx(1.0) and len(ps) == outcome.waypoints.xy.shape[0]
+    xy = outcome.waypoints.xy
+    assert shapely.contains_xy(area.area, xy[:, 0], xy[:, 1]).all()
+    # The north-east corner holds the mass: its waypoints must carry most of p.
+    ne = (xy[:, 0] > area.launch_xy[0] + 180) & (xy[:, 1] > area.launch_xy[1] + 110)
+    assert ps[ne].sum() > 0.6
+    route = json.loads(paths["route"].read_text())
+    coords = route["features"][0]["geometry"]["coordinates"]
+    launch_ll = outcome.area.frame.to_wgs84(area.launch_xy.reshape(1, 2))[0]
+    assert coords[0] == pytest.approx(list(launch_ll), abs=1e-7)
+    s = json.loads(paths["summary"].read_text())
+    for key in (
+        "target",
+        "labels",
+        "n_waypoints",
+        "planner",
+        "expected_time_to_find_s",
+        "path_length_m",
+        "stage_seconds",
+        "objective",
+        "bound",
+        "gap",
+        "solver_seconds",
+    ):
+        assert key in s, key
+    assert s["planner"] == "greedy" and s["n_waypoints"] == len(ps) and s["labels"] == []
+    mission = json.loads(paths["mission"].read_text())
+    assert mission["fileType"] == "Plan" and mission["mission"]["items"][-1]["command"] == 20
+
+
+def test_same_seed_same_mission(tmp_path: Path) -> None:
+    plan, heat = write_field(tmp_path)
+    params = Params().replace("survey", altitude_m=30.0)
+    a = run_plan(plan, "car", params, prior=heat)
+    b = run_plan(plan, "car", params, prior=heat)
+    np.testing.assert_array_equal(a.route.order, b.route.order)
+    assert a.mission == b.mission
+
+
+def test_needs_exactly_one_source(tmp_path: Path) -> None:
+    plan, heat = write_field(tmp_path)
+    with pytest.raises(ConfigError, match="exactly one"):
+        run_plan(plan, "car", Params())
+    with pytest.raises(ConfigError, match="exactly one"):
+        run_plan(plan, "car", Params(), imagery="x.tif", prior=heat)
+
+
+def test_never_overwrites_input(tmp_path: Path) -> None:
+    plan, heat = write_field(tmp_path)
+    outcome = run_plan(plan, "car", Params().replace("planner", name="greedy"), prior=heat)
+    plan.rename(tmp_path / "mission.plan")
+    with pytest.raises(PlanFileError):
+        write_outputs(outcome, tmp_path, input_plan=tmp_path / "mission.plan")
