@@ -9,7 +9,7 @@ from lmpath.demo import Town, make_town
 SMALL = (400.0, 300.0)
 
 
-@pytest.fixture(scope="session", params=["grid"])
+@pytest.fixture(scope="session", params=["grid", "suburb", "industrial"])
 def town(request: pytest.FixtureRequest) -> Town:
     """One small town per layout, seed 7."""
     return make_town(7, layout=request.param, size_m=SMALL)
