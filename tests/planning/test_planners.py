@@ -6,6 +6,9 @@ import pytest
 from lmpath.errors import ConfigError, PlanningError
 from lmpath.params import PlannerParams
 from lmpath.planning import PlanningProblem, check_route, plan_route, planners
+from lmpath.types import SearchArea
+
+from .conftest import problem_for
 
 HEURISTIC = ("min-time", "greedy", "coverage-tsp")
 
@@ -65,10 +68,12 @@ def test_exact_planners_fail_loudly_when_absent(square_problem: PlanningProblem)
         pytest.skip("the exact solvers are installed")
 
 
-def test_same_seed_same_route(square_problem: PlanningProblem) -> None:
-    a = plan_route(square_problem, PlannerParams(name="min-time", seed=3, time_limit_s=30))
-    b = plan_route(square_problem, PlannerParams(name="min-time", seed=3, time_limit_s=30))
+def test_same_seed_same_route(square_area: SearchArea) -> None:
+    problem = problem_for(square_area, step=60.0)
+    a = plan_route(problem, PlannerParams(name="min-time", seed=3, time_limit_s=60))
+    b = plan_route(problem, PlannerParams(name="min-time", seed=3, time_limit_s=60))
     assert a.order.tolist() == b.order.tolist()
+    assert a.expected_time_s == b.expected_time_s
 
 
 def test_checker_catches_a_broken_route(square_problem: PlanningProblem) -> None:
@@ -90,3 +95,44 @@ def test_checker_catches_a_broken_route(square_problem: PlanningProblem) -> None
         check_route(straight, square_problem)
     with pytest.raises(PlanningError, match="budget"):
         check_route(route, square_problem, budget_m=route.path_length_m / 2)
+
+
+@pytest.mark.parametrize("fixture", ["square_problem", "l_problem"])
+def test_budget_planner_respects_the_distance_budget(
+    fixture: str, request: pytest.FixtureRequest
+) -> None:
+    problem: PlanningProblem = request.getfixturevalue(fixture)
+    full = plan_route(problem, PlannerParams(name="coverage-tsp"))
+    budget = full.path_length_m / 2
+    route = plan_route(problem, PlannerParams(name="budget", budget_m=budget, time_limit_s=2))
+    check_route(route, problem, budget_m=budget)
+    mass = problem.waypoints.p[route.order].sum()
+    assert 0.3 < mass < 1.0
+    assert route.objective == pytest.approx(mass)
+
+
+def test_budget_planner_respects_a_time_budget(square_problem: PlanningProblem) -> None:
+    route = plan_route(square_problem, PlannerParams(name="budget", budget_s=60.0, time_limit_s=2))
+    check_route(route, square_problem)
+    seq = np.r_[0, route.order + 1, 0]
+    assert square_problem.time_s[seq[:-1], seq[1:]].sum() <= 60.0
+    assert len(route.order) > 0
+
+
+def test_budget_planner_needs_a_budget(square_problem: PlanningProblem) -> None:
+    with pytest.raises(ConfigError, match="budget_m"):
+        plan_route(square_problem, PlannerParams(name="budget"))
+
+
+@pytest.mark.parametrize("fixture", ["square_problem", "l_problem"])
+def test_lawnmower_covers_the_area_and_passes_the_checker(
+    fixture: str, request: pytest.FixtureRequest
+) -> None:
+    problem: PlanningProblem = request.getfixturevalue(fixture)
+    route = plan_route(problem, PlannerParams(name="lawnmower"))
+    check_route(route, problem)
+    assert route.path_is_waypoint.sum() > 0
+    covered = np.isfinite(route.visit_times_s).mean()
+    assert covered > 0.9
+    mt = plan_route(problem, PlannerParams(name="min-time", time_limit_s=2))
+    assert mt.expected_time_s < route.expected_time_s

@@ -9,6 +9,8 @@ import numpy as np
 
 from lmpath.errors import ConfigError
 from lmpath.params import PlannerParams
+from lmpath.planning.lawnmower import lawnmower_route
+from lmpath.planning.orienteering import solve_orienteering
 from lmpath.planning.problem import PlanningProblem
 from lmpath.planning.route import best_direction, route_from_order
 from lmpath.planning.solve import exact_module, solve_min_latency
@@ -119,6 +121,87 @@ def threshold_selection(p: np.ndarray, rho: float | None, keep_mass: float | Non
     return keep
 
 
+class BudgetPlanner:
+    """Most probability within ``budget_m`` or ``budget_s`` (return included), then fastest order.
+
+    PyVRP's prize-collecting solver picks the set (half the time limit); GILS-RVND orders it for
+    the lowest expected time, kept when that order also fits the budget, else the orienteering
+    tour in its better direction is flown.
+    """
+
+    name = "budget"
+
+    def plan(
+        self, problem: PlanningProblem, params: PlannerParams, *, progress: ProgressFactory | None
+    ) -> Route:
+        """Solve the orienteering problem, then reorder the chosen waypoints."""
+        if params.budget_m is None and params.budget_s is None:
+            raise ConfigError(
+                "the budget planner needs budget_m (--budget-m) or budget_s (--budget-s)"
+            )
+        t0 = time.perf_counter()
+        bar = get_progress(progress)(None, "planning (budget)")
+        try:
+            res = solve_orienteering(
+                problem.dist_m,
+                problem.weights,
+                0,
+                max_distance=params.budget_m,
+                durations=problem.time_s,
+                max_duration=params.budget_s,
+                time_limit_s=params.time_limit_s / 2,
+                seed=params.seed,
+            )
+            order = self._reorder(problem, params, res.order, t0)
+        finally:
+            bar.close()
+        return route_from_order(
+            problem,
+            order - 1,
+            self.name,
+            objective=float(problem.weights[order].sum()),
+            solver_seconds=time.perf_counter() - t0,
+        )
+
+    @staticmethod
+    def _reorder(
+        problem: PlanningProblem, params: PlannerParams, chosen: np.ndarray, t0: float
+    ) -> np.ndarray:
+        fallback = best_direction(problem, chosen - 1) + 1
+        if len(chosen) < 3:
+            return fallback
+        sub = np.r_[0, chosen]
+        left = max(params.time_limit_s - (time.perf_counter() - t0), 0.1)
+        lat = solve_min_latency(
+            problem.time_s[np.ix_(sub, sub)],
+            problem.weights[sub],
+            0,
+            method="gils-rvnd",
+            time_limit_s=left,
+            seed=params.seed,
+        )
+        order = sub[lat.order]
+        seq = np.r_[0, order, 0]
+        length = float(np.sum(problem.dist_m[seq[:-1], seq[1:]]))
+        duration = float(np.sum(problem.time_s[seq[:-1], seq[1:]]))
+        fits = (params.budget_m is None or length <= params.budget_m) and (
+            params.budget_s is None or duration <= params.budget_s
+        )
+        return order if fits else fallback
+
+
+class LawnmowerPlanner:
+    """The boustrophedon survey baseline (see :mod:`lmpath.planning.lawnmower`)."""
+
+    name = "lawnmower"
+
+    def plan(
+        self, problem: PlanningProblem, params: PlannerParams, *, progress: ProgressFactory | None
+    ) -> Route:
+        """Survey lines over the area; waypoints count as found when first photographed."""
+        return lawnmower_route(problem, name=self.name)
+
+
 class ExactPlanner(MinLatencyPlanner):
     """``paper-ilp`` or ``exact``: only available where ``lmpath.planning.exact`` is installed."""
 
@@ -131,6 +214,8 @@ planners.register("min-time")(lambda: MinLatencyPlanner("min-time", "auto"))
 planners.register("greedy")(lambda: MinLatencyPlanner("greedy", "greedy"))
 planners.register("coverage-tsp")(lambda: TourPlanner("coverage-tsp"))
 planners.register("threshold")(lambda: ThresholdPlanner("threshold"))
+planners.register("budget")(BudgetPlanner)
+planners.register("lawnmower")(LawnmowerPlanner)
 planners.register("paper-ilp")(lambda: ExactPlanner("paper-ilp", "paper-ilp"))
 planners.register("exact")(lambda: ExactPlanner("exact", "exact"))
 

@@ -57,6 +57,33 @@ def _explicit(fmt: str, values: np.ndarray, n: int, path: Path) -> np.ndarray:
     return d
 
 
+def parse_tsplib(path: str | Path) -> tuple[dict[str, str], dict[str, list[list[str]]]]:
+    """Header (``KEY: value``) and sections (``*_SECTION``, rows of tokens) of a TSPLIB-style file."""
+    p = Path(path)
+    try:
+        lines = p.read_text(encoding="utf-8", errors="replace").splitlines()
+    except OSError as exc:
+        raise ConfigError(f"cannot read: {exc.strerror}", path=p) from None
+    head: dict[str, str] = {}
+    sections: dict[str, list[list[str]]] = {}
+    current: list[list[str]] | None = None
+    for raw in lines:
+        line = raw.strip()
+        if not line or line == "EOF":
+            continue
+        word = line.split(":", 1)[0].strip().upper()
+        if word.endswith("_SECTION"):
+            current = sections.setdefault(word, [])
+            rest = line.split(":", 1)[1].split() if ":" in line else line.split()[1:]
+            if rest:
+                current.append(rest)
+        elif current is None and ":" in line:
+            head[word] = line.split(":", 1)[1].strip()
+        elif current is not None:
+            current.append(line.split())
+    return head, sections
+
+
 def read_tsplib(path: str | Path) -> np.ndarray:
     """The (n, n) distance matrix of a TSPLIB file, rounded as TSPLIB prescribes.
 
@@ -66,34 +93,17 @@ def read_tsplib(path: str | Path) -> np.ndarray:
         An unreadable file, a missing section or an unsupported edge weight type.
     """
     p = Path(path)
-    try:
-        lines = p.read_text(encoding="utf-8", errors="replace").splitlines()
-    except OSError as exc:
-        raise ConfigError(f"cannot read: {exc.strerror}", path=p) from None
-    head: dict[str, str] = {}
-    section, data = "", []
-    for raw in lines:
-        line = raw.strip()
-        if not line or line == "EOF":
-            continue
-        key = line.split(":", 1)[0].strip().upper() if ":" in line else line.upper()
-        if ":" in line and not section:
-            head[key] = line.split(":", 1)[1].strip()
-        elif key in ("NODE_COORD_SECTION", "EDGE_WEIGHT_SECTION", "DISPLAY_DATA_SECTION"):
-            section = key
-        elif section:
-            data.append((section, line))
+    head, sections = parse_tsplib(p)
     try:
         n = int(head["DIMENSION"])
         kind = head["EDGE_WEIGHT_TYPE"].upper()
     except (KeyError, ValueError):
         raise ConfigError("missing or bad DIMENSION / EDGE_WEIGHT_TYPE header", path=p) from None
     if kind == "EXPLICIT":
-        vals = np.array(
-            [float(v) for s, ln in data if s == "EDGE_WEIGHT_SECTION" for v in ln.split()]
-        )
+        rows = sections.get("EDGE_WEIGHT_SECTION", [])
+        vals = np.array([float(v) for r in rows for v in r])
         return _explicit(head.get("EDGE_WEIGHT_FORMAT", "").upper(), vals, n, p)
-    rows = [ln.split() for s, ln in data if s == "NODE_COORD_SECTION"]
+    rows = sections.get("NODE_COORD_SECTION", [])
     if len(rows) < n:
         raise ConfigError(f"NODE_COORD_SECTION has {len(rows)} nodes, DIMENSION says {n}", path=p)
     xy = np.array([[float(r[1]), float(r[2])] for r in rows[:n]])

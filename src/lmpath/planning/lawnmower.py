@@ -1,0 +1,152 @@
+"""The QGC-Survey-style baseline: boustrophedon lines over the area, routed round the no-fly zones.
+
+Lines are ``line_spacing_m`` apart, clipped to the fence shrunk by the safety margin minus the
+buffered no-fly zones, in the orientation (an edge direction of the area's convex hull, or the
+axes) that gives the fewest line pieces, i.e. the fewest turns. Photo points are spread evenly
+along each piece at most one along-track footprint apart; pieces are flown nearest end first,
+alternating direction as a lawnmower does, with transits through the visibility graph. A lattice
+waypoint counts as searched when its centre first falls inside a photo's footprint.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import shapely
+from shapely import affinity
+from shapely.geometry import LineString
+
+from lmpath.errors import PlanningError
+from lmpath.planning.check import path_times
+from lmpath.planning.problem import PlanningProblem
+from lmpath.types import Route
+
+
+def _flyable(problem: PlanningProblem) -> shapely.Geometry:
+    m = problem.safety_margin_m
+    area = problem.area
+    inner = area.fence.buffer(-m) if m > 0 else area.fence
+    if area.no_fly:
+        inner = inner.difference(shapely.union_all([z.buffer(m) for z in area.no_fly]))
+    return inner
+
+
+def _candidate_angles(region: shapely.Geometry) -> np.ndarray:
+    hull = np.asarray(region.convex_hull.exterior.coords)
+    d = np.diff(hull, axis=0)
+    ang = np.degrees(np.arctan2(d[:, 1], d[:, 0])) % 180.0
+    return np.unique(np.round(np.r_[ang, 0.0, 90.0], 6))
+
+
+def _pieces(region: shapely.Geometry, angle: float, spacing: float) -> list[np.ndarray]:
+    """Line pieces (2, 2) at ``angle`` degrees, in sweep order, in the local frame."""
+    rot = affinity.rotate(region, -angle, origin=(0, 0))
+    x0, y0, x1, y1 = rot.bounds
+    out = []
+    n_lines = max(1, int(np.ceil((y1 - y0) / spacing)))
+    first = y0 + ((y1 - y0) - (n_lines - 1) * spacing) / 2
+    for k in range(n_lines):
+        y = first + k * spacing
+        cut = rot.intersection(LineString([(x0 - 1, y), (x1 + 1, y)]))
+        for g in shapely.get_parts(cut):
+            if isinstance(g, LineString) and g.length > 1e-6:
+                c = np.asarray(g.coords)[[0, -1]]
+                c = c[np.argsort(c[:, 0])]
+                back = affinity.rotate(LineString(c), angle, origin=(0, 0))
+                out.append(np.asarray(back.coords))
+    return out
+
+
+def _photos(seg: np.ndarray, front: float) -> np.ndarray:
+    length = float(np.hypot(*(seg[1] - seg[0])))
+    k = max(1, int(np.ceil(length / front)))
+    f = (np.arange(k) + 0.5) / k
+    return seg[0] + f[:, None] * (seg[1] - seg[0])
+
+
+def lawnmower_route(problem: PlanningProblem, *, name: str = "lawnmower") -> Route:
+    """The boustrophedon coverage route of ``problem`` (see the module docstring)."""
+    t0 = time.perf_counter()
+    region = _flyable(problem)
+    if region.is_empty:
+        raise PlanningError("the safety margin leaves no flyable area for survey lines")
+    spacing, (across, along) = problem.line_spacing_m, problem.footprint_m
+    best: tuple[int, float, list[np.ndarray]] | None = None
+    for ang in _candidate_angles(region):
+        pcs = _pieces(region, float(ang), spacing)
+        if pcs and (best is None or len(pcs) < len(best[2])):
+            best = (len(pcs), float(ang), pcs)
+    if best is None:
+        raise PlanningError("no survey line fits inside the flyable area")
+    _, angle, pieces = best
+    pts, flags = _fly(problem, pieces, along)
+    route = Route(
+        planner=name,
+        order=np.empty(0, np.int64),
+        path_xy=pts,
+        path_is_waypoint=flags,
+        visit_times_s=np.full(problem.m, np.inf),
+        expected_time_s=0.0,
+        path_length_m=float(np.sum(np.hypot(*np.diff(pts, axis=0).T))),
+    )
+    times = path_times(route, problem)
+    visit = _coverage_times(problem.waypoints.xy, pts[flags], times[flags], angle, across, along)
+    seen = np.flatnonzero(np.isfinite(visit))
+    order = seen[np.argsort(visit[seen], kind="stable")]
+    expected = float(np.dot(problem.waypoints.p[seen], visit[seen]))
+    return Route(
+        planner=name,
+        order=order,
+        path_xy=pts,
+        path_is_waypoint=flags,
+        visit_times_s=visit,
+        expected_time_s=expected,
+        path_length_m=route.path_length_m,
+        objective=expected,
+        solver_seconds=time.perf_counter() - t0,
+    )
+
+
+def _fly(
+    problem: PlanningProblem, pieces: list[np.ndarray], along: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Path and photo flags: pieces nearest end first, transits through the visibility graph."""
+    launch = problem.area.launch_xy
+    left = list(range(len(pieces)))
+    ends = np.array([[p[0], p[1]] for p in pieces])  # (k, 2 ends, 2)
+    cur = launch
+    pts: list[np.ndarray] = [launch[None]]
+    flags: list[bool] = [False]
+    while left:
+        e = ends[left]
+        d = np.hypot(*(e - cur).transpose(2, 0, 1))
+        k, side = np.unravel_index(int(np.argmin(d)), d.shape)
+        seg = pieces[left.pop(int(k))]
+        seg = seg if side == 0 else seg[::-1]
+        photos = _photos(seg, along)
+        _, corners = problem.graph.path(cur, photos[0])
+        pts += [corners, photos]
+        flags += [False] * len(corners) + [True] * len(photos)
+        cur = photos[-1]
+    _, corners = problem.graph.path(cur, launch)
+    pts += [corners, launch[None]]
+    flags += [False] * len(corners) + [False]
+    return np.vstack(pts), np.array(flags)
+
+
+def _coverage_times(
+    wp: np.ndarray, photos: np.ndarray, times: np.ndarray, angle: float, across: float, along: float
+) -> np.ndarray:
+    """First time each waypoint's centre lies in a photo footprint (``inf`` if never)."""
+    a = np.radians(angle)
+    u = np.array([np.cos(a), np.sin(a)])  # along track
+    v = np.array([-u[1], u[0]])
+    visit = np.full(len(wp), np.inf)
+    step = max(1, 2_000_000 // max(len(photos), 1))
+    for s in range(0, len(wp), step):
+        rel = wp[s : s + step, None, :] - photos[None, :, :]
+        inside = (np.abs(rel @ u) <= along / 2 + 1e-9) & (np.abs(rel @ v) <= across / 2 + 1e-9)
+        t = np.where(inside, times[None, :], np.inf)
+        visit[s : s + step] = t.min(axis=1)
+    return visit
