@@ -68,9 +68,23 @@ class ImageryParams:
     offline: bool = False
     allow_missing: bool = False
     margin_m: float = 20.0
+    tile_size: int | None = None  # None: the provider's (512 for @2x templates, else 256)
+    concurrency: int = 8  # tile requests in flight
+    timeout_s: float = 15.0  # per tile request
+    retries: int = 4  # after the first attempt, on timeouts, 5xx, 429 and undecodable bodies
+    backoff_s: float = 0.5  # first retry wait; doubles each retry, with jitter
 
     def __post_init__(self) -> None:
         _check(self.max_tiles > 0, "imagery", "max_tiles must be positive")
+        _check(
+            self.tile_size in (None, 256, 512),
+            "imagery",
+            f"tile_size must be 256 or 512, got {self.tile_size}",
+        )
+        _check(1 <= self.concurrency <= 64, "imagery", "concurrency must be in [1, 64]")
+        _check(self.timeout_s > 0, "imagery", "timeout_s must be positive")
+        _check(0 <= self.retries <= 20, "imagery", "retries must be in [0, 20]")
+        _check(self.backoff_s >= 0, "imagery", "backoff_s must be >= 0")
         _check(self.gsd_m is None or self.gsd_m > 0, "imagery", "gsd_m must be positive")
         _check(self.zoom is None or 0 <= self.zoom <= 24, "imagery", "zoom must be in [0, 24]")
         _check(self.margin_m >= 0, "imagery", f"margin_m must be >= 0, got {self.margin_m}")

@@ -4,8 +4,19 @@ The pipeline calls :func:`load_imagery` and then :func:`reproject_raster` to bri
 its local metric frame.
 """
 
-from lmpath.imagery.load import load_imagery
+from lmpath.imagery.load import load_imagery, write_mosaic
 from lmpath.imagery.model import Imagery
+from lmpath.imagery.providers import PROVIDERS, TileProvider, provider_for
+from lmpath.imagery.tiles import MosaicSummary
 from lmpath.imagery.warp import reproject_raster
 
-__all__ = ["Imagery", "load_imagery", "reproject_raster"]
+__all__ = [
+    "PROVIDERS",
+    "Imagery",
+    "MosaicSummary",
+    "TileProvider",
+    "load_imagery",
+    "provider_for",
+    "reproject_raster",
+    "write_mosaic",
+]

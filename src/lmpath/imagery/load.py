@@ -2,14 +2,26 @@
 
 from __future__ import annotations
 
+import contextlib
 import logging
+from collections.abc import Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from lmpath.errors import ConfigError
 from lmpath.imagery.local import read_geotiff_window
+from lmpath.imagery.local_tiles import open_local_tiles
 from lmpath.imagery.mercator import pad_bounds_lonlat
 from lmpath.imagery.model import Imagery
+from lmpath.imagery.providers import PROVIDERS, provider_for
+from lmpath.imagery.tiles import (
+    MosaicSummary,
+    TileSet,
+    local_tiles,
+    to_geotiff,
+    to_imagery,
+    web_tiles,
+)
 
 if TYPE_CHECKING:
     import httpx
@@ -18,8 +30,6 @@ if TYPE_CHECKING:
     from lmpath.progress import ProgressFactory
 
 log = logging.getLogger("lmpath")
-
-GEOTIFF_SUFFIXES = (".tif", ".tiff", ".gtiff", ".geotiff")
 
 
 def load_imagery(
@@ -59,12 +69,54 @@ def load_imagery(
     """
     padded = pad_bounds_lonlat(bounds_lonlat, params.margin_m)
     path = Path(source).expanduser()
-    if path.is_file() and path.suffix.lower() in GEOTIFF_SUFFIXES:
-        return read_geotiff_window(path, padded)
     if path.is_file() and path.suffix.lower() != ".mbtiles":
-        # Anything else rasterio can open with a CRS (JPEG2000, VRT, ...) is read the same way.
+        # A GeoTIFF, or anything else rasterio opens with a CRS (JPEG2000, VRT, ...).
         return read_geotiff_window(path, padded)
-    raise ConfigError(
-        f"imagery source {source!r} is not an existing raster file; web tiles and tile folders "
-        "are not wired up yet"
-    )
+    with _open_tiles(source, padded, params, client=client, token=token, progress=progress) as src:
+        return to_imagery(src, progress)
+
+
+def write_mosaic(
+    source: str,
+    bounds_lonlat: tuple[float, float, float, float],
+    params: ImageryParams,
+    out: str | Path,
+    *,
+    client: httpx.Client | None = None,
+    token: str | None = None,
+    progress: ProgressFactory | None = None,
+) -> MosaicSummary:
+    """Write the tile mosaic of ``bounds_lonlat`` (plus ``params.margin_m``) to the GeoTIFF ``out``.
+
+    Like :func:`load_imagery` for tile sources, but the image goes to disk window by window, so a
+    mosaic larger than memory is fine. The file is EPSG:3857, RGB uint8 with an internal nodata
+    mask and the attribution in its ``TIFFTAG_COPYRIGHT`` and ``ATTRIBUTION`` tags.
+    """
+    padded = pad_bounds_lonlat(bounds_lonlat, params.margin_m)
+    with _open_tiles(source, padded, params, client=client, token=token, progress=progress) as src:
+        return to_geotiff(src, out, progress)
+
+
+@contextlib.contextmanager
+def _open_tiles(
+    source: str,
+    padded: tuple[float, float, float, float],
+    params: ImageryParams,
+    *,
+    client: httpx.Client | None,
+    token: str | None,
+    progress: ProgressFactory | None,
+) -> Iterator[TileSet]:
+    path = Path(source).expanduser()
+    if path.is_dir() or (path.is_file() and path.suffix.lower() == ".mbtiles"):
+        with local_tiles(open_local_tiles(path), padded, params) as src:
+            yield src
+        return
+    if "{" not in source and source not in PROVIDERS and ("/" in source or "." in source):
+        raise ConfigError(
+            f"imagery source {source!r} is neither an existing file or folder, nor a tile "
+            f"provider ({', '.join(PROVIDERS.names())}), nor a URL template with {{z}}/{{x}}/{{y}}"
+        )
+    provider = provider_for(source, params.tile_size)
+    with web_tiles(provider, padded, params, client=client, token=token, progress=progress) as src:
+        yield src

@@ -125,7 +125,7 @@ def _read_window(
     mask = ds.dataset_mask(window=inner) > 0
     interp = tuple(ds.colorinterp)
     if interp and interp[0] == ColorInterp.palette:
-        bands = _expand_palette(bands[0], ds.colormap(1))
+        bands = expand_palette(bands[0], ds.colormap(1))
         interp = (ColorInterp.red, ColorInterp.green, ColorInterp.blue, ColorInterp.alpha)
     rgb_in, alpha = to_rgb8(bands, interp)
     rgb = np.zeros((h, w, 3), np.uint8)
@@ -137,7 +137,8 @@ def _read_window(
     return GeoRaster(rgb, transform, ds.crs.to_string(), None if valid.all() else valid)
 
 
-def _expand_palette(index: np.ndarray, cmap: dict[int, tuple[int, ...]]) -> np.ndarray:
+def expand_palette(index: np.ndarray, cmap: dict[int, tuple[int, ...]]) -> np.ndarray:
+    """A paletted band (H, W) to RGBA bands (4, H, W) through its colour map."""
     lut = np.zeros((256, 4), np.uint8)
     for k, v in cmap.items():
         if 0 <= k < 256:

@@ -1,0 +1,63 @@
+from __future__ import annotations
+
+import multiprocessing as mp
+import sqlite3
+from pathlib import Path
+
+import pytest
+
+from lmpath.errors import ImageryError
+from lmpath.imagery.cache import CACHE_FILE, MemoryTileStore, SqliteTileCache
+from lmpath.imagery.mercator import Tile
+
+
+def test_put_get_persist(tmp_path: Path) -> None:
+    c = SqliteTileCache(tmp_path / "cache")
+    t = Tile(12, 2000, 1500)
+    assert c.get("esri", t) is None and not c.has("esri", t)
+    c.put("esri", t, b"abc")
+    c.put("esri", t, b"abcd")  # replaced, not duplicated
+    c.put("other", t, b"x")
+    c.close()
+    again = SqliteTileCache(tmp_path / "cache")
+    assert again.get("esri", t) == b"abcd" and again.has("other", t)
+    assert again.count("esri") == 1 and again.count() == 2
+    mode = sqlite3.connect(tmp_path / "cache" / CACHE_FILE).execute("PRAGMA journal_mode")
+    assert mode.fetchone()[0] == "wal"
+    again.close()
+
+
+def _writer(folder: str, provider: str, n: int) -> None:
+    c = SqliteTileCache(folder)
+    for i in range(n):
+        c.put(provider, Tile(10, i, i), bytes([i % 256]) * 100)
+    c.close()
+
+
+def test_two_processes_write_at_once(tmp_path: Path) -> None:
+    ctx = mp.get_context("spawn")
+    procs = [ctx.Process(target=_writer, args=(str(tmp_path), f"p{k}", 150)) for k in range(2)]
+    for p in procs:
+        p.start()
+    for p in procs:
+        p.join(60)
+    assert [p.exitcode for p in procs] == [0, 0]
+    c = SqliteTileCache(tmp_path)
+    assert c.count("p0") == 150 and c.count("p1") == 150
+    assert c.get("p1", Tile(10, 7, 7)) == bytes([7]) * 100
+    c.close()
+
+
+def test_unusable_folder(tmp_path: Path) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    with pytest.raises(ImageryError, match="cannot open the tile cache"):
+        SqliteTileCache(blocker)
+
+
+def test_memory_store() -> None:
+    m = MemoryTileStore()
+    m.put("a", Tile(1, 1, 1), b"q")
+    assert m.get("a", Tile(1, 1, 1)) == b"q" and m.get("b", Tile(1, 1, 1)) is None
+    m.close()
+    assert not m.has("a", Tile(1, 1, 1))
