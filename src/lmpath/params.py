@@ -35,12 +35,18 @@ class SurveyParams:
     """Camera and flight geometry (QGC CameraCalc semantics)."""
 
     camera: str = "dji-mavic-3e"
-    altitude_m: float = 60.0
+    altitude_m: float = 40.0
     front_overlap: float = 0.0
     side_overlap: float = 0.0
     speed_m_s: float = 10.0
+    cell_weighting: str = "paper"  # "paper": mean density of the Voronoi cell; "mass": its mass
 
     def __post_init__(self) -> None:
+        _check(
+            self.cell_weighting in ("paper", "mass"),
+            "survey",
+            "cell_weighting must be 'paper' or 'mass'",
+        )
         _check(
             0 < self.altitude_m <= 1000,
             "survey",
@@ -101,11 +107,22 @@ class LabelParams:
     override: tuple[str, ...] = ()
     cache_dir: str | None = None
     timeout_s: float = 30.0
+    similarity: str = "auto"  # unseen targets in the offline table: "auto", "embedding", "string"
+    retries: int = 3  # extra attempts on 429, 5xx, timeouts and dropped connections
+    backoff_s: float = 1.0  # first retry delay; doubles each time (a Retry-After header wins)
 
     def __post_init__(self) -> None:
         _check(
             1 <= self.n_labels <= 12, "labels", f"n_labels must be in [1, 12], got {self.n_labels}"
         )
+        _check(self.timeout_s > 0, "labels", f"timeout_s must be positive, got {self.timeout_s}")
+        _check(
+            self.similarity in ("auto", "embedding", "string"),
+            "labels",
+            f"similarity must be 'auto', 'embedding' or 'string', got {self.similarity!r}",
+        )
+        _check(0 <= self.retries <= 10, "labels", f"retries must be in [0, 10], got {self.retries}")
+        _check(self.backoff_s >= 0, "labels", f"backoff_s must be >= 0, got {self.backoff_s}")
 
 
 @dataclass(frozen=True)
@@ -120,9 +137,15 @@ class PriorParams:
     score_threshold: float = 0.3
     mask_threshold: float = 0.5
     workers: int = 1
+    batch_size: int = 4  # windows per model forward pass (learned segmenters)
+    device: str | None = None  # "cuda", "cpu", ...; None: CUDA when present
 
     def __post_init__(self) -> None:
         _check(self.window_m > 0, "prior", "window_m must be positive")
+        for name in ("score_threshold", "mask_threshold"):
+            v = getattr(self, name)
+            _check(0 <= v <= 1, "prior", f"{name} must be in [0, 1], got {v}")
+        _check(self.batch_size >= 1, "prior", "batch_size must be >= 1")
         _check(0 <= self.overlap < 1, "prior", f"overlap must be in [0, 1), got {self.overlap}")
         _check(self.workers >= 1, "prior", "workers must be >= 1")
 
@@ -161,8 +184,9 @@ class PlannerParams:
 class MissionParams:
     """How the mission is written."""
 
-    trigger: str = "photo"  # "photo": capture at each waypoint; "distance": distance trigger
-    photo_dwell_s: float = 1.0
+    # "photo": a capture at each search waypoint, holding [planner] dwell_s there;
+    # "distance": a distance trigger at the camera's trigger distance for the whole route.
+    trigger: str = "photo"
 
     def __post_init__(self) -> None:
         _check(
@@ -170,7 +194,6 @@ class MissionParams:
             "mission",
             "trigger must be 'photo' or 'distance'",
         )
-        _check(self.photo_dwell_s >= 0, "mission", "photo_dwell_s must be >= 0")
 
 
 @dataclass(frozen=True)
