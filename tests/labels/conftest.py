@@ -1,10 +1,13 @@
-"""Fixtures of the label tests: the embedding model, loaded once per session."""
+"""Fixtures of the label tests: the embedding model (once per session) and a loopback LLM server."""
 
 from __future__ import annotations
+
+from collections.abc import Iterator
 
 import pytest
 
 from lmpath.labels.similarity import EmbeddingMatcher
+from tests.labels.llm_server import LLMServer, start
 
 
 @pytest.fixture(scope="session")
@@ -15,3 +18,15 @@ def embedding_matcher() -> EmbeddingMatcher:
     from lmpath.labels.similarity import load_minilm
 
     return EmbeddingMatcher(load_minilm())
+
+
+@pytest.fixture
+def llm_server() -> Iterator[LLMServer]:
+    """A scripted OpenAI-compatible server on a free loopback port, stopped after the test."""
+    state = LLMServer("")
+    httpd = start(state)
+    try:
+        yield state
+    finally:
+        httpd.shutdown()
+        httpd.server_close()

@@ -15,6 +15,7 @@ def test_public_exports() -> None:
     assert set(labels.__all__) == {
         "LabelSource",
         "OfflineSource",
+        "OpenAISource",
         "clean_target",
         "get_labels",
         "label_sources",

@@ -123,7 +123,7 @@ def blend(table: OfflineTable, neighbours: list[Neighbour], n: int) -> tuple[Lab
             acc[lab.label] = acc.get(lab.label, 0.0) + score / total * lab.weight
             why.setdefault(lab.label, f"as for {nb.target}: {lab.rationale}")
     ranked = sorted(acc.items(), key=lambda kv: -kv[1])[:n]
-    return tuple(Label(lab, min(1.0, max(w, 1e-3)), why[lab]) for lab, w in ranked)
+    return tuple(Label(lab, round(min(1.0, max(w, 1e-3)), 3), why[lab]) for lab, w in ranked)
 
 
 class OfflineSource:
