@@ -89,3 +89,22 @@ def test_real_model_ranks_by_meaning(embedding_matcher: EmbeddingMatcher) -> Non
     got = embedding_matcher.nearest("puppy", (("dog", "dog"), ("car", "car"), ("lake", "lake")))
     assert got[0].target == "dog"
     assert got[0].score > got[1].score
+
+
+def test_embedding_runs_on_one_torch_thread_and_restores_the_count() -> None:
+    torch = pytest.importorskip("torch")
+    seen: list[int] = []
+
+    class Recorder(FakeModel):
+        def encode(self, texts: list[str], **kw: object) -> np.ndarray:
+            seen.append(torch.get_num_threads())
+            return super().encode(texts, **kw)
+
+    before = torch.get_num_threads()
+    torch.set_num_threads(2)
+    try:
+        EmbeddingMatcher(Recorder()).nearest("kayak", INDEX)
+        assert seen == [1, 1]
+        assert torch.get_num_threads() == 2
+    finally:
+        torch.set_num_threads(before)

@@ -79,9 +79,9 @@ def get_labels(
     >>> get_labels("car", LabelParams(override=("beach",))).source
     'override'
     """
-    if params.override:
-        return parse_override(params.override, target)
     clean = clean_target(target)
+    if params.override:
+        return parse_override(params.override, clean)
     source = label_sources.create(params.llm, params, client=client, api_key=api_key)
     key = source.cache_key
     if key is not None and params.cache_dir is not None:

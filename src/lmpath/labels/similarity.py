@@ -8,9 +8,11 @@ which knows spelling, not meaning: "minivan" finds "van", but "canoe" does not f
 
 from __future__ import annotations
 
+import contextlib
 import difflib
 import logging
-from collections.abc import Callable, Sequence
+import sys
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from typing import Any, Protocol
@@ -92,6 +94,22 @@ class StringMatcher:
         return _rank(scores, index)
 
 
+@contextlib.contextmanager
+def _one_torch_thread() -> Iterator[None]:
+    """Run torch on one thread for a moment: a few words gain nothing from more, and on a busy
+    CPU extra threads made a query 20x slower (bench/bench_labels.py). Restored afterwards."""
+    torch = sys.modules.get("torch")
+    if torch is None:
+        yield
+        return
+    before = torch.get_num_threads()
+    torch.set_num_threads(1)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
+
+
 class EmbeddingMatcher:
     """Matches by meaning: cosine similarity of sentence embeddings.
 
@@ -111,7 +129,8 @@ class EmbeddingMatcher:
 
     def _embed(self, phrases: Sequence[str]) -> np.ndarray:
         texts = [_TEMPLATE.format(p) for p in phrases]
-        emb = self.model.encode(texts, normalize_embeddings=True, convert_to_numpy=True)
+        with _one_torch_thread():
+            emb = self.model.encode(texts, normalize_embeddings=True, convert_to_numpy=True)
         return np.asarray(emb, dtype=np.float64)
 
     def nearest(self, query: str, index: Sequence[tuple[str, str]]) -> list[Neighbour]:
