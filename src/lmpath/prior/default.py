@@ -7,8 +7,8 @@ pixel features (:mod:`lmpath.prior.features`), then the grey (impervious) surfac
 * water is blue-dominant and smooth; bare soil is warm (red over blue) and moderately saturated;
 * impervious is unsaturated and neither dark shadow nor any of the above. Its parts narrower than
   ``road_width_m`` that are long are roads; wide parts with many edges (stall lines, cars) are parking;
-  wide smooth parts and short compact narrow parts are buildings, as are saturated smooth roofs
-  beside a cast shadow.
+  wide smooth parts and short compact narrow parts are buildings, as are warm areas beside a
+  cast shadow or of terracotta hue (tile roofs).
 
 A panchromatic window (three equal bands) carries no colour: only brightness, texture and shape
 speak, so vegetation, water and bare soil get no mass and roads, parking and buildings are guessed
@@ -47,15 +47,24 @@ def _opening(mask: np.ndarray, radius_px: float) -> np.ndarray:
 
 
 def _colour_scores(f: Features, gsd_m: float) -> dict[SurfaceClass, np.ndarray]:
-    """Soft memberships of the colour-defined classes; ROAD holds the impervious candidate."""
+    """Soft memberships of the colour-defined classes; ROAD holds the impervious candidate.
+
+    Real imagery is far less saturated than a map, and often has a colour cast: the vegetation
+    threshold on ExG rises with the window's median ExG, and water must be smooth and wide.
+    """
     dark = sigmoid(f.value, 0.2, -0.03)
-    water = sigmoid(f.blue, 0.06, 0.015) * sigmoid(f.texture, 0.05, -0.012) * (1 - dark)
-    veg = sigmoid(f.exg, 0.05, 0.015) * (1 - water)
+    exg_ref = min(max(0.05, float(np.median(f.exg)) + 0.02), 0.08)
+    smooth = sigmoid(f.texture, 0.03, -0.008)
+    water = sigmoid(f.blue, 0.06, 0.015) * smooth * (1 - dark)
+    water = water * _opening(
+        water > 0.5, 1.5 / gsd_m
+    )  # no thin water: that is shadow or a roof edge
+    veg = sigmoid(f.exg, exg_ref, 0.015) * (1 - water)
     # Trees: darker than grass, or rough over ~2 m (crowns and their gaps).
     shade = ndi.uniform_filter(f.luma, size=px(2.0, gsd_m), mode="reflect")
     rough = np.maximum(sigmoid(f.texture, 0.09, 0.015), sigmoid(shade, 0.26, -0.03))
     bare = sigmoid(f.warm, 0.09, 0.02) * sigmoid(f.saturation, 0.18, 0.04) * (1 - veg) * (1 - dark)
-    grey = sigmoid(f.saturation, 0.2, -0.04) * (1 - veg) * (1 - water) * (1 - bare) * (1 - dark)
+    grey = sigmoid(f.saturation, 0.22, -0.04) * (1 - veg) * (1 - water) * (1 - bare) * (1 - dark)
     return {
         C.TREES: veg * rough,
         C.GRASS: veg * (1 - rough),
@@ -132,7 +141,12 @@ def _split_impervious(scores: np.ndarray, f: Features, gsd_m: float, road_width_
     bare = scores[C.BARE]
     blabels, bn = ndi.label(bare > 0.5)
     if bn:
-        roofs = _per_component(blabels, _shadow_beside(blabels, bn, shadow, px(2.0, gsd_m)) > 0.2)
+        idx = np.arange(1, bn + 1)
+        beside = _shadow_beside(blabels, bn, shadow, px(2.0, gsd_m)) > 0.2
+        hue = np.asarray(ndi.median(f.hue, blabels, idx))
+        sat = np.asarray(ndi.median(f.saturation, blabels, idx))
+        terracotta = (hue < 27.0) & (sat > 0.3)  # tile roofs; soil is yellower or duller
+        roofs = _per_component(blabels, beside | terracotta)
         scores[C.BUILDING] += np.where(roofs, bare, 0.0)
         scores[C.BARE] = np.where(roofs, 0.0, bare)
 

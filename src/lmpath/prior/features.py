@@ -30,6 +30,8 @@ class Features:
         Visible atmospherically resistant index ``(G - R) / (G + R - B)``, clipped to [-1, 1].
     warm, blue
         Chromatic ``r - b`` (tan soil, tile roofs) and ``b - r`` (water, some roofs).
+    hue
+        HSV hue in degrees [0, 360): terracotta roofs sit near 15-25, tan soil near 30-40.
     texture
         Local standard deviation of luma over ~1.5 m.
     edges
@@ -45,6 +47,7 @@ class Features:
     vari: np.ndarray
     warm: np.ndarray
     blue: np.ndarray
+    hue: np.ndarray
     texture: np.ndarray
     edges: np.ndarray
     grey: bool
@@ -88,10 +91,26 @@ def compute_features(window: np.ndarray, gsd_m: float) -> Features:
         vari=np.clip(vari, -1.0, 1.0).astype(np.float32),
         warm=(cr - cb).astype(np.float32),
         blue=(cb - cr).astype(np.float32),
+        hue=hue_degrees(rgb, vmax, vmin),
         texture=local_std(luma, px(1.5, gsd_m) | 1),
         edges=ndi.uniform_filter(strong, size=px(6.0, gsd_m), mode="reflect"),
         grey=grey,
     )
+
+
+def hue_degrees(rgb: np.ndarray, vmax: np.ndarray, vmin: np.ndarray) -> np.ndarray:
+    """HSV hue in degrees of a float (h, w, 3) RGB array (0 where the pixel is grey).
+
+    >>> c = np.array([[[1.0, 0.5, 0.0]]], np.float32)
+    >>> float(hue_degrees(c, c.max(axis=2), c.min(axis=2))[0, 0])
+    30.0
+    """
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    d = np.where(vmax - vmin > 1e-6, vmax - vmin, 1.0)
+    h = np.where(
+        vmax == r, ((g - b) / d) % 6.0, np.where(vmax == g, (b - r) / d + 2.0, (r - g) / d + 4.0)
+    )
+    return np.where(vmax - vmin > 1e-6, h * 60.0, 0.0).astype(np.float32)
 
 
 def sigmoid(x: np.ndarray, centre: float, width: float) -> np.ndarray:

@@ -1,0 +1,171 @@
+"""Quality of the offline default segmenter on real aerial crops, against trivial baselines.
+
+Run: ``.venv/bin/python bench/segmentation.py [--data ../shared/data/imagery]``
+
+Every image goes through :func:`lmpath.prior.build_prior` as the pipeline runs it (100 m windows,
+75 % overlap); a label's prediction is its mean window mask M_l > 0.5. IoU is measured against
+the dataset's labels (ignore pixels excluded), next to two baselines measured in the same run:
+
+* ``all``: every pixel is the class (IoU = the class's share of the image);
+* ``grey``: a plain threshold: unsaturated, neither dark nor glaring, for impervious classes
+  (for a panchromatic image: brighter than Otsu's threshold); ExG > 0.05 for vegetation.
+
+The crops are not georeferenced except SpaceNet's; the others get a UTM grid at their dataset's
+nominal resolution (Potsdam 5 cm, LoveDA 0.3 m).
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from affine import Affine
+from PIL import Image
+
+from lmpath.params import PriorParams
+from lmpath.prior import as_rgb8, build_prior
+from lmpath.raster_io import read_geotiff
+from lmpath.types import GeoRaster, Label, LabelSet
+
+MMSEG = "mmseg_testdata_isprs_loveda"
+SPACENET = "spacenet_via_solaris"
+
+
+@dataclass(frozen=True)
+class Case:
+    """One measured class on one image: the label asked for and the truth mask."""
+
+    dataset: str
+    image: str
+    cls: str
+    label: str
+    baseline: str  # "impervious" or "vegetation": which grey-threshold rule applies
+
+
+def _png_raster(path: Path, gsd: float) -> GeoRaster:
+    data = np.asarray(Image.open(path).convert("RGB"))
+    return GeoRaster(
+        np.ascontiguousarray(data), Affine(gsd, 0, 500_000, 0, -gsd, 5_000_000), "EPSG:32633"
+    )
+
+
+def _otsu(x: np.ndarray) -> float:
+    hist, edges = np.histogram(x, bins=256, range=(0, 256))
+    p = hist / max(hist.sum(), 1)
+    w = np.cumsum(p)
+    mu = np.cumsum(p * np.arange(256))
+    between = (mu[-1] * w - mu) ** 2 / np.maximum(w * (1 - w), 1e-12)
+    return float(edges[int(np.argmax(between))])
+
+
+def grey_baseline(rgb: np.ndarray, rule: str) -> np.ndarray:
+    """The plain colour-threshold baseline."""
+    f = rgb.astype(np.float32) / 255
+    vmax, vmin = f.max(axis=2), f.min(axis=2)
+    if rule == "vegetation":
+        s = f.sum(axis=2) + 1e-6
+        return (2 * f[..., 1] - f[..., 0] - f[..., 2]) / s > 0.05
+    if np.abs(f - f.mean(axis=2, keepdims=True)).max() < 0.01:  # panchromatic
+        return rgb[..., 0] > _otsu(rgb[..., 0])
+    sat = (vmax - vmin) / (vmax + 1e-6)
+    return (sat < 0.2) & (vmax > 0.25) & (vmax < 0.95)
+
+
+def iou(pred: np.ndarray, truth: np.ndarray, valid: np.ndarray) -> float:
+    """Intersection over union on the valid pixels (nan when both are empty)."""
+    p, t = pred & valid, truth & valid
+    union = (p | t).sum()
+    return float((p & t).sum() / union) if union else float("nan")
+
+
+def _datasets(
+    root: Path,
+) -> list[
+    tuple[str, str, GeoRaster, np.ndarray, np.ndarray, list[tuple[str, str, np.ndarray, str]]]
+]:
+    """(dataset, image name, RGB raster, class ids, valid, [(class, label, truth, rule)])."""
+    out = []
+    pots = root / MMSEG / "pseudo_potsdam_dataset"
+    for img in sorted((pots / "img_dir").glob("*.png")):
+        ann = np.asarray(Image.open(pots / "ann_dir" / img.name))
+        out.append(("Potsdam", img.stem, _png_raster(img, 0.05), ann, ann != 0, [
+            ("impervious", "impervious surface", ann == 1, "impervious"),
+            ("building", "building", ann == 2, "impervious"),
+            ("low vegetation", "grass", ann == 3, "vegetation"),
+            ("tree", "trees", ann == 4, "vegetation"),
+        ]))  # fmt: skip
+    lov = root / MMSEG / "pseudo_loveda_dataset"
+    for img in sorted((lov / "img_dir").glob("*.png")):
+        ann = np.asarray(Image.open(lov / "ann_dir" / img.name))
+        out.append(("LoveDA", img.stem, _png_raster(img, 0.3), ann, ann != 0, [
+            ("road", "road", ann == 3, "impervious"),
+            ("building", "building", ann == 2, "impervious"),
+            ("water", "water", ann == 4, "vegetation"),
+            ("forest", "trees", ann == 6, "vegetation"),
+        ]))  # fmt: skip
+    sn = root / SPACENET
+    road_img = as_rgb8(read_geotiff(sn / "road_mask_input.tif"))
+    road = read_geotiff(sn / "sample_road_raster_mask.tif").data > 0
+    out.append(("SpaceNet", "road_mask_input", road_img, road.astype(np.uint8), np.ones_like(road), [
+        ("road", "road", road, "impervious"),
+    ]))  # fmt: skip
+    bld_img = as_rgb8(read_geotiff(sn / "sample_geotiff.tif"))
+    fp = np.asarray(Image.open(sn / "sample_fp_mask.tif")) > 0
+    out.append(("SpaceNet", "sample_geotiff", bld_img, fp.astype(np.uint8), np.ones_like(fp), [
+        ("building", "building", fp, "impervious"),
+    ]))  # fmt: skip
+    return out
+
+
+def run(
+    root: Path, window_m: float, echo: Callable[[str], None] = print
+) -> list[dict[str, object]]:
+    """Measure every case; returns the rows of the table."""
+    rows: list[dict[str, object]] = []
+    params = PriorParams(window_m=window_m)
+    for dataset, name, raster, _ann, valid, cases in _datasets(root):
+        labels = LabelSet(
+            "bench", tuple(Label(lab) for lab in dict.fromkeys(c[1] for c in cases)), "bench"
+        )
+        t0 = time.perf_counter()
+        prior = build_prior(raster, labels, params)
+        secs = time.perf_counter() - t0
+        for cls, label, truth, rule in cases:
+            pred = prior.per_label[label].data > 0.5
+            rows.append({
+                "dataset": dataset, "image": name, "class": cls, "label": label,
+                "share": float(truth[valid].mean()),
+                "default": iou(pred, truth, valid),
+                "all": iou(np.ones_like(truth), truth, valid),
+                "grey": iou(grey_baseline(raster.data, rule), truth, valid),
+                "windows": prior.n_windows, "seconds": secs,
+            })  # fmt: skip
+    echo(
+        f"{'dataset':9} {'image':16} {'class':15} {'share':>6} {'default':>8} {'all':>6} {'grey':>6} {'win':>4} {'s':>5}"
+    )
+    for r in rows:
+        echo(
+            f"{r['dataset']:9} {r['image']!s:16} {r['class']:15} {r['share']:6.3f} {r['default']:8.3f} "
+            f"{r['all']:6.3f} {r['grey']:6.3f} {r['windows']:4d} {r['seconds']:5.1f}"
+        )
+    return rows
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument(
+        "--data",
+        type=Path,
+        default=Path(__file__).resolve().parents[1].parent / "shared" / "data" / "imagery",
+    )
+    ap.add_argument("--window-m", type=float, default=100.0)
+    args = ap.parse_args()
+    run(args.data, args.window_m)
+
+
+if __name__ == "__main__":
+    main()
