@@ -144,7 +144,6 @@ def _report_done(outcome: Any, paths: dict[str, Path]) -> None:
     show_default=True,
     type=click.Path(file_okay=False, path_type=Path),
 )
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the synthetic town.")
 @click.option(
     "--layout", default="grid", show_default=True, help="Town layout (grid, suburb, industrial)."
 )
@@ -153,7 +152,6 @@ def _report_done(outcome: Any, paths: dict[str, Path]) -> None:
 @config_option
 def demo_cmd(
     out_dir: Path,
-    seed: int,
     layout: str,
     target: str,
     config_path: Path | None,
@@ -165,7 +163,8 @@ def demo_cmd(
 
     params = load_params(config_path)
     params = apply_planner_options(params, planner_values)
-    town = make_town(seed, layout=layout)
+    # --seed seeds both the synthetic town and the planner: same seed, same scene, same mission.
+    town = make_town(params.planner.seed, layout=layout)
     scene = write_town(town, out_dir / "scene")
     outcome = run_plan(
         scene["plan"], target, params, imagery=str(scene["image"]), services=_services(params)
