@@ -19,6 +19,7 @@ from lmpath.cli.options import (
     planner_options,
     split_labels,
 )
+from lmpath.errors import ConfigError
 from lmpath.params import Params
 from lmpath.progress import tqdm_progress
 
@@ -148,12 +149,20 @@ def _report_done(outcome: Any, paths: dict[str, Path]) -> None:
     "--layout", default="grid", show_default=True, help="Town layout (grid, suburb, industrial)."
 )
 @click.option("--target", default="car", show_default=True)
+@click.option(
+    "--size",
+    "size_text",
+    default="600x400",
+    show_default=True,
+    help="Town size WIDTHxHEIGHT in metres.",
+)
 @planner_options
 @config_option
 def demo_cmd(
     out_dir: Path,
     layout: str,
     target: str,
+    size_text: str,
     config_path: Path | None,
     **planner_values: Any,
 ) -> None:
@@ -164,7 +173,7 @@ def demo_cmd(
     params = load_params(config_path)
     params = apply_planner_options(params, planner_values)
     # --seed seeds both the synthetic town and the planner: same seed, same scene, same mission.
-    town = make_town(params.planner.seed, layout=layout)
+    town = make_town(params.planner.seed, layout=layout, size_m=_parse_size(size_text))
     scene = write_town(town, out_dir / "scene")
     outcome = run_plan(
         scene["plan"], target, params, imagery=str(scene["image"]), services=_services(params)
@@ -173,3 +182,13 @@ def demo_cmd(
     _report_done(outcome, paths)
     click.echo(f"scene (image, classes, cars, plan) in {out_dir / 'scene'}/")
     log.debug("summary: %s", json.dumps(outcome.stage_seconds))
+
+
+def _parse_size(text: str) -> tuple[float, float]:
+    try:
+        w, h = (float(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise ConfigError(
+            f"--size must be WIDTHxHEIGHT in metres, e.g. 600x400, got {text!r}"
+        ) from None
+    return w, h

@@ -1,0 +1,42 @@
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from lmpath.cli import main
+
+
+def test_small_demo_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    out = tmp_path / "demo"
+    try:
+        main(["demo", "--size", "300x220", "--time-limit", "2", "--out", str(out)])
+    except SystemExit as exc:  # pragma: no cover - shows the message on failure
+        pytest.fail(f"exit {exc.code}: {capsys.readouterr().err}")
+    for name in (
+        "mission.plan",
+        "heatmap.tif",
+        "waypoints.geojson",
+        "route.geojson",
+        "overview.png",
+        "summary.json",
+        "scene/demo.plan",
+        "scene/image.tif",
+        "scene/classes.tif",
+        "scene/cars.geojson",
+    ):
+        assert (out / name).is_file(), name
+    s = json.loads((out / "summary.json").read_text())
+    assert s["target"] == "car" and [lab["label"] for lab in s["labels"]][:2] == [
+        "parking lot",
+        "road",
+    ]
+    assert s["n_waypoints"] > 10 and s["expected_time_to_find_s"] > 0
+    assert (out / "overview.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_bad_size_is_user_error(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exc:
+        main(["demo", "--size", "big", "--out", str(tmp_path)])
+    assert exc.value.code == 2 and "--size" in capsys.readouterr().err
