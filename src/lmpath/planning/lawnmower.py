@@ -10,6 +10,7 @@ waypoint counts as searched when its centre first falls inside a photo's footpri
 
 from __future__ import annotations
 
+import logging
 import time
 
 import numpy as np
@@ -21,6 +22,8 @@ from lmpath.errors import PlanningError
 from lmpath.planning.check import path_times
 from lmpath.planning.problem import PlanningProblem
 from lmpath.types import Route
+
+log = logging.getLogger("lmpath")
 
 
 def _flyable(problem: PlanningProblem) -> shapely.Geometry:
@@ -125,7 +128,10 @@ def _fly(
         seg = pieces[left.pop(int(k))]
         seg = seg if side == 0 else seg[::-1]
         photos = _photos(seg, along)
-        _, corners = problem.graph.path(cur, photos[0])
+        length, corners = problem.graph.path(cur, photos[0])
+        if not np.isfinite(length):
+            log.warning("survey line at %s cannot be reached on a clear path; skipped", photos[0])
+            continue
         pts += [corners, photos]
         flags += [False] * len(corners) + [True] * len(photos)
         cur = photos[-1]

@@ -104,6 +104,8 @@ def solve_orienteering(
         if durations is not None
         else np.zeros_like(d)
     )
+    np.fill_diagonal(d, 0)  # PyVRP requires zero diagonals; staying put costs nothing
+    np.fill_diagonal(dur, 0)
     big = np.iinfo(np.int64).max
     lim_d = big if max_distance is None else math.floor(max_distance * _UNITS + 1e-6)
     lim_t = big if max_duration is None else math.floor(max_duration * _UNITS + 1e-6)

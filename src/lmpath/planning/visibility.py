@@ -1,18 +1,16 @@
 """Collision-free shortest paths inside the fence and around the no-fly zones (a visibility graph).
 
-The graph's corner nodes sit ``margin + CORNER_TOLERANCE_M`` outside every no-fly zone (convex corners
-of a mitred offset of the simplified zone) and as far inside the fence (its reflex corners). A leg
-between two points is *clear* when
+The graph's corner nodes sit ``margin + CORNER_TOLERANCE_M`` outside every no-fly zone (convex
+corners of a mitred offset of the simplified zone) and as far inside the fence (its reflex
+corners). A straight leg between two points is *clear* when it keeps out of every no-fly zone
+buffered by the safety margin and inside the fence shrunk by it, with one exemption, because
+waypoints (and launch points, often on the fence line) may themselves lie inside the margin: a
+leg may run inside a zone's margin (or the fence's) only on a stretch that touches one of its end
+points lying inside that same margin; such a leg must still keep out of the unbuffered zone and
+inside the fence (both up to ``EPS_M``, so that touching an edge is allowed).
 
-- it stays out of every no-fly zone buffered by the safety margin and inside the fence shrunk by it
-  (the *soft* test), except within ``margin`` metres of an end point that itself lies inside that
-  margin (a waypoint close to a zone or to the fence edge, or a launch point on the edge): that
-  stretch is only held to the *hard* test;
-- and, where such an exemption applied, it stays out of the unbuffered zones and inside the
-  unbuffered fence (the *hard* test), both up to ``EPS_M`` so that touching an edge is allowed.
-
-A straight leg that is clear costs no graph search; only blocked legs go through the corners
-(a min-plus product over the corner-to-corner shortest paths from ``scipy.sparse.csgraph``).
+A clear straight leg costs no graph search; only blocked legs go through the corners (a min-plus
+product over the corner-to-corner shortest paths from ``scipy.sparse.csgraph``).
 """
 
 from __future__ import annotations
