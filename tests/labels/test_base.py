@@ -1,6 +1,8 @@
 from __future__ import annotations
 
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from lmpath.errors import LabelError
 from lmpath.labels.base import MAX_TARGET_CHARS, clean_target
@@ -23,3 +25,14 @@ def test_empty_target_is_a_label_error(bad: str) -> None:
 def test_non_text_target_is_a_label_error() -> None:
     with pytest.raises(LabelError, match="must be text"):
         clean_target(42)  # type: ignore[arg-type]
+
+
+@given(st.text(max_size=400))
+def test_clean_target_is_short_printable_or_refused(text: str) -> None:
+    try:
+        got = clean_target(text)
+    except LabelError:
+        return
+    assert 0 < len(got) <= MAX_TARGET_CHARS
+    assert got == got.strip() and "  " not in got
+    assert all(ch.isprintable() for ch in got)

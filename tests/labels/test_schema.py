@@ -3,9 +3,12 @@ from __future__ import annotations
 import json
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lmpath.errors import LabelError
 from lmpath.labels.schema import (
+    MAX_LABEL_CHARS,
     MAX_RATIONALE_CHARS,
     MIN_WEIGHT,
     extract_json,
@@ -97,3 +100,27 @@ def test_unusable_answers(text: str, match: str) -> None:
 def test_extract_json_skips_non_json_braces() -> None:
     text = 'Use {curly} words? Answer: {"labels": [{"label": "road"}]} done'
     assert extract_json(text) == {"labels": [{"label": "road"}]}
+
+
+label_text = st.text(min_size=0, max_size=70)
+weights = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-5, 500))
+items = st.fixed_dictionaries(
+    {"label": label_text, "weight": weights, "rationale": st.text(max_size=300)}
+)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.lists(items, max_size=12), st.integers(1, 12))
+def test_any_answer_gives_valid_labels_or_a_label_error(
+    rows: list[dict[str, object]], n: int
+) -> None:
+    try:
+        got = parse_answer(json.dumps({"labels": rows}), target="car", n=n)
+    except LabelError:
+        return
+    names = [lab.label for lab in got]
+    assert 1 <= len(got) <= n and len(set(names)) == len(names)
+    assert all(0 < lab.weight <= 1 for lab in got)
+    assert all(0 < len(x) <= MAX_LABEL_CHARS and x == x.strip() and x != "car" for x in names)
+    assert all(len(lab.rationale) <= MAX_RATIONALE_CHARS for lab in got)
+    assert [lab.weight for lab in got] == sorted((lab.weight for lab in got), reverse=True)
