@@ -35,12 +35,18 @@ class SurveyParams:
     """Camera and flight geometry (QGC CameraCalc semantics)."""
 
     camera: str = "dji-mavic-3e"
-    altitude_m: float = 60.0
+    altitude_m: float = 40.0
     front_overlap: float = 0.0
     side_overlap: float = 0.0
     speed_m_s: float = 10.0
+    cell_weighting: str = "paper"  # "paper": mean density of the Voronoi cell; "mass": its mass
 
     def __post_init__(self) -> None:
+        _check(
+            self.cell_weighting in ("paper", "mass"),
+            "survey",
+            "cell_weighting must be 'paper' or 'mass'",
+        )
         _check(
             0 < self.altitude_m <= 1000,
             "survey",
@@ -68,11 +74,26 @@ class ImageryParams:
     offline: bool = False
     allow_missing: bool = False
     margin_m: float = 20.0
+    tile_size: int | None = None  # None: the provider's (512 for @2x templates, else 256)
+    concurrency: int = 8  # tile requests in flight
+    timeout_s: float = 15.0  # per tile request
+    retries: int = 4  # after the first attempt, on timeouts, 5xx, 429 and undecodable bodies
+    backoff_s: float = 0.5  # first retry wait; doubles each retry, with jitter
 
     def __post_init__(self) -> None:
         _check(self.max_tiles > 0, "imagery", "max_tiles must be positive")
+        _check(
+            self.tile_size in (None, 256, 512),
+            "imagery",
+            f"tile_size must be 256 or 512, got {self.tile_size}",
+        )
+        _check(1 <= self.concurrency <= 64, "imagery", "concurrency must be in [1, 64]")
+        _check(self.timeout_s > 0, "imagery", "timeout_s must be positive")
+        _check(0 <= self.retries <= 20, "imagery", "retries must be in [0, 20]")
+        _check(self.backoff_s >= 0, "imagery", "backoff_s must be >= 0")
         _check(self.gsd_m is None or self.gsd_m > 0, "imagery", "gsd_m must be positive")
         _check(self.zoom is None or 0 <= self.zoom <= 24, "imagery", "zoom must be in [0, 24]")
+        _check(self.margin_m >= 0, "imagery", f"margin_m must be >= 0, got {self.margin_m}")
 
 
 @dataclass(frozen=True)
@@ -116,9 +137,15 @@ class PriorParams:
     score_threshold: float = 0.3
     mask_threshold: float = 0.5
     workers: int = 1
+    batch_size: int = 4  # windows per model forward pass (learned segmenters)
+    device: str | None = None  # "cuda", "cpu", ...; None: CUDA when present
 
     def __post_init__(self) -> None:
         _check(self.window_m > 0, "prior", "window_m must be positive")
+        for name in ("score_threshold", "mask_threshold"):
+            v = getattr(self, name)
+            _check(0 <= v <= 1, "prior", f"{name} must be in [0, 1], got {v}")
+        _check(self.batch_size >= 1, "prior", "batch_size must be >= 1")
         _check(0 <= self.overlap < 1, "prior", f"overlap must be in [0, 1), got {self.overlap}")
         _check(self.workers >= 1, "prior", "workers must be >= 1")
 
@@ -157,8 +184,9 @@ class PlannerParams:
 class MissionParams:
     """How the mission is written."""
 
-    trigger: str = "photo"  # "photo": capture at each waypoint; "distance": distance trigger
-    photo_dwell_s: float = 1.0
+    # "photo": a capture at each search waypoint, holding [planner] dwell_s there;
+    # "distance": a distance trigger at the camera's trigger distance for the whole route.
+    trigger: str = "photo"
 
     def __post_init__(self) -> None:
         _check(
@@ -166,7 +194,6 @@ class MissionParams:
             "mission",
             "trigger must be 'photo' or 'distance'",
         )
-        _check(self.photo_dwell_s >= 0, "mission", "photo_dwell_s must be >= 0")
 
 
 @dataclass(frozen=True)
