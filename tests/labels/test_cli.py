@@ -10,9 +10,9 @@ from click.testing import CliRunner
 
 from lmpath.cli import main
 from lmpath.cli.app import cli
-from lmpath.cli.labels import default_cache_dir, split_labels
-from lmpath.errors import LabelError
+from lmpath.cli.labels import default_cache_dir, label_params
 from lmpath.labels import load_table
+from lmpath.params import LabelParams
 from tests.labels.llm_server import LLMServer, Reply, chat
 
 KEY = "sk-cli-SECRET-abcdef"
@@ -147,8 +147,18 @@ def test_main_bad_override_and_bad_option(
     assert "road=7" in err[0] and "gpt5" in err[1]
 
 
-def test_helpers(env: dict[str, str], tmp_path: Path) -> None:
+def test_default_cache_dir_follows_xdg(env: dict[str, str], tmp_path: Path) -> None:
     assert default_cache_dir() == tmp_path / "xdg" / "lmpath" / "labels"
-    assert split_labels(None) is None
-    with pytest.raises(LabelError, match="no labels"):
-        split_labels(" , ")
+
+
+def test_label_params_precedence(env: dict[str, str], monkeypatch: pytest.MonkeyPatch) -> None:
+    base = LabelParams(base_url="http://config/v1", cache_dir="/from/config", n_labels=2)
+    monkeypatch.setenv("OPENAI_BASE_URL", "http://env/v1")
+    p = label_params(base, base_url="http://option/v1", labels="road, lawn,")
+    assert p.base_url == "http://option/v1" and p.override == ("road", "lawn")
+    assert p.cache_dir == "/from/config" and p.n_labels == 2
+    assert label_params(base).base_url == "http://env/v1"
+    monkeypatch.delenv("OPENAI_BASE_URL")
+    assert label_params(base).base_url == "http://config/v1"
+    assert label_params(base, no_cache=True).cache_dir is None
+    assert label_params(LabelParams()).cache_dir == str(default_cache_dir())

@@ -14,7 +14,7 @@ from pathlib import Path
 import click
 
 from lmpath.cli.app import cli
-from lmpath.errors import LabelError
+from lmpath.cli.options import config_option, env, load_params, split_labels
 from lmpath.labels import get_labels, label_sources
 from lmpath.labels.similarity import SIMILARITIES
 from lmpath.params import LabelParams, Params
@@ -24,22 +24,6 @@ def default_cache_dir() -> Path:
     """Where the CLI keeps LLM answers: ``$XDG_CACHE_HOME/lmpath/labels`` or ``~/.cache/...``."""
     root = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
     return Path(root) / "lmpath" / "labels"
-
-
-def split_labels(text: str | None) -> tuple[str, ...] | None:
-    """``"parking lot, road=0.5,"`` -> ``("parking lot", "road=0.5")``; None stays None.
-
-    Examples
-    --------
-    >>> split_labels(" parking lot , road=0.5,")
-    ('parking lot', 'road=0.5')
-    """
-    if text is None:
-        return None
-    items = tuple(s.strip() for s in text.split(",") if s.strip())
-    if not items:
-        raise LabelError(f"--labels {text!r} holds no labels")
-    return items
 
 
 def label_params(
@@ -66,7 +50,7 @@ def label_params(
             "labels",
             llm=llm,
             model=model,
-            base_url=base_url or os.environ.get("OPENAI_BASE_URL") or None,
+            base_url=base_url or env("OPENAI_BASE_URL"),
             n_labels=n_labels,
             override=split_labels(labels),
             similarity=similarity,
@@ -93,7 +77,7 @@ def label_params(
 )
 @click.option("--cache-dir", type=click.Path(file_okay=False), help="Where LLM answers are kept.")
 @click.option("--no-cache", is_flag=True, help="Neither read nor write cached answers.")
-@click.option("--config", type=click.Path(exists=True, dir_okay=False), help="PARAMS.toml.")
+@config_option
 @click.option(
     "--json", "as_json", is_flag=True, help="Print a JSON list of {label, weight, rationale}."
 )
@@ -108,11 +92,11 @@ def labels_command(
     timeout_s: float | None,
     cache_dir: str | None,
     no_cache: bool,
-    config: str | None,
+    config_path: Path | None,
     as_json: bool,
 ) -> None:
     """Show the overhead-visible context labels WORD expands to (car -> parking lot, road, ...)."""
-    base = Params.from_toml(config).labels if config else LabelParams()
+    base = load_params(config_path).labels
     params = label_params(
         base,
         llm=llm,
@@ -125,7 +109,7 @@ def labels_command(
         cache_dir=cache_dir,
         no_cache=no_cache,
     )
-    result = get_labels(word, params, api_key=os.environ.get("OPENAI_API_KEY") or None)
+    result = get_labels(word, params, api_key=env("OPENAI_API_KEY"))
     if as_json:
         rows = [
             {"label": x.label, "weight": x.weight, "rationale": x.rationale} for x in result.labels
