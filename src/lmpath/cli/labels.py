@@ -73,7 +73,10 @@ def label_params(
 @click.option("--labels", "override", help='Use these labels: "parking lot,road=0.5".')
 @click.option("--similarity", type=click.Choice(SIMILARITIES), help="Matching of unseen targets.")
 @click.option(
-    "--timeout", "timeout_s", type=click.FloatRange(min=0, min_open=True), help="Seconds."
+    "--timeout",
+    "timeout_s",
+    type=click.FloatRange(min=0, min_open=True),
+    help="Per-request timeout (s, default 30).",
 )
 @click.option("--cache-dir", type=click.Path(file_okay=False), help="Where LLM answers are kept.")
 @click.option("--no-cache", is_flag=True, help="Neither read nor write cached answers.")
