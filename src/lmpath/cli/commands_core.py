@@ -107,6 +107,11 @@ def plan_cmd(
         model=llm_model,
         base_url=base_url or env("OPENAI_BASE_URL"),
     )
+    if params.labels.llm != "offline" and params.labels.cache_dir is None:
+        from lmpath.cli.labels import default_cache_dir
+
+        # LLM answers are cached so that re-planning is offline and reproducible.
+        params = params.replace("labels", cache_dir=str(default_cache_dir()))
     params = params.replace("prior", segmenter=segmenter)
     params = params.replace("mission", trigger=trigger)
     params = apply_planner_options(params, planner_values)
