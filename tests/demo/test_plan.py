@@ -41,15 +41,18 @@ def test_plan_builds_a_search_area_inside_the_image(town: Town) -> None:
     assert all(nf.distance(launch) > 10.0 for nf in area.no_fly)
 
 
-def test_no_fly_zones_sit_over_buildings(town: Town) -> None:
+def test_no_fly_zones_sit_over_buildings_or_a_helipad(town: Town) -> None:
     area = build_search_area(plan_file(town.plan))
     cls = town.classes
     centres = cls.pixel_centers()
-    building = cls.data.ravel() == C.BUILDING
-    for nf in area.no_fly:
-        assert isinstance(nf, Polygon)
-        inside = shapely.contains_xy(nf, centres[:, 0], centres[:, 1])
-        assert building[inside].mean() > 0.1, town.layout
+    flat = cls.data.ravel()
+    polygon, circle = area.no_fly  # polygons first, then circles
+    inside = shapely.contains_xy(polygon, centres[:, 0], centres[:, 1])
+    assert (flat[inside] == C.BUILDING).mean() > 0.1, town.layout
+    inside = shapely.contains_xy(circle, centres[:, 0], centres[:, 1])
+    # A roof helipad (grid, suburb) or a paved pad on a lawn (industrial).
+    assert np.isin(flat[inside], [C.BUILDING, C.PARKING]).mean() > 0.1, town.layout
+    assert isinstance(polygon, Polygon)
 
 
 def test_launch_is_on_open_ground(town: Town) -> None:

@@ -23,14 +23,20 @@ def test_class_colours_are_consistent_with_the_image(town: Town) -> None:
     assert bare[0] > bare[2] + 30  # tan
 
 
+def _local_texture(town: Town, cls: C) -> float:
+    """Mean absolute difference between horizontal neighbours that are both of class ``cls``."""
+    img = town.image.data.astype(float)
+    both = (town.classes.data[:, 1:] == cls) & (town.classes.data[:, :-1] == cls)
+    return float(np.abs(img[:, 1:] - img[:, :-1]).sum(axis=2)[both].mean())
+
+
 def test_textures_are_not_flat(town: Town) -> None:
     img = town.image.data.astype(float)
     for cls in (C.ROAD, C.GRASS, C.TREES):
         sd = img[town.classes.data == cls].std(axis=0)
         assert (sd > 3).all(), (cls, sd)
-    water_sd = img[town.classes.data == C.WATER].std(axis=0)
-    grass_sd = img[town.classes.data == C.GRASS].std(axis=0)
-    assert water_sd.mean() < grass_sd.mean()  # water is smooth
+    assert _local_texture(town, C.WATER) < 0.6 * _local_texture(town, C.GRASS)  # water is smooth
+    assert _local_texture(town, C.TREES) > _local_texture(town, C.GRASS)  # leafy crowns
 
 
 def test_cars_show_in_the_image() -> None:

@@ -119,6 +119,8 @@ class Blueprint:
         A sensitive site (a school's grounds, a plant) the demo plan makes a no-fly polygon.
     helipad
         (x, y, radius) of a helipad the demo plan makes a no-fly circle.
+    pools
+        Garden pools: WATER in the class raster (listed in ``surfaces`` too), turquoise in the image.
     """
 
     width_m: float
@@ -132,6 +134,7 @@ class Blueprint:
     driveways: list[tuple[float, float, float]] = field(default_factory=list)
     no_fly_polygon: Polygon | None = None
     helipad: tuple[float, float, float] | None = None
+    pools: list[BaseGeometry] = field(default_factory=list)
 
     def bounds(self) -> Polygon:
         """The image extent as a polygon."""
@@ -283,4 +286,5 @@ def rotate_blueprint(bp: Blueprint, angle_deg: float) -> Blueprint:
         driveways=spots(bp.driveways),
         no_fly_polygon=extra[0] if extra else None,
         helipad=heli,
+        pools=geoms(bp.pools),
     )

@@ -170,16 +170,45 @@ def _centre_dist(b: Box, w: float, h: float) -> float:
     return math.hypot((b[0] + b[2]) / 2 - w / 2, (b[1] + b[3]) / 2 - h / 2)
 
 
+def _zebra(bp: Blueprint, x0: float, x1: float, y: float, *, vertical: bool) -> None:
+    """Stripes 0.6 m wide every 1.3 m across a street, 3 m long along it."""
+    for u in np.arange(x0 + 1.0, x1 - 1.0, 1.3):
+        stripe = (u, y - 1.5, u + 0.6, y + 1.5)
+        if vertical:
+            stripe = (stripe[1], stripe[0], stripe[3], stripe[2])
+        bp.paint.append(shapely.box(*stripe))
+
+
+def _crosswalks(
+    bp: Blueprint,
+    rng: np.random.Generator,
+    xs: list[float],
+    wx: list[float],
+    ys: list[float],
+    wy: list[float],
+    chance: float,
+) -> None:
+    for x, w_x in zip(xs, wx, strict=True):
+        for y, w_y in zip(ys, wy, strict=True):
+            if rng.random() >= chance:
+                continue
+            for sgn in (-1.0, 1.0):  # across the north-south street, and across the east-west one
+                _zebra(bp, x - w_x / 2, x + w_x / 2, y + sgn * (w_y / 2 + 2.5), vertical=False)
+                _zebra(bp, y - w_y / 2, y + w_y / 2, x + sgn * (w_x / 2 + 2.5), vertical=True)
+
+
 def street_grid(
     rng: np.random.Generator,
     bp: Blueprint,
     angle: float,
     steps: tuple[tuple[float, float], tuple[float, float]],
     widths: Callable[[np.random.Generator, int], list[float]],
+    crosswalks: float = 0.0,
 ) -> list[Box]:
     """Add a street grid (to be rotated by ``angle`` later) and return its blocks, nearest the centre first.
 
     Only the part of the plane that rotates onto the image is drawn; blocks wholly outside it are left out.
+    ``crosswalks`` is the chance that a junction gets zebra crossings.
     """
     w, h = bp.width_m, bp.height_m
     view = shapely.affinity.rotate(bp.bounds(), -angle, origin=(w / 2, h / 2))
@@ -191,6 +220,7 @@ def street_grid(
         bp.roads.append(Road(LineString([(x, lo_y), (x, hi_y)]), wd, 4 if wd >= 16 else 2))
     for y, wd in zip(ys, wy, strict=True):
         bp.roads.append(Road(LineString([(lo_x, y), (hi_x, y)]), wd, 4 if wd >= 16 else 2))
+    _crosswalks(bp, rng, xs, wx, ys, wy, crosswalks)
     blocks: list[Box] = []
     for i in range(len(xs) - 1):
         for j in range(len(ys) - 1):
@@ -210,7 +240,7 @@ def grid(rng: np.random.Generator, width_m: float, height_m: float) -> Blueprint
     """Downtown: a street grid, rotated by up to 25 degrees, with varied blocks."""
     angle = float(rng.uniform(-25.0, 25.0))
     bp = Blueprint(width_m, height_m)
-    blocks = street_grid(rng, bp, angle, ((85.0, 125.0), (80.0, 115.0)), _widths)
+    blocks = street_grid(rng, bp, angle, ((85.0, 125.0), (80.0, 115.0)), _widths, 0.6)
     first, second = (0, 1) if rng.random() < 0.5 else (1, 0)
     special = {first: "school", second: "hospital", 2: "pond", 3: "parking"}
     uses = ("perimeter", "parking", "park", "bare")

@@ -42,7 +42,7 @@ def _plots(rng: np.random.Generator, b: Box) -> list[Box]:
     length = (maxx - minx) if along_x else (maxy - miny)
     n = max(1, min(3, int(length // 55.0)))
     n = int(rng.integers(1, n + 1))
-    cuts = np.sort(rng.uniform(0.3, 0.7, n - 1)) if n > 1 else np.empty(0)
+    cuts = (np.arange(1, n) + rng.uniform(-0.2, 0.2, n - 1)) / n  # plots of similar length
     edges = [0.0, *(cuts * length).tolist(), length]
     out: list[Box] = []
     for a, z in itertools.pairwise(edges):
@@ -160,7 +160,7 @@ def industrial(rng: np.random.Generator, width_m: float, height_m: float) -> Blu
     """An industrial park: sheds, yards, tanks, car parks, a plant and a helipad."""
     angle = float(rng.uniform(-20.0, 20.0))
     bp = Blueprint(width_m, height_m)
-    blocks = street_grid(rng, bp, angle, ((150.0, 230.0), (130.0, 190.0)), _widths)
+    blocks = street_grid(rng, bp, angle, ((150.0, 230.0), (130.0, 190.0)), _widths, 0.15)
     plots = [p for b in blocks for p in _plots(rng, b)]
     cx, cy = width_m / 2, height_m / 2
     plots.sort(key=lambda p: math.hypot((p[0] + p[2]) / 2 - cx, (p[1] + p[3]) / 2 - cy))

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import logging
+import math
 from typing import Any
 
 import numpy as np
@@ -14,8 +16,11 @@ from shapely.geometry.polygon import orient
 
 from lmpath.demo.blueprint import Blueprint
 from lmpath.demo.render import Grid
+from lmpath.errors import PlanningError
 from lmpath.geo.frame import LocalFrame
 from lmpath.vocabulary import SurfaceClass
+
+log = logging.getLogger("lmpath")
 
 #: Launch altitude (AMSL, metres) written as ``plannedHomePosition``'s third value.
 HOME_ALT_M = 250.0
@@ -44,12 +49,29 @@ def fence_polygon(bp: Blueprint, rng: np.random.Generator) -> Polygon:
 
 
 def _no_fly(bp: Blueprint, fence: Polygon) -> tuple[Polygon, tuple[float, float, float]]:
-    if bp.no_fly_polygon is None or bp.helipad is None:
-        raise ValueError("a demo layout must mark a no-fly site and a helipad")
-    poly = bp.no_fly_polygon.intersection(fence.buffer(-5.0))
-    if not isinstance(poly, Polygon) or poly.area < 100.0:
-        raise ValueError("the layout's no-fly site falls outside the fence")
-    return orient(poly.simplify(0.2), sign=-1.0), bp.helipad
+    """The layout's no-fly site and helipad; in towns too small to hold them, the biggest roofs."""
+    inner = fence.buffer(-5.0)
+    poly = None
+    if bp.no_fly_polygon is not None:
+        cut = bp.no_fly_polygon.intersection(inner)
+        if isinstance(cut, Polygon) and cut.area >= 100.0:
+            poly = cut
+    roofs = sorted(bp.roofs, key=lambda r: -r.footprint().area)
+    inside = [r for r in roofs if inner.contains(r.footprint())]
+    if poly is None:
+        if not inside:
+            raise PlanningError("demo town has no building inside its fence for a no-fly zone")
+        poly = inside[0].footprint().buffer(8.0, join_style="mitre").intersection(inner)
+        log.info("demo layout's no-fly site lies outside the fence; using the largest roof")
+    heli = bp.helipad
+    if heli is None or not fence.buffer(-10.0).contains(Point(heli[0], heli[1])):
+        spare = [r for r in inside if not poly.buffer(10.0).contains(Point(r.cx, r.cy))]
+        if not spare:
+            spare = [r for r in roofs if fence.buffer(-25.0).contains(Point(r.cx, r.cy))] or roofs
+        r = spare[0]
+        heli = (r.cx, r.cy, max(20.0, math.hypot(r.length, r.width) / 2 + 5.0))
+        log.info("demo layout's helipad lies outside the fence; using a large roof")
+    return orient(poly.simplify(0.2), sign=-1.0), heli
 
 
 def launch_point(
@@ -60,19 +82,26 @@ def launch_point(
     keep_out: BaseGeometry,
     rng: np.random.Generator,
 ) -> tuple[float, float]:
-    """An open spot (lawn, lot or bare ground) near a random corner of the fence, clear of obstacles."""
-    region = fence.buffer(-LAUNCH_CLEARANCE_M).difference(keep_out.buffer(LAUNCH_CLEARANCE_M))
-    inside = geometry_mask([region], grid.shape, grid.transform, invert=True)
-    blocked = np.isin(classes, [SurfaceClass.BUILDING, SurfaceClass.TREES, SurfaceClass.WATER])
-    clear = ndimage.distance_transform_edt(~blocked) * grid.gsd >= LAUNCH_CLEARANCE_M
-    rows, cols = np.nonzero(inside & clear)
-    if len(rows) == 0:
-        rows, cols = np.nonzero(inside)
-    x, y = grid.centres(rows, cols)
+    """An open spot (lawn, lot or bare ground) near a random corner of the fence, clear of obstacles.
+
+    The clearance from the fence, the no-fly zones and from buildings, trees and water is
+    :data:`LAUNCH_CLEARANCE_M`, relaxed step by step in towns too cramped for it.
+    """
     fx = np.array(fence.exterior.coords)[:-1]
     corner = fx[int(rng.integers(0, len(fx)))]
-    i = int(np.argmin(np.hypot(x - corner[0], y - corner[1])))
-    return float(x[i]), float(y[i])
+    blocked = np.isin(classes, [SurfaceClass.BUILDING, SurfaceClass.TREES, SurfaceClass.WATER])
+    dist = ndimage.distance_transform_edt(~blocked) * grid.gsd
+    for clearance in (LAUNCH_CLEARANCE_M, LAUNCH_CLEARANCE_M / 2, 2.0):
+        region = fence.buffer(-clearance).difference(keep_out.buffer(clearance))
+        if region.is_empty:
+            continue
+        inside = geometry_mask([region], grid.shape, grid.transform, invert=True)
+        rows, cols = np.nonzero(inside & (dist >= clearance))
+        if len(rows):
+            x, y = grid.centres(rows, cols)
+            i = int(np.argmin(np.hypot(x - corner[0], y - corner[1])))
+            return float(x[i]), float(y[i])
+    raise PlanningError("the demo town leaves no open ground for a launch point")
 
 
 def _latlon(frame: LocalFrame, origin: tuple[float, float], xy: np.ndarray) -> list[list[float]]:

@@ -38,7 +38,7 @@ for _cls, _base, _low, _mid, _fine in (
     (_C.PARKING, (122, 121, 118), (8, 8, 7), (4, 4, 4), (6, 6, 6)),
     (_C.BUILDING, (0, 0, 0), (4, 4, 4), (3, 3, 3), (4, 4, 4)),
     (_C.GRASS, (86, 124, 58), (11, 9, 3), (7, 9, 4), (8, 10, 6)),
-    (_C.TREES, (0, 0, 0), (5, 7, 3), (9, 12, 7), (7, 9, 6)),
+    (_C.TREES, (0, 0, 0), (5, 7, 3), (10, 13, 8), (13, 16, 10)),
     (_C.WATER, (44, 84, 98), (4, 6, 5), (1, 1, 1), (1.5, 1.5, 1.5)),
     (_C.BARE, (178, 154, 114), (14, 12, 9), (8, 7, 5), (10, 9, 8)),
 ):
@@ -86,7 +86,8 @@ class Grid:
             return np.zeros(self.shape, np.int32)
         # GeoJSON from shapely's C writer: much faster than rasterio walking __geo_interface__.
         texts = shapely.to_geojson(np.array([g for g, _ in shapes], dtype=object))
-        pairs = [(json.loads(t), v) for t, (_, v) in zip(texts, shapes, strict=True)]
+        geoms = json.loads("[" + ",".join(texts.tolist()) + "]")
+        pairs = [(g, v) for g, (_, v) in zip(geoms, shapes, strict=True)]
         return rasterize(
             pairs, self.shape, transform=self.transform, dtype="int32", all_touched=all_touched
         )
@@ -150,6 +151,7 @@ def render_image(
     for table, field in ((_LOW, noise(rng, shape, 40)), (_MID, noise(rng, shape, 5))):
         img += table[classes] * field[:, :, None]
     img += _FINE[classes] * rng.standard_normal(shape, dtype=np.float32)[:, :, None]
+    _paint_details(bp, grid, img, rng)
     building = _paint_roofs(bp, grid, img, rng)
     trees = _paint_trees(bp, grid, img, rng)
     _paint_markings(bp, grid, img, classes)
@@ -159,6 +161,19 @@ def render_image(
         img[:, :, c] = ndimage.gaussian_filter(img[:, :, c], 0.55)
     img += rng.normal(0.0, 1.6, img.shape).astype(np.float32)
     return np.clip(np.rint(img), 0, 255).astype(np.uint8)
+
+
+def _paint_details(bp: Blueprint, grid: Grid, img: np.ndarray, rng: np.random.Generator) -> None:
+    """Turquoise pools, and oil stains in a share of the parking stalls."""
+    if bp.pools:
+        pool = grid.burn([(g, 1) for g in bp.pools]) > 0
+        img[pool] = img[pool] * 0.3 + np.array((64, 168, 186), np.float32) * 0.7
+    stalls = np.asarray(bp.stalls, np.float64).reshape(-1, 3)
+    pick = stalls[rng.random(len(stalls)) < 0.45]
+    if len(pick):
+        discs = shapely.buffer(shapely.points(pick[:, :2]), rng.uniform(0.4, 0.8, len(pick)))
+        stain = grid.burn([(g, 1) for g in discs]) > 0
+        img[stain] *= 0.86
 
 
 def _sun_shade(nx: np.ndarray, ny: np.ndarray) -> np.ndarray:
@@ -271,7 +286,7 @@ def _lane_marks(bp: Blueprint) -> list[BaseGeometry]:
             a = shapely.get_coordinates(shapely.line_interpolate_point(line, d))
             b = shapely.get_coordinates(shapely.line_interpolate_point(line, d + 3.0))
             dashes = shapely.linestrings(np.stack([a, b], axis=1))
-            marks.extend(dashes[~near_other_roads(bp, i, dashes, 2.0)])
+            marks.extend(dashes[~near_other_roads(bp, i, dashes, 5.0)])
         if road.lanes >= 4:  # solid centre line on avenues, in 3 m pieces so junctions stay clear
             d = np.arange(0.0, road.centre.length - 3.0, 3.0)
             a = shapely.get_coordinates(shapely.line_interpolate_point(road.centre, d))

@@ -60,7 +60,7 @@ def park_block(bp: Blueprint, rng: np.random.Generator, b: Box, *, pond: bool) -
     inner = box(inset(b, 1.0))
     minx, miny, maxx, maxy = inset(b, 1.0)
     obstacles = []
-    if pond:
+    if pond and min(maxx - minx, maxy - miny) >= 30.0:
         r = 0.28 * min(maxx - minx, maxy - miny)
         cx = float(rng.uniform(minx + r + 4, maxx - r - 4))
         cy = float(rng.uniform(miny + r + 4, maxy - r - 4))
@@ -71,7 +71,7 @@ def park_block(bp: Blueprint, rng: np.random.Generator, b: Box, *, pond: bool) -
     if rng.random() < 0.5:
         path = LineString([(minx, maxy), (maxx, miny)])
     path_poly = path.buffer(1.3).intersection(inner)
-    if pond:
+    if obstacles:
         path_poly = path_poly.difference(obstacles[0].buffer(2.0))
     bp.surfaces.append((path_poly, SurfaceClass.BARE))
     obstacles.append(path_poly.buffer(0.5))

@@ -178,6 +178,7 @@ def _place_lots(
         bp.driveways.append(lot.spot)
         if lot.pool is not None:
             bp.surfaces.append((lot.pool, SurfaceClass.WATER))
+            bp.pools.append(lot.pool)
         bp.trees.extend(lot.trees)
 
 
