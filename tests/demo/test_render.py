@@ -75,3 +75,26 @@ def test_noise_has_unit_spread_and_is_seeded() -> None:
     b = noise(np.random.default_rng(0), (100, 120), 8)
     assert a.shape == (100, 120) and abs(float(a.std()) - 1.0) < 1e-3
     np.testing.assert_array_equal(a, b)
+
+
+def test_bulk_mappings_match_shapely_geojson() -> None:
+    import json
+
+    import shapely
+
+    from lmpath.demo.render import _mappings
+
+    geoms = np.array(
+        [
+            shapely.box(0, 0, 2, 1),
+            shapely.LineString([(0, 0), (1, 1), (2, 0)]),
+            shapely.box(0, 0, 5, 5).difference(shapely.box(1, 1, 2, 2)),  # a hole: slow path
+            shapely.box(0, 0, 1, 1).exterior,  # a ring: slow path
+        ],
+        dtype=object,
+    )
+    got = _mappings(geoms)
+    for g, m in zip(geoms, got, strict=True):
+        assert shapely.from_geojson(json.dumps(m)).equals(
+            g if g.geom_type != "LinearRing" else shapely.LineString(g.coords)
+        )

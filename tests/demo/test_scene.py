@@ -9,10 +9,11 @@ import pytest
 
 from lmpath.demo import LAYOUTS, TOWN_CRS, Town, cars_geojson, make_town, write_town
 from lmpath.errors import ConfigError
+from lmpath.geo.area import build_search_area
 from lmpath.geo.frame import LocalFrame
 from lmpath.raster_io import read_geotiff
 from lmpath.vocabulary import SurfaceClass as C
-from tests.demo.helpers import bounds
+from tests.demo.helpers import bounds, plan_file
 
 
 def test_public_exports() -> None:
@@ -135,3 +136,24 @@ def test_cars_geojson_points_lie_in_the_image(default_town: Town) -> None:
         "driveway",
         "other",
     }
+
+
+@pytest.mark.parametrize("layout", LAYOUTS.names())
+def test_each_layout_is_deterministic_and_distinct(layout: str) -> None:
+    a = make_town(3, layout=layout, size_m=(300.0, 250.0), gsd_m=1.0)
+    b = make_town(3, layout=layout, size_m=(300.0, 250.0), gsd_m=1.0)
+    np.testing.assert_array_equal(a.image.data, b.image.data)
+    np.testing.assert_array_equal(a.cars_xy, b.cars_xy)
+    assert a.plan == b.plan and a.layout == layout and a.seed == 3
+    other = "grid" if layout != "grid" else "suburb"
+    c = make_town(3, layout=other, size_m=(300.0, 250.0), gsd_m=1.0)
+    assert not np.array_equal(a.classes.data, c.classes.data)
+
+
+@pytest.mark.parametrize("layout", LAYOUTS.names())
+@pytest.mark.parametrize("seed", range(4))
+def test_small_towns_still_give_a_valid_plan(layout: str, seed: int) -> None:
+    t = make_town(seed, layout=layout, size_m=(200.0, 240.0), gsd_m=2.0)
+    area = build_search_area(plan_file(t.plan))
+    assert len(area.no_fly) == 2 and area.area.area > 0.3 * area.fence.area
+    assert len(t.cars_xy) == 18

@@ -57,6 +57,36 @@ _WINDOW = np.array((34, 40, 50), np.float32)
 _PAINT = np.array((228, 228, 222), np.float32)
 
 
+def _mappings(geoms: np.ndarray) -> list[dict[str, object]]:
+    """GeoJSON-like dicts of ``geoms`` for rasterio, built from coordinate arrays in bulk.
+
+    Rasterio walking ``__geo_interface__`` costs more than the burning; line strings and polygons
+    without holes (nearly all shapes here) are converted with one vectorised call, the rest via
+    shapely's GeoJSON writer.
+    """
+    out: list[dict[str, object] | None] = [None] * len(geoms)
+    kind = np.asarray(shapely.get_type_id(geoms))
+    simple_poly = (kind == 3) & (np.asarray(shapely.get_num_interior_rings(geoms)) == 0)
+    rings = np.empty(len(geoms), dtype=object)
+    rings[simple_poly] = shapely.get_exterior_ring(geoms[simple_poly])
+    for mask, name, part in ((kind == 1, "LineString", geoms), (simple_poly, "Polygon", rings)):
+        idx = np.flatnonzero(mask)
+        if not len(idx):
+            continue
+        coords, owner = shapely.get_coordinates(part[idx], return_index=True)
+        splits = np.flatnonzero(np.diff(owner)) + 1
+        for i, xy in zip(idx, np.split(coords, splits), strict=True):
+            c = xy.tolist()
+            out[i] = {"type": name, "coordinates": c if name == "LineString" else [c]}
+    rest = [i for i, m in enumerate(out) if m is None]
+    if rest:
+        texts = shapely.to_geojson(geoms[rest])
+        decoded = json.loads("[" + ",".join(texts.tolist()) + "]")
+        for j, m in zip(rest, decoded, strict=True):
+            out[j] = m
+    return [m for m in out if m is not None]
+
+
 @dataclass(frozen=True)
 class Grid:
     """The pixel grid in town metres: ``transform`` maps (col, row) to town (x, y)."""
@@ -84,9 +114,7 @@ class Grid:
         shapes = [(g, v) for g, v in shapes if not g.is_empty]
         if not shapes:
             return np.zeros(self.shape, np.int32)
-        # GeoJSON from shapely's C writer: much faster than rasterio walking __geo_interface__.
-        texts = shapely.to_geojson(np.array([g for g, _ in shapes], dtype=object))
-        geoms = json.loads("[" + ",".join(texts.tolist()) + "]")
+        geoms = _mappings(np.array([g for g, _ in shapes], dtype=object))
         pairs = [(g, v) for g, (_, v) in zip(geoms, shapes, strict=True)]
         return rasterize(
             pairs, self.shape, transform=self.transform, dtype="int32", all_touched=all_touched
