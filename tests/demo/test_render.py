@@ -5,7 +5,7 @@ import numpy as np
 from lmpath.demo import Town
 from lmpath.demo.blueprint import Blueprint, Roof
 from lmpath.demo.layouts import LAYOUTS
-from lmpath.demo.render import Grid, burn_classes, noise, render_image
+from lmpath.demo.render import Grid, burn_classes, render_image
 from lmpath.vocabulary import SurfaceClass as C
 
 
@@ -68,13 +68,6 @@ def test_gable_roofs_have_a_lit_and_a_shaded_slope() -> None:
     south = img[62:70, 40:80].astype(float).mean()  # rows below the ridge (y < 30)
     north = img[50:58, 40:80].astype(float).mean()
     assert south > north + 15  # sun in the south
-
-
-def test_noise_has_unit_spread_and_is_seeded() -> None:
-    a = noise(np.random.default_rng(0), (100, 120), 8)
-    b = noise(np.random.default_rng(0), (100, 120), 8)
-    assert a.shape == (100, 120) and abs(float(a.std()) - 1.0) < 1e-3
-    np.testing.assert_array_equal(a, b)
 
 
 def test_bulk_mappings_match_shapely_geojson() -> None:

@@ -19,10 +19,10 @@ from scipy import ndimage
 from shapely.geometry.base import BaseGeometry
 
 from lmpath.demo.blueprint import Blueprint, rect
+from lmpath.demo.texture import SHADOW_DIR, ground_details, noise, roof_details
 from lmpath.vocabulary import SurfaceClass
 
-#: Direction shadows fall (unit vector, town metres, y north) and their length per metre of height.
-SHADOW_DIR = (math.sin(math.radians(20.0)), math.cos(math.radians(20.0)))
+#: Shadow length per metre of height (the direction is :data:`lmpath.demo.texture.SHADOW_DIR`).
 SHADOW_PER_M = 0.6
 #: Car body length and width in metres.
 CAR_LENGTH_M, CAR_WIDTH_M = 4.5, 1.8
@@ -141,16 +141,6 @@ def _crowns(bp: Blueprint) -> list[BaseGeometry]:
     return list(shapely.buffer(shapely.points(t[:, 0], t[:, 1]), t[:, 2], quad_segs=6))
 
 
-def noise(rng: np.random.Generator, shape: tuple[int, int], scale_px: int) -> np.ndarray:
-    """Smooth noise with unit standard deviation and features about ``scale_px`` pixels wide."""
-    h, w = shape
-    half = max(1, scale_px // 2)  # cubic zoom to half resolution, then a cheap bilinear doubling
-    small = rng.standard_normal((h // scale_px + 3, w // scale_px + 3)).astype(np.float32)
-    mid = ndimage.zoom(small, half, order=3, prefilter=False)
-    big = ndimage.zoom(mid, scale_px / half, order=1)[:h, :w]
-    return ((big - big.mean()) / max(float(big.std()), 1e-6)).astype(np.float32)
-
-
 def car_polygons(
     xy: np.ndarray, heading_deg: np.ndarray
 ) -> tuple[list[BaseGeometry], list[BaseGeometry]]:
@@ -179,7 +169,7 @@ def render_image(
     for table, field in ((_LOW, noise(rng, shape, 40)), (_MID, noise(rng, shape, 5))):
         img += table[classes] * field[:, :, None]
     img += _FINE[classes] * rng.standard_normal(shape, dtype=np.float32)[:, :, None]
-    _paint_details(bp, grid, img, rng)
+    ground_details(bp, grid, img, classes, rng)
     building = _paint_roofs(bp, grid, img, rng)
     trees = _paint_trees(bp, grid, img, rng)
     _paint_markings(bp, grid, img, classes)
@@ -189,19 +179,6 @@ def render_image(
         img[:, :, c] = ndimage.gaussian_filter(img[:, :, c], 0.55)
     img += rng.normal(0.0, 1.6, img.shape).astype(np.float32)
     return np.clip(np.rint(img), 0, 255).astype(np.uint8)
-
-
-def _paint_details(bp: Blueprint, grid: Grid, img: np.ndarray, rng: np.random.Generator) -> None:
-    """Turquoise pools, and oil stains in a share of the parking stalls."""
-    if bp.pools:
-        pool = grid.burn([(g, 1) for g in bp.pools]) > 0
-        img[pool] = img[pool] * 0.3 + np.array((64, 168, 186), np.float32) * 0.7
-    stalls = np.asarray(bp.stalls, np.float64).reshape(-1, 3)
-    pick = stalls[rng.random(len(stalls)) < 0.45]
-    if len(pick):
-        discs = shapely.buffer(shapely.points(pick[:, :2]), rng.uniform(0.4, 0.8, len(pick)))
-        stain = grid.burn([(g, 1) for g in discs]) > 0
-        img[stain] *= 0.86
 
 
 def _sun_shade(nx: np.ndarray, ny: np.ndarray) -> np.ndarray:
@@ -249,28 +226,8 @@ def _paint_roofs(
     )
     edge = (edges > 0) & mask
     img[edge] *= 0.86
-    _paint_roof_units(bp, grid, img, rng)
+    roof_details(bp, grid, img, rng)
     return mask
-
-
-def _paint_roof_units(bp: Blueprint, grid: Grid, img: np.ndarray, rng: np.random.Generator) -> None:
-    """Air-handling units on big flat roofs: small light boxes with a dark side."""
-    boxes: list[tuple[BaseGeometry, int]] = []
-    for r in bp.roofs:
-        if r.kind != "flat" or r.length * r.width < 500:
-            continue
-        k = int(r.length * r.width / 400)
-        u = rng.uniform(-0.38, 0.38, (k, 2)) * (r.length, r.width)
-        a = math.radians(r.angle_deg)
-        for du, dv in u:
-            x = r.cx + du * math.cos(a) - dv * math.sin(a)
-            y = r.cy + du * math.sin(a) + dv * math.cos(a)
-            s = float(rng.uniform(1.5, 3.5))
-            boxes.append((rect(x, y, s, s * 0.8, r.angle_deg), 1))
-            boxes.append((rect(x + SHADOW_DIR[0], y + SHADOW_DIR[1], s, s * 0.8, r.angle_deg), 2))
-    burned = grid.burn(boxes[1::2] + boxes[0::2])
-    img[burned == 2] *= 0.7
-    img[burned == 1] = img[burned == 1] * 0.3 + 150.0
 
 
 def _paint_trees(
