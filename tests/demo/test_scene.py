@@ -95,6 +95,13 @@ def test_write_town_refuses_a_file_as_folder(tmp_path: Path) -> None:
         write_town(make_town(0, size_m=(200.0, 200.0), gsd_m=2.0), f)
 
 
+def test_write_town_under_a_file_is_a_config_error(tmp_path: Path) -> None:
+    f = tmp_path / "x"
+    f.write_text("not a folder")
+    with pytest.raises(ConfigError, match="cannot write"):
+        write_town(make_town(0, size_m=(200.0, 200.0), gsd_m=2.0), f / "sub")
+
+
 def test_unknown_layout_lists_choices() -> None:
     with pytest.raises(ConfigError) as err:
         make_town(0, layout="venice")

@@ -168,13 +168,15 @@ def parking_lot(
     stall_w, stall_d, aisle = 2.5, 5.0, 6.0
     n_cols = int((length - 4.0) // stall_w)
     module = 2 * stall_d + aisle
-    n_mod = max(1, int((depth - 2.0 + aisle) // module))
+    n_mod = int((depth - 2.0 + aisle) // module)
     rows: list[tuple[float, float]] = []  # (row centre v, heading sign)
     v0 = -((n_mod * module - aisle) / 2)
     for m in range(n_mod):
         base = v0 + m * module
         rows.append((base + stall_d / 2, 1.0))
         rows.append((base + stall_d * 1.5, -1.0))
+    if n_mod == 0 and depth >= stall_d + 1.0:  # too shallow for a double row: one row
+        rows.append((0.0, 1.0))
     u0 = -n_cols * stall_w / 2
     a = math.radians(angle_deg)
     cos_a, sin_a = math.cos(a), math.sin(a)

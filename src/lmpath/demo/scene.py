@@ -203,11 +203,17 @@ def write_town(town: Town, out_dir: str | Path) -> dict[str, Path]:
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise ConfigError("demo output path exists and is not a folder", path=out)
-    out.mkdir(parents=True, exist_ok=True)
-    paths = {
-        "image": write_geotiff(out / "image.tif", town.image),
-        "classes": write_geotiff(out / "classes.tif", town.classes),
-        "cars": write_text(out / "cars.geojson", json.dumps(cars_geojson(town), indent=1) + "\n"),
-        "plan": write_json(out / "demo.plan", town.plan, indent=4),
-    }
-    return paths
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        return {
+            "image": write_geotiff(out / "image.tif", town.image),
+            "classes": write_geotiff(out / "classes.tif", town.classes),
+            "cars": write_text(
+                out / "cars.geojson", json.dumps(cars_geojson(town), indent=1) + "\n"
+            ),
+            "plan": write_json(out / "demo.plan", town.plan, indent=4),
+        }
+    except OSError as exc:
+        raise ConfigError(
+            f"cannot write the demo town there: {exc.strerror or exc}", path=out
+        ) from None
