@@ -5,7 +5,7 @@ import numpy as np
 from lmpath.demo import Town
 from lmpath.demo.blueprint import Blueprint, Roof
 from lmpath.demo.layouts import LAYOUTS
-from lmpath.demo.render import Grid, burn_classes, noise, render_image
+from lmpath.demo.render import Grid, burn_classes, render_image
 from lmpath.vocabulary import SurfaceClass as C
 
 
@@ -23,14 +23,20 @@ def test_class_colours_are_consistent_with_the_image(town: Town) -> None:
     assert bare[0] > bare[2] + 30  # tan
 
 
+def _local_texture(town: Town, cls: C) -> float:
+    """Mean absolute difference between horizontal neighbours that are both of class ``cls``."""
+    img = town.image.data.astype(float)
+    both = (town.classes.data[:, 1:] == cls) & (town.classes.data[:, :-1] == cls)
+    return float(np.abs(img[:, 1:] - img[:, :-1]).sum(axis=2)[both].mean())
+
+
 def test_textures_are_not_flat(town: Town) -> None:
     img = town.image.data.astype(float)
     for cls in (C.ROAD, C.GRASS, C.TREES):
         sd = img[town.classes.data == cls].std(axis=0)
         assert (sd > 3).all(), (cls, sd)
-    water_sd = img[town.classes.data == C.WATER].std(axis=0)
-    grass_sd = img[town.classes.data == C.GRASS].std(axis=0)
-    assert water_sd.mean() < grass_sd.mean()  # water is smooth
+    assert _local_texture(town, C.WATER) < 0.6 * _local_texture(town, C.GRASS)  # water is smooth
+    assert _local_texture(town, C.TREES) > _local_texture(town, C.GRASS)  # leafy crowns
 
 
 def test_cars_show_in_the_image() -> None:
@@ -64,8 +70,24 @@ def test_gable_roofs_have_a_lit_and_a_shaded_slope() -> None:
     assert south > north + 15  # sun in the south
 
 
-def test_noise_has_unit_spread_and_is_seeded() -> None:
-    a = noise(np.random.default_rng(0), (100, 120), 8)
-    b = noise(np.random.default_rng(0), (100, 120), 8)
-    assert a.shape == (100, 120) and abs(float(a.std()) - 1.0) < 1e-3
-    np.testing.assert_array_equal(a, b)
+def test_bulk_mappings_match_shapely_geojson() -> None:
+    import json
+
+    import shapely
+
+    from lmpath.demo.render import _mappings
+
+    geoms = np.array(
+        [
+            shapely.box(0, 0, 2, 1),
+            shapely.LineString([(0, 0), (1, 1), (2, 0)]),
+            shapely.box(0, 0, 5, 5).difference(shapely.box(1, 1, 2, 2)),  # a hole: slow path
+            shapely.box(0, 0, 1, 1).exterior,  # a ring: slow path
+        ],
+        dtype=object,
+    )
+    got = _mappings(geoms)
+    for g, m in zip(geoms, got, strict=True):
+        assert shapely.from_geojson(json.dumps(m)).equals(
+            g if g.geom_type != "LinearRing" else shapely.LineString(g.coords)
+        )

@@ -19,10 +19,10 @@ from scipy import ndimage
 from shapely.geometry.base import BaseGeometry
 
 from lmpath.demo.blueprint import Blueprint, rect
+from lmpath.demo.texture import SHADOW_DIR, ground_details, noise, roof_details
 from lmpath.vocabulary import SurfaceClass
 
-#: Direction shadows fall (unit vector, town metres, y north) and their length per metre of height.
-SHADOW_DIR = (math.sin(math.radians(20.0)), math.cos(math.radians(20.0)))
+#: Shadow length per metre of height (the direction is :data:`lmpath.demo.texture.SHADOW_DIR`).
 SHADOW_PER_M = 0.6
 #: Car body length and width in metres.
 CAR_LENGTH_M, CAR_WIDTH_M = 4.5, 1.8
@@ -38,7 +38,7 @@ for _cls, _base, _low, _mid, _fine in (
     (_C.PARKING, (122, 121, 118), (8, 8, 7), (4, 4, 4), (6, 6, 6)),
     (_C.BUILDING, (0, 0, 0), (4, 4, 4), (3, 3, 3), (4, 4, 4)),
     (_C.GRASS, (86, 124, 58), (11, 9, 3), (7, 9, 4), (8, 10, 6)),
-    (_C.TREES, (0, 0, 0), (5, 7, 3), (9, 12, 7), (7, 9, 6)),
+    (_C.TREES, (0, 0, 0), (5, 7, 3), (10, 13, 8), (13, 16, 10)),
     (_C.WATER, (44, 84, 98), (4, 6, 5), (1, 1, 1), (1.5, 1.5, 1.5)),
     (_C.BARE, (178, 154, 114), (14, 12, 9), (8, 7, 5), (10, 9, 8)),
 ):
@@ -55,6 +55,36 @@ _CAR_COLOURS = np.array(
 _CAR_WEIGHTS = np.array([0.24, 0.16, 0.2, 0.12, 0.09, 0.09, 0.04, 0.04, 0.02])
 _WINDOW = np.array((34, 40, 50), np.float32)
 _PAINT = np.array((228, 228, 222), np.float32)
+
+
+def _mappings(geoms: np.ndarray) -> list[dict[str, object]]:
+    """GeoJSON-like dicts of ``geoms`` for rasterio, built from coordinate arrays in bulk.
+
+    Rasterio walking ``__geo_interface__`` costs more than the burning; line strings and polygons
+    without holes (nearly all shapes here) are converted with one vectorised call, the rest via
+    shapely's GeoJSON writer.
+    """
+    out: list[dict[str, object] | None] = [None] * len(geoms)
+    kind = np.asarray(shapely.get_type_id(geoms))
+    simple_poly = (kind == 3) & (np.asarray(shapely.get_num_interior_rings(geoms)) == 0)
+    rings = np.empty(len(geoms), dtype=object)
+    rings[simple_poly] = shapely.get_exterior_ring(geoms[simple_poly])
+    for mask, name, part in ((kind == 1, "LineString", geoms), (simple_poly, "Polygon", rings)):
+        idx = np.flatnonzero(mask)
+        if not len(idx):
+            continue
+        coords, owner = shapely.get_coordinates(part[idx], return_index=True)
+        splits = np.flatnonzero(np.diff(owner)) + 1
+        for i, xy in zip(idx, np.split(coords, splits), strict=True):
+            c = xy.tolist()
+            out[i] = {"type": name, "coordinates": c if name == "LineString" else [c]}
+    rest = [i for i, m in enumerate(out) if m is None]
+    if rest:
+        texts = shapely.to_geojson(geoms[rest])
+        decoded = json.loads("[" + ",".join(texts.tolist()) + "]")
+        for j, m in zip(rest, decoded, strict=True):
+            out[j] = m
+    return [m for m in out if m is not None]
 
 
 @dataclass(frozen=True)
@@ -84,9 +114,8 @@ class Grid:
         shapes = [(g, v) for g, v in shapes if not g.is_empty]
         if not shapes:
             return np.zeros(self.shape, np.int32)
-        # GeoJSON from shapely's C writer: much faster than rasterio walking __geo_interface__.
-        texts = shapely.to_geojson(np.array([g for g, _ in shapes], dtype=object))
-        pairs = [(json.loads(t), v) for t, (_, v) in zip(texts, shapes, strict=True)]
+        geoms = _mappings(np.array([g for g, _ in shapes], dtype=object))
+        pairs = [(g, v) for g, (_, v) in zip(geoms, shapes, strict=True)]
         return rasterize(
             pairs, self.shape, transform=self.transform, dtype="int32", all_touched=all_touched
         )
@@ -110,16 +139,6 @@ def burn_classes(bp: Blueprint, grid: Grid) -> np.ndarray:
 def _crowns(bp: Blueprint) -> list[BaseGeometry]:
     t = bp.tree_array()
     return list(shapely.buffer(shapely.points(t[:, 0], t[:, 1]), t[:, 2], quad_segs=6))
-
-
-def noise(rng: np.random.Generator, shape: tuple[int, int], scale_px: int) -> np.ndarray:
-    """Smooth noise with unit standard deviation and features about ``scale_px`` pixels wide."""
-    h, w = shape
-    half = max(1, scale_px // 2)  # cubic zoom to half resolution, then a cheap bilinear doubling
-    small = rng.standard_normal((h // scale_px + 3, w // scale_px + 3)).astype(np.float32)
-    mid = ndimage.zoom(small, half, order=3, prefilter=False)
-    big = ndimage.zoom(mid, scale_px / half, order=1)[:h, :w]
-    return ((big - big.mean()) / max(float(big.std()), 1e-6)).astype(np.float32)
 
 
 def car_polygons(
@@ -150,6 +169,7 @@ def render_image(
     for table, field in ((_LOW, noise(rng, shape, 40)), (_MID, noise(rng, shape, 5))):
         img += table[classes] * field[:, :, None]
     img += _FINE[classes] * rng.standard_normal(shape, dtype=np.float32)[:, :, None]
+    ground_details(bp, grid, img, classes, rng)
     building = _paint_roofs(bp, grid, img, rng)
     trees = _paint_trees(bp, grid, img, rng)
     _paint_markings(bp, grid, img, classes)
@@ -206,28 +226,8 @@ def _paint_roofs(
     )
     edge = (edges > 0) & mask
     img[edge] *= 0.86
-    _paint_roof_units(bp, grid, img, rng)
+    roof_details(bp, grid, img, rng)
     return mask
-
-
-def _paint_roof_units(bp: Blueprint, grid: Grid, img: np.ndarray, rng: np.random.Generator) -> None:
-    """Air-handling units on big flat roofs: small light boxes with a dark side."""
-    boxes: list[tuple[BaseGeometry, int]] = []
-    for r in bp.roofs:
-        if r.kind != "flat" or r.length * r.width < 500:
-            continue
-        k = int(r.length * r.width / 400)
-        u = rng.uniform(-0.38, 0.38, (k, 2)) * (r.length, r.width)
-        a = math.radians(r.angle_deg)
-        for du, dv in u:
-            x = r.cx + du * math.cos(a) - dv * math.sin(a)
-            y = r.cy + du * math.sin(a) + dv * math.cos(a)
-            s = float(rng.uniform(1.5, 3.5))
-            boxes.append((rect(x, y, s, s * 0.8, r.angle_deg), 1))
-            boxes.append((rect(x + SHADOW_DIR[0], y + SHADOW_DIR[1], s, s * 0.8, r.angle_deg), 2))
-    burned = grid.burn(boxes[1::2] + boxes[0::2])
-    img[burned == 2] *= 0.7
-    img[burned == 1] = img[burned == 1] * 0.3 + 150.0
 
 
 def _paint_trees(
@@ -271,7 +271,7 @@ def _lane_marks(bp: Blueprint) -> list[BaseGeometry]:
             a = shapely.get_coordinates(shapely.line_interpolate_point(line, d))
             b = shapely.get_coordinates(shapely.line_interpolate_point(line, d + 3.0))
             dashes = shapely.linestrings(np.stack([a, b], axis=1))
-            marks.extend(dashes[~near_other_roads(bp, i, dashes, 2.0)])
+            marks.extend(dashes[~near_other_roads(bp, i, dashes, 5.0)])
         if road.lanes >= 4:  # solid centre line on avenues, in 3 m pieces so junctions stay clear
             d = np.arange(0.0, road.centre.length - 3.0, 3.0)
             a = shapely.get_coordinates(shapely.line_interpolate_point(road.centre, d))
