@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import shapely
 from shapely.geometry import Polygon, box
 
 from lmpath.geo.frame import LocalFrame
@@ -17,7 +18,7 @@ FRAME = LocalFrame("EPSG:32633")
 def make_area(
     fence: Polygon, no_fly: tuple[Polygon, ...], launch: tuple[float, float]
 ) -> SearchArea:
-    area = fence.difference(no_fly[0]) if no_fly else fence
+    area = fence.difference(shapely.union_all(list(no_fly))) if no_fly else fence
     return SearchArea(FRAME, fence, no_fly, area, np.array(launch, dtype=float))
 
 

@@ -42,44 +42,76 @@ def _parts(geom: BaseGeometry) -> list[Polygon]:
 
 @dataclass(frozen=True, eq=False)
 class _PartSet:
-    """Polygons with bounding circles, for a cheap pre-filter before the exact shapely test."""
+    """Polygons to test legs against: convex ones exactly in numpy, others with shapely."""
 
     parts: tuple[Polygon, ...]
-    centres: np.ndarray
-    radii: np.ndarray
+    bounds: np.ndarray  # (k, 4)
+    convex: tuple[
+        tuple[np.ndarray, np.ndarray, np.ndarray] | None, ...
+    ]  # normals, offsets, vertices
     inner: tuple[tuple[np.ndarray, float], ...]  # a disc inside each part: a leg touching it hits
+    outer: tuple[
+        tuple[np.ndarray, float], ...
+    ]  # a disc holding each part: a leg missing it is clear
 
     @classmethod
     def of(cls, geoms: list[Polygon]) -> _PartSet:
+        convex: list[tuple[np.ndarray, np.ndarray, np.ndarray] | None] = []
+        inner, outer = [], []
         for g in geoms:
             shapely.prepare(g)
-        cents = np.array([[g.centroid.x, g.centroid.y] for g in geoms]).reshape(-1, 2)
-        radii = np.array(
-            [
-                np.max(np.hypot(*(np.asarray(g.exterior.coords) - c).T))
-                for g, c in zip(geoms, cents, strict=True)
-            ]
-        )
-        inner = []
-        for g in geoms:
+            edges = _convex_edges(g)
+            if edges is None:
+                convex.append(None)
+            else:
+                p, n = edges
+                convex.append((-n, np.einsum("ij,ij->i", -n, p), p))  # outward normals
             mic = np.asarray(shapely.maximum_inscribed_circle(g, 0.5).coords)
             inner.append((mic[0], float(np.hypot(*(mic[1] - mic[0]))) * 0.999))
-        return cls(tuple(geoms), cents, radii.reshape(-1), tuple(inner))
+            c = np.array([g.centroid.x, g.centroid.y])
+            r = float(np.max(np.hypot(*(np.asarray(g.exterior.coords) - c).T)))
+            outer.append((c, r * 1.001 + 1e-6))
+        bounds = np.array([g.bounds for g in geoms]).reshape(-1, 4)
+        return cls(tuple(geoms), bounds, tuple(convex), tuple(inner), tuple(outer))
 
     def hits(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """True where segment a[k]-b[k] intersects (or touches) any part."""
         out = np.zeros(len(a), dtype=bool)
         if not self.parts or not len(a):
             return out
-        for part, c, r, (ci, ri) in zip(
-            self.parts, self.centres, self.radii, self.inner, strict=True
+        lo, hi = np.minimum(a, b), np.maximum(a, b)
+        for part, (x0, y0, x1, y1), cvx, (ci, ri), (co, ro) in zip(
+            self.parts, self.bounds, self.convex, self.inner, self.outer, strict=True
         ):
-            out |= _near(a, b, ci, ri)
-            cand = np.flatnonzero(~out & _near(a, b, c, r))
+            box = (hi[:, 0] >= x0) & (lo[:, 0] <= x1) & (hi[:, 1] >= y0) & (lo[:, 1] <= y1)
+            cand = np.flatnonzero(~out & box)
+            cand = cand[_near(a[cand], b[cand], co, ro)]
+            if not len(cand):
+                continue
+            sure = _near(a[cand], b[cand], ci, ri)
+            out[cand[sure]] = True
+            cand = cand[~sure]
+            if cvx is not None:
+                for s in range(0, len(cand), _CHUNK // 4):
+                    c = cand[s : s + _CHUNK // 4]
+                    out[c] = _sat_hits(a[c], b[c], *cvx)
+                continue
             if len(cand):
                 lines = shapely.linestrings(np.stack([a[cand], b[cand]], axis=1))
                 out[cand] = shapely.intersects(lines, part)
         return out
+
+    def hits_one(self, part: Polygon, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+        """True where segment a[k]-b[k] intersects (or touches) ``part``, one of the parts."""
+        k = self.parts.index(part)
+        one = _PartSet(
+            (part,),
+            self.bounds[k : k + 1],
+            self.convex[k : k + 1],
+            self.inner[k : k + 1],
+            self.outer[k : k + 1],
+        )
+        return one.hits(a, b)
 
     def contains(self, xy: np.ndarray) -> np.ndarray:
         """True where a point lies inside or on any part."""
@@ -87,6 +119,21 @@ class _PartSet:
         for part in self.parts:
             out |= shapely.intersects_xy(part, xy[:, 0], xy[:, 1])
         return out
+
+
+def _sat_hits(
+    a: np.ndarray, b: np.ndarray, normals: np.ndarray, offsets: np.ndarray, verts: np.ndarray
+) -> np.ndarray:
+    """Separating-axis test of segments against one convex polygon (touching counts as a hit)."""
+    tol = 1e-9
+    pa, pb = a @ normals.T, b @ normals.T  # (s, k)
+    apart = (np.minimum(pa, pb) > offsets[None, :] + tol).any(axis=1)
+    d = b - a
+    m = np.column_stack([-d[:, 1], d[:, 0]])  # the segment's own normal
+    pv = verts @ m.T  # (v, s)
+    pm = np.einsum("ij,ij->i", a, m)
+    apart |= (pm < pv.min(axis=0) - tol) | (pm > pv.max(axis=0) + tol)
+    return ~apart
 
 
 def _near(a: np.ndarray, b: np.ndarray, c: np.ndarray, r: float) -> np.ndarray:
@@ -127,6 +174,11 @@ def _convex_edges(poly: BaseGeometry) -> tuple[np.ndarray, np.ndarray] | None:
     return p, n
 
 
+def _simple(g: BaseGeometry) -> BaseGeometry:
+    """``g`` simplified to within ``CORNER_TOLERANCE_M`` (circles become a few dozen corners)."""
+    return shapely.simplify(g, CORNER_TOLERANCE_M)
+
+
 def _pockets(fence: BaseGeometry) -> list[Polygon]:
     """Regions of the fence's convex hull outside the fence (concave bays and holes)."""
     return _parts(fence.convex_hull.difference(fence))
@@ -164,15 +216,28 @@ class TravelGraph:
         fence = area.fence
         zones = shapely.union_all(list(area.no_fly)) if area.no_fly else Polygon()
         launch_out = float(fence.distance(shapely.Point(area.launch_xy)))
-        self._fence_soft = fence.buffer(-(self.margin - EPS_M), join_style="mitre")
+        # soft regions: simplified shapes offset by margin + tolerance (mitred: few vertices),
+        # EPS_M short of the corner nodes so that legs between corners are clear
+        soft_off = self.margin + CORNER_TOLERANCE_M - EPS_M
+        self._fence_soft = _simple(fence).buffer(-soft_off, join_style="mitre", mitre_limit=2.0)
         self._fence_hard = fence.buffer(EPS_M + launch_out)
         shapely.prepare(self._fence_soft)
         shapely.prepare(self._fence_hard)
-        self._soft = _PartSet.of(
-            _parts(zones.buffer(self.margin - EPS_M)) + _pockets(self._fence_soft)
+        soft_zones = (
+            _parts(
+                shapely.union_all(
+                    [
+                        _simple(z).buffer(soft_off, join_style="mitre", mitre_limit=2.0)
+                        for z in _parts(zones)
+                    ]
+                )
+            )
+            if not zones.is_empty
+            else []
         )
+        self._soft = _PartSet.of(soft_zones + _pockets(self._fence_soft))
         self._hard = _PartSet.of(_parts(zones.buffer(-EPS_M)) + _pockets(self._fence_hard))
-        self._soft_zones = _PartSet.of(_parts(zones.buffer(self.margin - EPS_M)))
+        self._soft_zones = _PartSet.of(soft_zones)
         self._fence_edges = _convex_edges(self._fence_soft)
         frame = self._fence_hard.envelope.buffer(10.0 + self.margin)
         self._ring_region = frame.difference(self._fence_soft)
@@ -192,19 +257,36 @@ class TravelGraph:
         ring = ~shapely.intersects_xy(self._fence_soft, xy[:, 0], xy[:, 1])
         return ring, self._soft_zones.contains(xy)
 
-    def clear(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """True where the straight leg a[k] -> b[k] is clear (see the module docstring)."""
+    def clear(
+        self,
+        a: np.ndarray,
+        b: np.ndarray,
+        flags_a: tuple[np.ndarray, np.ndarray] | None = None,
+        flags_b: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> np.ndarray:
+        """True where the straight leg a[k] -> b[k] is clear (see the module docstring).
+
+        ``flags_a``/``flags_b`` are the end points' (in fence margin, in zone margin), if known.
+        """
         a = np.asarray(a, dtype=float).reshape(-1, 2)
         b = np.asarray(b, dtype=float).reshape(-1, 2)
+        fa = self._margin_flags(a) if flags_a is None else flags_a
+        fb = self._margin_flags(b) if flags_b is None else flags_b
         out = np.empty(len(a), dtype=bool)
         for s in range(0, len(a), _CHUNK):
             sl = slice(s, s + _CHUNK)
-            out[sl] = self._clear_chunk(a[sl], b[sl])
+            out[sl] = self._clear_chunk(a[sl], b[sl], fa[0][sl], fa[1][sl], fb[0][sl], fb[1][sl])
         return out
 
-    def _clear_chunk(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        ring_a, zone_a = self._margin_flags(a)
-        ring_b, zone_b = self._margin_flags(b)
+    def _clear_chunk(
+        self,
+        a: np.ndarray,
+        b: np.ndarray,
+        ring_a: np.ndarray,
+        zone_a: np.ndarray,
+        ring_b: np.ndarray,
+        zone_b: np.ndarray,
+    ) -> np.ndarray:
         plain = ~(ring_a | zone_a | ring_b | zone_b)
         ok = np.zeros(len(a), dtype=bool)
         ok[plain] = ~self._soft.hits(a[plain], b[plain])
@@ -239,8 +321,13 @@ class TravelGraph:
         """A leg may cross a zone's margin only on stretches touching an end inside that margin."""
         ok = np.ones(len(a), dtype=bool)
         zs = self._soft_zones
-        for part, c, r in zip(zs.parts, zs.centres, zs.radii, strict=True):
-            cand = np.flatnonzero(ok & _near(a, b, c, r))
+        lo, hi = np.minimum(a, b), np.maximum(a, b)
+        for part, (x0, y0, x1, y1) in zip(zs.parts, zs.bounds, strict=True):
+            box = (hi[:, 0] >= x0) & (lo[:, 0] <= x1) & (hi[:, 1] >= y0) & (lo[:, 1] <= y1)
+            cand = np.flatnonzero(ok & box)
+            if not len(cand):
+                continue
+            cand = cand[zs.hits_one(part, a[cand], b[cand])]
             if not len(cand):
                 continue
             ia = shapely.intersects_xy(part, a[cand, 0], a[cand, 1])
@@ -254,13 +341,9 @@ class TravelGraph:
         off = self.margin + CORNER_TOLERANCE_M
         pts = []
         for z in _parts(zones):
-            grown = shapely.simplify(z, CORNER_TOLERANCE_M).buffer(
-                off, join_style="mitre", mitre_limit=2.0
-            )
+            grown = _simple(z).buffer(off, join_style="mitre", mitre_limit=2.0)
             pts += [_turning_vertices(g, convex=True) for g in _parts(grown)]
-        shrunk = shapely.simplify(fence, CORNER_TOLERANCE_M).buffer(
-            -off, join_style="mitre", mitre_limit=2.0
-        )
+        shrunk = _simple(fence).buffer(-off, join_style="mitre", mitre_limit=2.0)
         pts += [_turning_vertices(g, convex=False) for g in _parts(shrunk)]
         xy = np.vstack(pts) if pts else np.empty((0, 2))
         if not len(xy):
@@ -322,14 +405,15 @@ class TravelGraph:
         n, k = len(xy), len(self.corners_xy)
         dist = np.zeros((n, n))
         iu, ju = np.triu_indices(n, 1)
-        ok = self.clear(xy[iu], xy[ju])
+        ring, zone = self._margin_flags(xy)
+        ok = self.clear(xy[iu], xy[ju], (ring[iu], zone[iu]), (ring[ju], zone[ju]))
         straight = np.hypot(*(xy[iu] - xy[ju]).T)
         dist[iu, ju] = np.where(ok, straight, np.inf)
         last = np.full((n, n), -1, dtype=np.int32)
         first = np.zeros((n, k), dtype=np.int32)
         ncorn = np.zeros((n, n), dtype=np.int32)
         if k and not ok.all():
-            vis = self._point_corner_lengths(xy)
+            vis = self._point_corner_lengths(xy, ring, zone)
             dnc, first = self._to_corners(vis)
             bi, bj = iu[~ok], ju[~ok]
             step = _CHUNK // k + 1
@@ -347,11 +431,14 @@ class TravelGraph:
         dist = dist + dist.T
         return dist, last, first, ncorn
 
-    def _point_corner_lengths(self, xy: np.ndarray) -> np.ndarray:
+    def _point_corner_lengths(
+        self, xy: np.ndarray, ring: np.ndarray, zone: np.ndarray
+    ) -> np.ndarray:
         n, k = len(xy), len(self.corners_xy)
         pi = np.repeat(np.arange(n), k)
         ci = np.tile(np.arange(k), n)
-        ok = self.clear(xy[pi], self.corners_xy[ci])
+        no = np.zeros(len(pi), dtype=bool)
+        ok = self.clear(xy[pi], self.corners_xy[ci], (ring[pi], zone[pi]), (no, no))
         lengths = np.hypot(*(xy[pi] - self.corners_xy[ci]).T)
         return np.where(ok, lengths, np.inf).reshape(n, k)
 
