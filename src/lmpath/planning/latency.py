@@ -107,70 +107,69 @@ class Tour:
         return C
 
     # -- neighbourhoods: each returns (delta, i, j) of the best move, delta < 0 if improving ----
+    # The deltas below are the concatenation rule written out: a move shifts the arrival time of
+    # each block of the tour by a constant, so the cost changes by sum(block weight * shift).
+
+    @staticmethod
+    def _pick(delta: np.ndarray, i: np.ndarray, j: np.ndarray) -> tuple[float, int, int]:
+        k = int(np.argmin(delta))
+        return float(delta[k]), int(i[k]), int(j[k])
 
     def best_two_opt(self, i: np.ndarray, j: np.ndarray) -> tuple[float, int, int]:
         """Reverse seq[i..j] for candidate pairs 1 <= i < j < n."""
         if not len(i):
             return 0.0, 0, 0
-        z = np.zeros_like(i)
-        new = self.cat(self.fwd(z, i - 1), self.rev(i, j), self.fwd(j + 1, z + self.n))
-        k = int(np.argmin(new))
-        return float(new[k]) - self.cost, int(i[k]), int(j[k])
+        F, B, Wc, s, t = self.F, self.B, self.Wc, self.seq, self.t
+        w_r = Wc[j + 1] - Wc[i]
+        head = F[i - 1] + t[s[i - 1], s[j]]
+        new_r = w_r * (head + B[j]) - (self.WB[j + 1] - self.WB[i])
+        old_r = self.WF[j + 1] - self.WF[i]
+        shift_d = head + B[j] - B[i] + t[s[i], s[j + 1]] - F[j + 1]
+        delta = new_r - old_r + (Wc[-1] - Wc[j + 1]) * shift_d
+        return self._pick(delta, i, j)
 
     def best_swap(self, i: np.ndarray, j: np.ndarray) -> tuple[float, int, int]:
         """Swap seq[i] and seq[j] for candidate pairs 1 <= i < j < n."""
         if not len(i):
             return 0.0, 0, 0
-        z = np.zeros_like(i)
-        end = z + self.n
+        F, Wc, s, t, w = self.F, self.Wc, self.seq, self.t, self.w
+        si, sj = s[i], s[j]
         adj = j == i + 1
-        new = np.empty(len(i))
-        a, b = adj, ~adj
-        if a.any():
-            ia, ja = i[a], j[a]
-            new[a] = self.cat(
-                self.fwd(z[a], ia - 1), self.fwd(ja, ja), self.fwd(ia, ia), self.fwd(ja + 1, end[a])
-            )
-        if b.any():
-            ib, jb = i[b], j[b]
-            new[b] = self.cat(
-                self.fwd(z[b], ib - 1),
-                self.fwd(jb, jb),
-                self.fwd(ib + 1, jb - 1),
-                self.fwd(ib, ib),
-                self.fwd(jb + 1, end[b]),
-            )
-        k = int(np.argmin(new))
-        return float(new[k]) - self.cost, int(i[k]), int(j[k])
+        arr_j = F[i - 1] + t[s[i - 1], sj]
+        shift_m = arr_j + t[sj, s[i + 1]] - F[i + 1]  # block i+1..j-1 (empty when adjacent)
+        w_m = np.where(adj, 0.0, Wc[j] - Wc[i + 1])
+        arr_i = np.where(adj, arr_j + t[sj, si], F[j - 1] + shift_m + t[s[j - 1], si])
+        shift_d = arr_i + t[si, s[j + 1]] - F[j + 1]
+        delta = (
+            w[sj] * (arr_j - F[j])
+            + w_m * shift_m
+            + w[si] * (arr_i - F[i])
+            + (Wc[-1] - Wc[j + 1]) * shift_d
+        )
+        return self._pick(delta, i, j)
 
     def best_or_opt(self, i: np.ndarray, p: np.ndarray, size: int) -> tuple[float, int, int]:
         """Move seq[i..i+size-1] to just after position p (p < i - 1 or p >= i + size)."""
         if not len(i):
             return 0.0, 0, 0
-        z = np.zeros_like(i)
-        end = z + self.n
+        F, Wc, s, t = self.F, self.Wc, self.seq, self.t
         e = i + size - 1
-        new = np.empty(len(i))
+        w_s = Wc[e + 1] - Wc[i]
+        t_in = t[s[p], s[i]]  # edge into the moved block
+        t_out = t[s[e], s[p + 1]]  # edge out of it
+        t_gap = t[s[i - 1], s[e + 1]]  # edge closing the hole it leaves
         before = p < i
-        if before.any():
-            ib, pb, eb = i[before], p[before], e[before]
-            new[before] = self.cat(
-                self.fwd(z[before], pb),
-                self.fwd(ib, eb),
-                self.fwd(pb + 1, ib - 1),
-                self.fwd(eb + 1, end[before]),
-            )
-        after = ~before
-        if after.any():
-            ia, pa, ea = i[after], p[after], e[after]
-            new[after] = self.cat(
-                self.fwd(z[after], ia - 1),
-                self.fwd(ea + 1, pa),
-                self.fwd(ia, ea),
-                self.fwd(pa + 1, end[after]),
-            )
-        k = int(np.argmin(new))
-        return float(new[k]) - self.cost, int(i[k]), int(p[k])
+        # moved earlier: blocks A=[0..p], S, B=[p+1..i-1], D=[e+1..]
+        sh_s1 = F[p] + t_in - F[i]
+        sh_b1 = sh_s1 + F[e] + t_out - F[p + 1]
+        sh_d1 = F[i - 1] + sh_b1 + t_gap - F[e + 1]
+        d1 = w_s * sh_s1 + (Wc[i] - Wc[p + 1]) * sh_b1 + (Wc[-1] - Wc[e + 1]) * sh_d1
+        # moved later: blocks A=[0..i-1], B=[e+1..p], S, D=[p+1..]
+        sh_b2 = F[i - 1] + t_gap - F[e + 1]
+        sh_s2 = F[p] + sh_b2 + t_in - F[i]
+        sh_d2 = F[e] + sh_s2 + t_out - F[p + 1]
+        d2 = (Wc[p + 1] - Wc[e + 1]) * sh_b2 + w_s * sh_s2 + (Wc[-1] - Wc[p + 1]) * sh_d2
+        return self._pick(np.where(before, d1, d2), i, p)
 
     def apply(self, move: str, i: int, j: int, size: int = 1) -> None:
         """Apply a move found by one of the ``best_*`` methods."""

@@ -28,6 +28,7 @@ class Neighbours:
 
     def __init__(self, times: np.ndarray, movable: np.ndarray, start: int) -> None:
         self.full = len(movable) <= FULL_MAX
+        self._cache: dict[tuple[str, int], tuple[np.ndarray, np.ndarray]] = {}
         if not self.full:
             nodes = np.r_[start, movable]
             sub = times[np.ix_(nodes, nodes)] + times[np.ix_(nodes, nodes)].T
@@ -41,8 +42,11 @@ class Neighbours:
         """(i, j) position pairs with 1 <= i < j <= n - 1 for ``two_opt`` or ``swap``."""
         n = tour.n
         if self.full:
-            iu, ju = np.triu_indices(n - 1, 1)
-            return iu + 1, ju + 1
+            key = ("pairs", n)
+            if key not in self._cache:
+                iu, ju = np.triu_indices(n - 1, 1)
+                self._cache[key] = (iu + 1, ju + 1)
+            return self._cache[key]
         a = np.repeat(np.arange(n), self.knn.shape[1])
         q = tour.pos[self.knn[tour.seq[:n]].ravel()]
         if kind == "two_opt":
@@ -59,8 +63,13 @@ class Neighbours:
         """(i, p): move seq[i..i+size-1] after position p."""
         n = tour.n
         if self.full:
-            gi, gp = np.meshgrid(np.arange(1, n - size + 1), np.arange(n), indexing="ij")
-            i, p = gi.ravel(), gp.ravel()
+            key = (f"or{size}", n)
+            if key not in self._cache:
+                gi, gp = np.meshgrid(np.arange(1, n - size + 1), np.arange(n), indexing="ij")
+                i, p = gi.ravel(), gp.ravel()
+                ok = (p < i - 1) | (p >= i + size)
+                self._cache[key] = (i[ok], p[ok])
+            return self._cache[key]
         else:
             k = self.knn.shape[1]
             i0 = np.arange(1, max(n - size + 1, 1))
