@@ -15,189 +15,28 @@ product over the corner-to-corner shortest paths from ``scipy.sparse.csgraph``).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import shapely
 from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import shortest_path
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
-from shapely.geometry.polygon import orient
 
+from lmpath.planning.segments import CHUNK as _CHUNK
+from lmpath.planning.segments import (
+    CORNER_TOLERANCE_M,
+    PartSet,
+    convex_edges,
+    parts,
+    pockets,
+    simple,
+    touching_only,
+    turning_vertices,
+)
 from lmpath.types import SearchArea
 
 EPS_M = 0.05
-CORNER_TOLERANCE_M = 1.0
-_CHUNK = 200_000
-
-
-def _parts(geom: BaseGeometry) -> list[Polygon]:
-    if geom.is_empty:
-        return []
-    if isinstance(geom, Polygon):
-        return [geom]
-    return [g for g in getattr(geom, "geoms", []) if isinstance(g, Polygon) and not g.is_empty]
-
-
-@dataclass(frozen=True, eq=False)
-class _PartSet:
-    """Polygons to test legs against: convex ones exactly in numpy, others with shapely."""
-
-    parts: tuple[Polygon, ...]
-    bounds: np.ndarray  # (k, 4)
-    convex: tuple[
-        tuple[np.ndarray, np.ndarray, np.ndarray] | None, ...
-    ]  # normals, offsets, vertices
-    inner: tuple[tuple[np.ndarray, float], ...]  # a disc inside each part: a leg touching it hits
-    outer: tuple[
-        tuple[np.ndarray, float], ...
-    ]  # a disc holding each part: a leg missing it is clear
-
-    @classmethod
-    def of(cls, geoms: list[Polygon]) -> _PartSet:
-        convex: list[tuple[np.ndarray, np.ndarray, np.ndarray] | None] = []
-        inner, outer = [], []
-        for g in geoms:
-            shapely.prepare(g)
-            edges = _convex_edges(g)
-            if edges is None:
-                convex.append(None)
-            else:
-                p, n = edges
-                convex.append((-n, np.einsum("ij,ij->i", -n, p), p))  # outward normals
-            mic = np.asarray(shapely.maximum_inscribed_circle(g, 0.5).coords)
-            inner.append((mic[0], float(np.hypot(*(mic[1] - mic[0]))) * 0.999))
-            c = np.array([g.centroid.x, g.centroid.y])
-            r = float(np.max(np.hypot(*(np.asarray(g.exterior.coords) - c).T)))
-            outer.append((c, r * 1.001 + 1e-6))
-        bounds = np.array([g.bounds for g in geoms]).reshape(-1, 4)
-        return cls(tuple(geoms), bounds, tuple(convex), tuple(inner), tuple(outer))
-
-    def hits(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """True where segment a[k]-b[k] intersects (or touches) any part."""
-        out = np.zeros(len(a), dtype=bool)
-        if not self.parts or not len(a):
-            return out
-        lo, hi = np.minimum(a, b), np.maximum(a, b)
-        for part, (x0, y0, x1, y1), cvx, (ci, ri), (co, ro) in zip(
-            self.parts, self.bounds, self.convex, self.inner, self.outer, strict=True
-        ):
-            box = (hi[:, 0] >= x0) & (lo[:, 0] <= x1) & (hi[:, 1] >= y0) & (lo[:, 1] <= y1)
-            cand = np.flatnonzero(~out & box)
-            cand = cand[_near(a[cand], b[cand], co, ro)]
-            if not len(cand):
-                continue
-            sure = _near(a[cand], b[cand], ci, ri)
-            out[cand[sure]] = True
-            cand = cand[~sure]
-            if cvx is not None:
-                for s in range(0, len(cand), _CHUNK // 4):
-                    c = cand[s : s + _CHUNK // 4]
-                    out[c] = _sat_hits(a[c], b[c], *cvx)
-                continue
-            if len(cand):
-                lines = shapely.linestrings(np.stack([a[cand], b[cand]], axis=1))
-                out[cand] = shapely.intersects(lines, part)
-        return out
-
-    def hits_one(self, part: Polygon, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """True where segment a[k]-b[k] intersects (or touches) ``part``, one of the parts."""
-        k = self.parts.index(part)
-        one = _PartSet(
-            (part,),
-            self.bounds[k : k + 1],
-            self.convex[k : k + 1],
-            self.inner[k : k + 1],
-            self.outer[k : k + 1],
-        )
-        return one.hits(a, b)
-
-    def contains(self, xy: np.ndarray) -> np.ndarray:
-        """True where a point lies inside or on any part."""
-        out = np.zeros(len(xy), dtype=bool)
-        for part in self.parts:
-            out |= shapely.intersects_xy(part, xy[:, 0], xy[:, 1])
-        return out
-
-
-def _sat_hits(
-    a: np.ndarray, b: np.ndarray, normals: np.ndarray, offsets: np.ndarray, verts: np.ndarray
-) -> np.ndarray:
-    """Separating-axis test of segments against one convex polygon (touching counts as a hit)."""
-    tol = 1e-9
-    pa, pb = a @ normals.T, b @ normals.T  # (s, k)
-    apart = (np.minimum(pa, pb) > offsets[None, :] + tol).any(axis=1)
-    d = b - a
-    m = np.column_stack([-d[:, 1], d[:, 0]])  # the segment's own normal
-    pv = verts @ m.T  # (v, s)
-    pm = np.einsum("ij,ij->i", a, m)
-    apart |= (pm < pv.min(axis=0) - tol) | (pm > pv.max(axis=0) + tol)
-    return ~apart
-
-
-def _near(a: np.ndarray, b: np.ndarray, c: np.ndarray, r: float) -> np.ndarray:
-    """True where segment a-b comes within ``r`` of point ``c``."""
-    d = b - a
-    len2 = np.einsum("ij,ij->i", d, d)
-    t = np.clip(np.einsum("ij,ij->i", c - a, d) / np.maximum(len2, 1e-300), 0.0, 1.0)
-    near = a + t[:, None] * d
-    return np.hypot(near[:, 0] - c[0], near[:, 1] - c[1]) <= r + 1e-9
-
-
-def _touching_only(
-    a: np.ndarray, b: np.ndarray, ea: np.ndarray, eb: np.ndarray, region: BaseGeometry
-) -> np.ndarray:
-    """True where every piece of segment a-b inside ``region`` touches an exempt end (ea/eb)."""
-    lines = shapely.linestrings(np.stack([a, b], axis=1))
-    inter = shapely.intersection(lines, region)
-    parts, idx = shapely.get_parts(inter, return_index=True)
-    bad = np.zeros(len(a), dtype=bool)
-    if len(parts):
-        near_a = ea[idx] & (shapely.distance(parts, shapely.points(a[idx])) <= 1e-6)
-        near_b = eb[idx] & (shapely.distance(parts, shapely.points(b[idx])) <= 1e-6)
-        np.logical_or.at(bad, idx, ~(near_a | near_b))
-    return ~bad
-
-
-def _convex_edges(poly: BaseGeometry) -> tuple[np.ndarray, np.ndarray] | None:
-    """Edge points and inward unit normals of a convex polygon, or None if it is not convex."""
-    if not isinstance(poly, Polygon) or poly.interiors:
-        return None
-    if poly.convex_hull.area - poly.area > 1e-9 * max(poly.area, 1.0):
-        return None
-    pts = np.asarray(orient(poly, 1.0).exterior.coords)
-    d = np.diff(pts, axis=0)
-    keep = np.hypot(d[:, 0], d[:, 1]) > 1e-12
-    d, p = d[keep], pts[:-1][keep]
-    n = np.column_stack([-d[:, 1], d[:, 0]]) / np.hypot(d[:, 0], d[:, 1])[:, None]
-    return p, n
-
-
-def _simple(g: BaseGeometry) -> BaseGeometry:
-    """``g`` simplified to within ``CORNER_TOLERANCE_M`` (circles become a few dozen corners)."""
-    return shapely.simplify(g, CORNER_TOLERANCE_M)
-
-
-def _pockets(fence: BaseGeometry) -> list[Polygon]:
-    """Regions of the fence's convex hull outside the fence (concave bays and holes)."""
-    return _parts(fence.convex_hull.difference(fence))
-
-
-def _turning_vertices(poly: Polygon, *, convex: bool) -> np.ndarray:
-    """Vertices of every ring of ``poly`` that are convex (or reflex) for its interior."""
-    poly = orient(poly, 1.0)
-    out = []
-    for ring in [poly.exterior, *poly.interiors]:
-        pts = np.asarray(ring.coords)[:-1]
-        if len(pts) < 3:
-            continue
-        prev, nxt = np.roll(pts, 1, axis=0), np.roll(pts, -1, axis=0)
-        u, v = pts - prev, nxt - pts
-        cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
-        keep = cross > 1e-9 if convex else cross < -1e-9
-        out.append(pts[keep])
-    return np.vstack(out) if out else np.empty((0, 2))
+__all__ = ["CORNER_TOLERANCE_M", "EPS_M", "TravelGraph"]
 
 
 class TravelGraph:
@@ -219,26 +58,26 @@ class TravelGraph:
         # soft regions: simplified shapes offset by margin + tolerance (mitred: few vertices),
         # EPS_M short of the corner nodes so that legs between corners are clear
         soft_off = self.margin + CORNER_TOLERANCE_M - EPS_M
-        self._fence_soft = _simple(fence).buffer(-soft_off, join_style="mitre", mitre_limit=2.0)
+        self._fence_soft = simple(fence).buffer(-soft_off, join_style="mitre", mitre_limit=2.0)
         self._fence_hard = fence.buffer(EPS_M + launch_out)
         shapely.prepare(self._fence_soft)
         shapely.prepare(self._fence_hard)
         soft_zones = (
-            _parts(
+            parts(
                 shapely.union_all(
                     [
-                        _simple(z).buffer(soft_off, join_style="mitre", mitre_limit=2.0)
-                        for z in _parts(zones)
+                        simple(z).buffer(soft_off, join_style="mitre", mitre_limit=2.0)
+                        for z in parts(zones)
                     ]
                 )
             )
             if not zones.is_empty
             else []
         )
-        self._soft = _PartSet.of(soft_zones + _pockets(self._fence_soft))
-        self._hard = _PartSet.of(_parts(zones.buffer(-EPS_M)) + _pockets(self._fence_hard))
-        self._soft_zones = _PartSet.of(soft_zones)
-        self._fence_edges = _convex_edges(self._fence_soft)
+        self._soft = PartSet.of(soft_zones + pockets(self._fence_soft))
+        self._hard = PartSet.of(parts(zones.buffer(-EPS_M)) + pockets(self._fence_hard))
+        self._soft_zones = PartSet.of(soft_zones)
+        self._fence_edges = convex_edges(self._fence_soft)
         frame = self._fence_hard.envelope.buffer(10.0 + self.margin)
         self._ring_region = frame.difference(self._fence_soft)
         shapely.prepare(self._ring_region)
@@ -302,7 +141,7 @@ class TravelGraph:
     def _ring_ok(self, a: np.ndarray, b: np.ndarray, ra: np.ndarray, rb: np.ndarray) -> np.ndarray:
         """The leg may run inside the fence margin only on stretches that touch an end in it."""
         if self._fence_edges is None:
-            return _touching_only(a, b, ra, rb, self._ring_region)
+            return touching_only(a, b, ra, rb, self._ring_region)
         p, n = self._fence_edges  # edge points and inward normals of the convex inner fence
         d = b - a
         f0 = np.einsum("ikj,kj->ik", a[:, None, :] - p[None, :, :], n)  # >= 0 inside at t = 0
@@ -332,7 +171,7 @@ class TravelGraph:
                 continue
             ia = shapely.intersects_xy(part, a[cand, 0], a[cand, 1])
             ib = shapely.intersects_xy(part, b[cand, 0], b[cand, 1])
-            ok[cand] = _touching_only(a[cand], b[cand], ia, ib, part)
+            ok[cand] = touching_only(a[cand], b[cand], ia, ib, part)
         return ok
 
     # -- corners --------------------------------------------------------------------------------
@@ -340,11 +179,11 @@ class TravelGraph:
     def _corners(self, fence: BaseGeometry, zones: BaseGeometry) -> np.ndarray:
         off = self.margin + CORNER_TOLERANCE_M
         pts = []
-        for z in _parts(zones):
-            grown = _simple(z).buffer(off, join_style="mitre", mitre_limit=2.0)
-            pts += [_turning_vertices(g, convex=True) for g in _parts(grown)]
-        shrunk = _simple(fence).buffer(-off, join_style="mitre", mitre_limit=2.0)
-        pts += [_turning_vertices(g, convex=False) for g in _parts(shrunk)]
+        for z in parts(zones):
+            grown = simple(z).buffer(off, join_style="mitre", mitre_limit=2.0)
+            pts += [turning_vertices(g, convex=True) for g in parts(grown)]
+        shrunk = simple(fence).buffer(-off, join_style="mitre", mitre_limit=2.0)
+        pts += [turning_vertices(g, convex=False) for g in parts(shrunk)]
         xy = np.vstack(pts) if pts else np.empty((0, 2))
         if not len(xy):
             return xy
