@@ -136,3 +136,27 @@ def test_lawnmower_covers_the_area_and_passes_the_checker(
     assert covered > 0.9
     mt = plan_route(problem, PlannerParams(name="min-time", time_limit_s=2))
     assert mt.expected_time_s < route.expected_time_s
+
+
+@pytest.mark.parametrize("n", [0, 1])
+@pytest.mark.parametrize(
+    "name", ["min-time", "greedy", "coverage-tsp", "lawnmower", "budget", "threshold"]
+)
+def test_tiny_missions(square_area: SearchArea, name: str, n: int) -> None:
+    from lmpath.planning import build_problem
+    from lmpath.types import Waypoints
+
+    wp = Waypoints(np.array([[250.0, 250.0]])[:n], np.ones(n), "EPSG:32633")
+    problem = build_problem(
+        wp,
+        square_area,
+        PlannerParams(),
+        speed_m_s=10.0,
+        line_spacing_m=40.0,
+        footprint_m=(40.0, 30.0),
+    )
+    params = PlannerParams(name=name, budget_m=2000.0, keep_mass=0.5, time_limit_s=1)
+    route = plan_route(problem, params)
+    check_route(route, problem, budget_m=2000.0 if name == "budget" else None)
+    assert len(route.order) == n
+    assert np.allclose(route.path_xy[0], square_area.launch_xy)

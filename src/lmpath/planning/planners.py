@@ -108,6 +108,8 @@ def threshold_selection(p: np.ndarray, rho: float | None, keep_mass: float | Non
     """
     if (rho is None) == (keep_mass is None):
         raise ConfigError("the threshold planner needs exactly one of threshold or keep_mass")
+    if not len(p):
+        return np.empty(0, dtype=np.int64)
     if rho is not None:
         keep = np.flatnonzero(p >= rho)
     else:
