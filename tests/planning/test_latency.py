@@ -58,3 +58,24 @@ def test_return_counts_only_when_asked() -> None:
     assert Tour(te, we, np.array([0, 1, 2, end])).cost == 2 + 5
     te, we, end = extend(t, w, 0, True)
     assert Tour(te, we, np.array([0, 1, 2, end])).cost == 2 + 5 + 14
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.integers(0, 10_000), st.sampled_from(["two_opt", "swap", "or1", "or2", "or3"]))
+def test_moves_on_disjoint_spans_keep_their_prices(seed: int, kind: str) -> None:
+    from lmpath.planning.latency import permute
+    from lmpath.planning.search import Neighbours, _deltas, _independent
+
+    te, we, seq = _instance(seed, 40, bool(seed % 2))
+    tour = Tour(te, we, seq)
+    nb = Neighbours(te, seq[1:-1], 0)
+    delta, move, i, j, size = _deltas(tour, nb, kind)
+    rng = np.random.default_rng(seed)
+    noisy = delta - rng.uniform(0, 1, len(delta)) * np.abs(delta).max()  # many "improving"
+    picks = _independent(noisy, move, i, j, size, tour.n, 0.0)
+    s = tour.seq.copy()
+    for m in picks:
+        permute(s, move, int(i[m]), int(j[m]), size)
+    assert sorted(s.tolist()) == sorted(seq.tolist())
+    assert _cost(te, we, s) - tour.cost == pytest.approx(delta[picks].sum(), abs=1e-7)
+    assert len(picks) >= 1

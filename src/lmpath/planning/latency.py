@@ -119,19 +119,32 @@ class Tour:
         """Reverse seq[i..j] for candidate pairs 1 <= i < j < n."""
         if not len(i):
             return 0.0, 0, 0
+        return self._pick(self.two_opt_delta(i, j), i, j)
+
+    def best_swap(self, i: np.ndarray, j: np.ndarray) -> tuple[float, int, int]:
+        """Swap seq[i] and seq[j] for candidate pairs 1 <= i < j < n."""
+        if not len(i):
+            return 0.0, 0, 0
+        return self._pick(self.swap_delta(i, j), i, j)
+
+    def best_or_opt(self, i: np.ndarray, p: np.ndarray, size: int) -> tuple[float, int, int]:
+        """Move seq[i..i+size-1] to just after position p (p < i - 1 or p >= i + size)."""
+        if not len(i):
+            return 0.0, 0, 0
+        return self._pick(self.or_opt_delta(i, p, size), i, p)
+
+    def two_opt_delta(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+        """Cost change of reversing seq[i..j]."""
         F, B, Wc, s, t = self.F, self.B, self.Wc, self.seq, self.t
         w_r = Wc[j + 1] - Wc[i]
         head = F[i - 1] + t[s[i - 1], s[j]]
         new_r = w_r * (head + B[j]) - (self.WB[j + 1] - self.WB[i])
         old_r = self.WF[j + 1] - self.WF[i]
         shift_d = head + B[j] - B[i] + t[s[i], s[j + 1]] - F[j + 1]
-        delta = new_r - old_r + (Wc[-1] - Wc[j + 1]) * shift_d
-        return self._pick(delta, i, j)
+        return new_r - old_r + (Wc[-1] - Wc[j + 1]) * shift_d
 
-    def best_swap(self, i: np.ndarray, j: np.ndarray) -> tuple[float, int, int]:
-        """Swap seq[i] and seq[j] for candidate pairs 1 <= i < j < n."""
-        if not len(i):
-            return 0.0, 0, 0
+    def swap_delta(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+        """Cost change of swapping seq[i] and seq[j] (i < j)."""
         F, Wc, s, t, w = self.F, self.Wc, self.seq, self.t, self.w
         si, sj = s[i], s[j]
         adj = j == i + 1
@@ -146,12 +159,10 @@ class Tour:
             + w[si] * (arr_i - F[i])
             + (Wc[-1] - Wc[j + 1]) * shift_d
         )
-        return self._pick(delta, i, j)
+        return np.asarray(delta)
 
-    def best_or_opt(self, i: np.ndarray, p: np.ndarray, size: int) -> tuple[float, int, int]:
-        """Move seq[i..i+size-1] to just after position p (p < i - 1 or p >= i + size)."""
-        if not len(i):
-            return 0.0, 0, 0
+    def or_opt_delta(self, i: np.ndarray, p: np.ndarray, size: int) -> np.ndarray:
+        """Cost change of moving seq[i..i+size-1] to just after position p."""
         F, Wc, s, t = self.F, self.Wc, self.seq, self.t
         e = i + size - 1
         w_s = Wc[e + 1] - Wc[i]
@@ -169,21 +180,33 @@ class Tour:
         sh_s2 = F[p] + sh_b2 + t_in - F[i]
         sh_d2 = F[e] + sh_s2 + t_out - F[p + 1]
         d2 = (Wc[p + 1] - Wc[e + 1]) * sh_b2 + w_s * sh_s2 + (Wc[-1] - Wc[p + 1]) * sh_d2
-        return self._pick(np.where(before, d1, d2), i, p)
+        return np.where(before, d1, d2)
 
     def apply(self, move: str, i: int, j: int, size: int = 1) -> None:
         """Apply a move found by one of the ``best_*`` methods."""
         s = self.seq.copy()
-        if move == "two_opt":
-            s[i : j + 1] = s[i : j + 1][::-1]
-        elif move == "swap":
-            s[i], s[j] = s[j], s[i]
-        else:  # or-opt: j is the insertion position p
-            seg = s[i : i + size]
-            rest = np.r_[s[:i], s[i + size :]]
-            at = j + 1 if j < i else j + 1 - size
-            s = np.r_[rest[:at], seg, rest[at:]]
+        permute(s, move, i, j, size)
         self.set(s)
+
+
+def move_span(move: str, i: np.ndarray, j: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray]:
+    """First and last positions a move rearranges (it reads one more on each side)."""
+    if move != "or":
+        return i, j
+    e = i + size - 1
+    return np.where(j < i, j + 1, i), np.where(j < i, e, j)
+
+
+def permute(s: np.ndarray, move: str, i: int, j: int, size: int = 1) -> None:
+    """Rearrange ``s`` in place by a move; only positions in its :func:`move_span` change."""
+    if move == "two_opt":
+        s[i : j + 1] = s[i : j + 1][::-1].copy()
+    elif move == "swap":
+        s[i], s[j] = s[j], s[i]
+    elif j < i:  # or-opt, block moved earlier to just after position j
+        s[j + 1 : i + size] = np.r_[s[i : i + size], s[j + 1 : i]]
+    else:  # or-opt, block moved later
+        s[i : j + 1] = np.r_[s[i + size : j + 1], s[i : i + size]]
 
 
 def greedy_order(

@@ -15,10 +15,11 @@ from collections.abc import Callable
 
 import numpy as np
 
-from lmpath.planning.latency import Tour, greedy_order
+from lmpath.planning.latency import Tour, greedy_order, move_span, permute
 
 FULL_MAX = 250
 K_NEAR = 20
+MULTI_MAX = 256  # improving moves considered for one multi-move step
 ALPHAS = np.arange(0.0, 0.26, 0.01)
 NEIGHBOURHOODS = ("swap", "two_opt", "or1", "or2", "or3")
 
@@ -81,16 +82,36 @@ class Neighbours:
         return i[ok], p[ok]
 
 
-def _best(tour: Tour, nb: Neighbours, kind: str) -> tuple[float, str, int, int, int]:
+def _deltas(
+    tour: Tour, nb: Neighbours, kind: str
+) -> tuple[np.ndarray, str, np.ndarray, np.ndarray, int]:
     if kind in ("swap", "two_opt"):
         i, j = nb.pairs(tour, kind)
-        fn = tour.best_swap if kind == "swap" else tour.best_two_opt
-        d, a, b = fn(i, j)
-        return d, kind, a, b, 1
+        fn = tour.swap_delta if kind == "swap" else tour.two_opt_delta
+        return (fn(i, j) if len(i) else np.empty(0)), kind, i, j, 1
     size = int(kind[-1])
     i, p = nb.inserts(tour, size)
-    d, a, b = tour.best_or_opt(i, p, size)
-    return d, "or", a, b, size
+    return (tour.or_opt_delta(i, p, size) if len(i) else np.empty(0)), "or", i, p, size
+
+
+def _independent(
+    delta: np.ndarray, move: str, i: np.ndarray, j: np.ndarray, size: int, n: int, tol: float
+) -> list[int]:
+    """Improving moves whose spans (plus the neighbour each side) do not overlap, best first.
+
+    A move only rearranges its span and its price depends only on times inside it and on the
+    weight after it, so moves on disjoint spans keep their prices when applied together.
+    """
+    good = np.flatnonzero(delta < -tol)
+    good = good[np.argsort(delta[good], kind="stable")][:MULTI_MAX]
+    lo, hi = move_span(move, i[good], j[good], size)
+    used = np.zeros(n + 2, dtype=bool)
+    picked = []
+    for k, a, b in zip(good, lo - 1, hi + 1, strict=True):
+        if not used[a : b + 1].any():
+            used[a : b + 1] = True
+            picked.append(int(k))
+    return picked
 
 
 def descend(
@@ -100,16 +121,28 @@ def descend(
     rng: np.random.Generator | None,
     deadline: float,
 ) -> None:
-    """Improve ``tour`` in place until no move in ``kinds`` improves it (RVND if ``rng`` is set)."""
+    """Improve ``tour`` in place until no move in ``kinds`` improves it (RVND if ``rng`` is set).
+
+    On granular (large) tours every scan applies all its improving moves on disjoint spans.
+    """
     left = list(kinds)
     while left and time.perf_counter() < deadline:
         k = int(rng.integers(len(left))) if rng is not None else 0
-        d, move, a, b, size = _best(tour, nb, left[k])
-        if d < -1e-9 * max(1.0, abs(tour.cost)):
-            tour.apply(move, a, b, size)
-            left = list(kinds)
-        else:
+        delta, move, i, j, size = _deltas(tour, nb, left[k])
+        tol = 1e-9 * max(1.0, abs(tour.cost))
+        if not len(delta) or delta.min() >= -tol:
             left.pop(k)
+            continue
+        picks = (
+            _independent(delta, move, i, j, size, tour.n, tol)
+            if not nb.full
+            else [int(np.argmin(delta))]
+        )
+        s = tour.seq.copy()
+        for m in picks:
+            permute(s, move, int(i[m]), int(j[m]), size)
+        tour.set(s)
+        left = list(kinds)
 
 
 def construct(
