@@ -75,7 +75,7 @@ class ImageryParams:
     allow_missing: bool = False
     margin_m: float = 20.0
     tile_size: int | None = None  # None: the provider's (512 for @2x templates, else 256)
-    concurrency: int = 8  # tile requests in flight
+    concurrency: int = 16  # tile requests in flight
     timeout_s: float = 15.0  # per tile request
     retries: int = 4  # after the first attempt, on timeouts, 5xx, 429 and undecodable bodies
     backoff_s: float = 0.5  # first retry wait; doubles each retry, with jitter

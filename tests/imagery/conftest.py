@@ -6,6 +6,7 @@ mod 251, green = global row mod 251, blue = 200 + z, so any mosaic pixel can be 
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import threading
 import time
@@ -93,6 +94,7 @@ class TileServer:
 def _handler(state: TileServer) -> type[BaseHTTPRequestHandler]:
     class Handler(BaseHTTPRequestHandler):
         protocol_version = "HTTP/1.1"
+        disable_nagle_algorithm = True  # one packet per write: no delayed-ACK stalls
 
         def log_message(self, format: str, *args: object) -> None:
             pass
@@ -171,10 +173,10 @@ class _Server(ThreadingHTTPServer):
         pass  # clients that time out hang up on us; that is the point of those tests
 
 
-@pytest.fixture
-def tile_server() -> Iterator[TileServer]:
-    """A loopback tile server; configure faults and latency on the yielded object."""
-    state = TileServer()
+@contextlib.contextmanager
+def serve_tiles(state: TileServer | None = None) -> Iterator[TileServer]:
+    """Run a loopback tile server in a thread for the duration of the block (tests and bench)."""
+    state = state or TileServer()
     server = _Server(("127.0.0.1", 0), _handler(state))
     state.port = server.server_address[1]
     thread = threading.Thread(target=server.serve_forever, kwargs={"poll_interval": 0.05})
@@ -186,6 +188,13 @@ def tile_server() -> Iterator[TileServer]:
         server.shutdown()
         server.server_close()
         thread.join(timeout=5)
+
+
+@pytest.fixture
+def tile_server() -> Iterator[TileServer]:
+    """A loopback tile server; configure faults and latency on the yielded object."""
+    with serve_tiles() as state:
+        yield state
 
 
 @pytest.fixture

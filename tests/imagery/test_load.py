@@ -40,3 +40,16 @@ def test_imagery_refuses_non_rgb8() -> None:
     r = GeoRaster(np.zeros((2, 2), np.uint8), Affine.identity(), "EPSG:3857")
     with pytest.raises(ValueError, match="uint8"):
         Imagery(r, None, "x", None, 0.0)
+
+
+def test_mapbox_without_token_fails_before_any_request() -> None:
+    import httpx
+
+    def refuse(request: httpx.Request) -> httpx.Response:
+        raise AssertionError("no request may be sent without the token")
+
+    with (
+        httpx.Client(transport=httpx.MockTransport(refuse)) as client,
+        pytest.raises(ConfigError, match="MAPBOX_ACCESS_TOKEN"),
+    ):
+        load_imagery("mapbox", (15.0, 52.0, 15.01, 52.01), ImageryParams(), client=client)

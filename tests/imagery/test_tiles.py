@@ -116,15 +116,17 @@ def test_missing_tile_stops_then_resumes_from_cache(
 
 def test_allow_missing_fills_nodata(tile_server: TileServer, http_client: httpx.Client) -> None:
     params = dataclasses.replace(FAST, allow_missing=True, gsd_m=0.6)
-    grid = PixelGrid.for_bounds(BOX, 18)
-    padded_tiles = load_imagery(tile_server.template, BOX, params, client=http_client)
+    complete = load_imagery(tile_server.template, BOX, params, client=http_client)
+    assert complete.missing_fraction == 0 and len(tile_server.hits) > 1
     first = next(iter(tile_server.hits))
     tile_server.faults[first] = ["always:404"]
     img = load_imagery(tile_server.template, BOX, params, client=http_client)
     assert img.raster.valid is not None and 0 < img.missing_fraction < 1
     assert img.missing_fraction == pytest.approx(1 - img.raster.valid.mean())
     assert (img.raster.data[~img.raster.valid] == 0).all()
-    assert grid.n_tiles <= len(tile_server.hits) and padded_tiles.missing_fraction == 0
+    np.testing.assert_array_equal(
+        img.raster.data[img.raster.valid], complete.raster.data[img.raster.valid]
+    )
 
 
 def test_offline_uses_the_cache_alone(
@@ -154,11 +156,21 @@ def test_tile_budget_error_says_how_many(tile_server: TileServer) -> None:
     assert tile_server.requests() == 0  # refused before any download
 
 
-def test_zoom_given_and_capped(tile_server: TileServer, http_client: httpx.Client) -> None:
+def _fake_esri(request: httpx.Request) -> httpx.Response:
+    from .conftest import tile_png
+
+    z, y, x = (int(v) for v in request.url.path.rsplit("/", 3)[-3:])
+    return httpx.Response(200, content=tile_png(z, x, y), headers={"content-type": "image/jpeg"})
+
+
+def test_zoom_given_and_capped(tile_server: TileServer, caplog: pytest.LogCaptureFixture) -> None:
     img = load_imagery(tile_server.template, BOX, dataclasses.replace(FAST, zoom=14, gsd_m=None))
     assert img.zoom == 14
-    with pytest.raises(ConfigError, match="zoom 21 is not available from esri"):
-        load_imagery("esri", BOX, dataclasses.replace(FAST, zoom=21), client=http_client)
+    with httpx.Client(transport=httpx.MockTransport(_fake_esri)) as client:
+        fine = load_imagery("esri", BOX, dataclasses.replace(FAST, gsd_m=0.01), client=client)
+        assert fine.zoom == 20 and "no deeper than zoom 20" in caplog.text
+        deep = load_imagery("esri", BOX, dataclasses.replace(FAST, zoom=21), client=client)
+        assert deep.zoom == 21 and "deeper than esri usually serves" in caplog.text
 
 
 def test_token_reaches_no_cache_log_output_or_result(
@@ -170,7 +182,6 @@ def test_token_reaches_no_cache_log_output_or_result(
     secret = "pk.eyTOPSECRET"
     template = tile_server.template + "?access_token={token}"
     params = dataclasses.replace(FAST, cache_dir=str(tmp_path / "c"), allow_missing=True)
-    first_missing = (16, 0, 0)
     caplog.set_level(logging.DEBUG)
     img = load_imagery(template, BOX, params, client=http_client, token=secret)
     tile_server.faults[next(iter(tile_server.hits))] = ["always:500"]
@@ -184,7 +195,7 @@ def test_token_reaches_no_cache_log_output_or_result(
         token=secret,
     )
     assert tile_server.queries[0]["access_token"] == [secret]
-    assert secret not in img.source and secret not in summary.source and first_missing
+    assert secret not in img.source and secret not in summary.source
     assert secret not in caplog.text and "access_token=***" in caplog.text
     for f in [*(tmp_path / "c").iterdir(), *(tmp_path / "d").iterdir(), out]:
         assert secret.encode() not in f.read_bytes(), f
@@ -213,15 +224,7 @@ def test_write_mosaic_equals_load_imagery(
 
 
 def test_attribution_is_recorded(tmp_path: Path) -> None:
-    def serve(request: httpx.Request) -> httpx.Response:
-        from .conftest import tile_png
-
-        z, y, x = (int(v) for v in request.url.path.rsplit("/", 3)[-3:])
-        return httpx.Response(
-            200, content=tile_png(z, x, y), headers={"content-type": "image/jpeg"}
-        )
-
-    with httpx.Client(transport=httpx.MockTransport(serve)) as client:
+    with httpx.Client(transport=httpx.MockTransport(_fake_esri)) as client:
         img = load_imagery("esri", BOX, FAST, client=client)
         s = write_mosaic("esri", BOX, FAST, tmp_path / "e.tif", client=client)
     assert img.attribution is not None and "Esri" in img.attribution and img.source == "esri"

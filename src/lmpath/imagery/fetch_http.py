@@ -23,7 +23,7 @@ import httpx
 from lmpath import __version__
 from lmpath.errors import TileFetchError
 from lmpath.imagery.cache import TileStore
-from lmpath.imagery.decode import BadTile, check_complete, decode_tile
+from lmpath.imagery.decode import BadTile, decode_tile
 from lmpath.imagery.mercator import Tile
 from lmpath.imagery.providers import TileProvider, redact
 from lmpath.progress import ProgressBar, ProgressFactory, get_progress
@@ -163,7 +163,8 @@ class TileFetcher:
                     try:
                         decode_tile(body, self.provider.tile_size)
                     except BadTile as exc:
-                        reason = str(exc)
+                        ctype = resp.headers.get("content-type", "no content type")
+                        reason = f"{ctype} body: {exc}"
                     else:
                         return body
                 if server_wait is not None:
@@ -174,16 +175,10 @@ class TileFetcher:
         raise TileFailed(f"{reason} (after {self.retries + 1} attempts)")
 
     def _judge(self, resp: httpx.Response) -> tuple[bytes | None, str, float | None]:
-        """(body, "", None) when usable; else (None, reason, server-requested wait or None)."""
+        """(body, "", None) for a 200; else (None, reason, server-requested wait or None)."""
         code = resp.status_code
         if code == 200:
-            body = resp.content
-            try:
-                check_complete(body)
-            except BadTile as exc:
-                ctype = resp.headers.get("content-type", "no content type")
-                return None, f"{ctype} body {exc}", None
-            return body, "", None
+            return resp.content, "", None
         if code in (204, 404):
             raise TileGone(f"HTTP {code}: the server has no tile here")
         if code in (401, 403):
@@ -217,7 +212,7 @@ def fetch_tiles(
     provider: TileProvider,
     fetcher: TileFetcher | None,
     *,
-    concurrency: int = 8,
+    concurrency: int = 16,
     progress: ProgressFactory | None = None,
 ) -> FetchReport:
     """Bring every tile not yet in ``store`` into it (``fetcher`` None: offline, cache only).
@@ -238,6 +233,13 @@ def fetch_tiles(
             report.cached += 1
         else:
             todo.append(t)
+    log.info(
+        "%d tiles: %d cached, %d to fetch (~%.1f MB)",
+        report.total,
+        report.cached,
+        0 if fetcher is None else len(todo),
+        0 if fetcher is None else len(todo) * provider.bytes_per_tile / 1e6,
+    )
     bar = get_progress(progress)(report.total, "tiles")
     bar.update(report.cached)
     try:

@@ -112,9 +112,10 @@ def plan_grid(
     )
     if n > max_tiles:
         coarser = PixelGrid.for_bounds(padded, z - 1, tile_size).n_tiles if z > 0 else n
+        size = f" (~{n * bytes_per_tile / 1e6:.0f} MB)" if bytes_per_tile else ""
         raise ConfigError(
-            f"the mosaic needs {n} tiles at zoom {z} (~{n * bytes_per_tile / 1e6:.0f} MB), over "
-            f"the limit of {max_tiles}; raise it with --max-tiles {n} (or max_tiles in [imagery]), "
+            f"the mosaic needs {n} tiles at zoom {z}{size}, over the limit of {max_tiles}; "
+            f"raise it with --max-tiles {n} (or max_tiles in [imagery]), "
             f"or ask for a coarser --gsd/--zoom (zoom {z - 1} needs {coarser})"
         )
     return grid
@@ -135,7 +136,18 @@ def web_tiles(
     progress: ProgressFactory | None,
 ) -> Iterator[TileSet]:
     """Fetch (or, offline, look up) the tiles of the fence into the store and yield them."""
-    zooms = tuple(range(provider.max_zoom + 1))
+    if provider.needs_token and not token and not params.offline:
+        provider.url(Tile(0, 0, 0))  # raises the ConfigError that says where the token comes from
+    deepest = provider.max_zoom
+    if params.zoom is not None and params.zoom > deepest:
+        log.warning(
+            "zoom %d is deeper than %s usually serves (%d); expect placeholder or missing tiles",
+            params.zoom,
+            provider.label,
+            deepest,
+        )
+        deepest = params.zoom
+    zooms = tuple(range(deepest + 1))
     z = choose_zoom(params, _center_lat(padded), provider.tile_size, zooms, provider.label)
     grid = plan_grid(padded, z, provider.tile_size, params.max_tiles, provider.bytes_per_tile)
     store: TileStore = (
