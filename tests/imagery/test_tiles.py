@@ -260,3 +260,35 @@ def test_progress_reports_tiles_and_cache_hits(
     assert postfixes and f"{n} cached" in str(postfixes[-1])
     assert sum(int(e[1]) for e in events if e[0] == "update") == 2 * n  # tiles, then mosaic
     assert (tmp_path / CACHE_FILE).is_file()
+
+
+def test_interrupted_run_resumes_with_what_it_lacks(
+    tile_server: TileServer, http_client: httpx.Client, tmp_path: Path
+) -> None:
+    class Interrupt:
+        """A progress bar whose user presses Ctrl-C after three tiles."""
+
+        def __init__(self, total: int | None, desc: str) -> None:
+            self.done = 0
+
+        def update(self, n: int = 1) -> None:
+            self.done += n
+            if self.done >= 3:
+                raise KeyboardInterrupt
+
+        def set_postfix_str(self, s: str) -> None:
+            pass
+
+        def close(self) -> None:
+            pass
+
+    params = dataclasses.replace(FAST, gsd_m=0.6, cache_dir=str(tmp_path), concurrency=1)
+    with pytest.raises(KeyboardInterrupt):
+        load_imagery(tile_server.template, BOX, params, client=http_client, progress=Interrupt)
+    kept = set(tile_server.hits)
+    assert 3 <= len(kept) <= 3 + 2  # three stored, at most two more in flight
+    tile_server.hits.clear()
+    img = load_imagery(tile_server.template, BOX, params, client=http_client)
+    assert img.missing_fraction == 0
+    assert len(set(tile_server.hits) & kept) <= 2  # at most the requests in flight at Ctrl-C
+    assert sum(tile_server.hits.values()) == len(tile_server.hits)
