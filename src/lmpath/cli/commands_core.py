@@ -19,6 +19,7 @@ from lmpath.cli.options import (
     planner_options,
     split_labels,
 )
+from lmpath.errors import ConfigError
 from lmpath.params import Params
 from lmpath.progress import tqdm_progress
 
@@ -106,6 +107,11 @@ def plan_cmd(
         model=llm_model,
         base_url=base_url or env("OPENAI_BASE_URL"),
     )
+    if params.labels.llm != "offline" and params.labels.cache_dir is None:
+        from lmpath.cli.labels import default_cache_dir
+
+        # LLM answers are cached so that re-planning is offline and reproducible.
+        params = params.replace("labels", cache_dir=str(default_cache_dir()))
     params = params.replace("prior", segmenter=segmenter)
     params = params.replace("mission", trigger=trigger)
     params = apply_planner_options(params, planner_values)
@@ -144,18 +150,24 @@ def _report_done(outcome: Any, paths: dict[str, Path]) -> None:
     show_default=True,
     type=click.Path(file_okay=False, path_type=Path),
 )
-@click.option("--seed", type=int, default=0, show_default=True, help="Seed of the synthetic town.")
 @click.option(
     "--layout", default="grid", show_default=True, help="Town layout (grid, suburb, industrial)."
 )
 @click.option("--target", default="car", show_default=True)
+@click.option(
+    "--size",
+    "size_text",
+    default="600x400",
+    show_default=True,
+    help="Town size WIDTHxHEIGHT in metres.",
+)
 @planner_options
 @config_option
 def demo_cmd(
     out_dir: Path,
-    seed: int,
     layout: str,
     target: str,
+    size_text: str,
     config_path: Path | None,
     **planner_values: Any,
 ) -> None:
@@ -165,7 +177,8 @@ def demo_cmd(
 
     params = load_params(config_path)
     params = apply_planner_options(params, planner_values)
-    town = make_town(seed, layout=layout)
+    # --seed seeds both the synthetic town and the planner: same seed, same scene, same mission.
+    town = make_town(params.planner.seed, layout=layout, size_m=_parse_size(size_text))
     scene = write_town(town, out_dir / "scene")
     outcome = run_plan(
         scene["plan"], target, params, imagery=str(scene["image"]), services=_services(params)
@@ -174,3 +187,13 @@ def demo_cmd(
     _report_done(outcome, paths)
     click.echo(f"scene (image, classes, cars, plan) in {out_dir / 'scene'}/")
     log.debug("summary: %s", json.dumps(outcome.stage_seconds))
+
+
+def _parse_size(text: str) -> tuple[float, float]:
+    try:
+        w, h = (float(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise ConfigError(
+            f"--size must be WIDTHxHEIGHT in metres, e.g. 600x400, got {text!r}"
+        ) from None
+    return w, h
