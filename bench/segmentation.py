@@ -135,6 +135,8 @@ def run(
         prior = build_prior(raster, labels, params)
         secs = time.perf_counter() - t0
         for cls, label, truth, rule in cases:
+            if not truth[valid].any():
+                continue  # the class is absent from this crop: IoU says nothing
             pred = prior.per_label[label].data > 0.5
             rows.append({
                 "dataset": dataset, "image": name, "class": cls, "label": label,

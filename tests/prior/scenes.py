@@ -29,7 +29,7 @@ def mini_town(seed: int = 0, size: int = 240) -> tuple[np.ndarray, np.ndarray]:
         )
         cls[sl] = c
 
-    put(np.s_[:, :], (92, 128, 62), C.GRASS, 14)  # lawn everywhere first
+    put(np.s_[:, :], (92, 128, 62), C.GRASS, 6)  # lawn everywhere first
     put(np.s_[100:120, :], (88, 88, 90), C.ROAD, 4)  # road, 10 m wide
     for x in range(0, size, 16):
         img[109:111, x : x + 8] = 235  # dashed centre line

@@ -62,16 +62,21 @@ def _colour_scores(f: Features, gsd_m: float) -> dict[SurfaceClass, np.ndarray]:
     veg = sigmoid(f.exg, exg_ref, 0.015) * (1 - water)
     # Trees: darker than grass, or rough over ~2 m (crowns and their gaps).
     shade = ndi.uniform_filter(f.luma, size=px(2.0, gsd_m), mode="reflect")
-    rough = np.maximum(sigmoid(f.texture, 0.09, 0.015), sigmoid(shade, 0.26, -0.03))
+    canopy_texture = ndi.uniform_filter(f.texture, size=px(3.0, gsd_m), mode="reflect")
+    rough = np.maximum(sigmoid(canopy_texture, 0.04, 0.008), sigmoid(shade, 0.26, -0.03))
     bare = sigmoid(f.warm, 0.09, 0.02) * sigmoid(f.saturation, 0.18, 0.04) * (1 - veg) * (1 - dark)
     grey = sigmoid(f.saturation, 0.22, -0.04) * (1 - veg) * (1 - water) * (1 - bare) * (1 - dark)
+    # Roughness also rings every border between surfaces: crowns are at least ~2 m across.
+    rough = rough * _opening(veg * rough > 0.5, 1.0 / gsd_m)
+    # Dark pixels that are still green are shaded canopy rather than cast shadow.
+    canopy = dark * sigmoid(f.exg, 0.03, 0.01) * (1 - water)
     return {
-        C.TREES: veg * rough,
+        C.TREES: np.maximum(veg * rough, canopy),
         C.GRASS: veg * (1 - rough),
         C.WATER: water,
         C.BARE: bare,
         C.ROAD: grey,  # split by shape below
-        C.BACKGROUND: dark * (1 - veg),  # shadow: kept apart, used to find buildings
+        C.BACKGROUND: dark * (1 - veg) * (1 - canopy),  # shadow: kept apart, used to find buildings
     }
 
 
