@@ -6,7 +6,7 @@ pixel features (:mod:`lmpath.prior.features`), then the grey (impervious) surfac
 * vegetation by excess green; trees are the darker or rougher part of it, grass the rest;
 * water is blue-dominant and smooth; bare soil is warm (red over blue) and moderately saturated;
 * impervious is unsaturated and neither dark shadow nor any of the above. Its parts narrower than
-  ``road_width_m`` that are long are roads; wide parts with many edges (stall lines, cars) are parking;
+  ``road_width_m`` that are long are roads, and so are small wide parts touching them (junctions); wide parts with many edges (stall lines, cars) are parking;
   wide smooth parts and short compact narrow parts are buildings, as are warm areas beside a
   cast shadow or of terracotta hue (tile roofs).
 
@@ -116,6 +116,11 @@ def _split_impervious(scores: np.ndarray, f: Features, gsd_m: float, road_width_
         imperv > 0.5, structure=np.ones((3, 3), bool), iterations=px(1.0, gsd_m)
     )
     hard &= imperv > 0.1
+    # Cars, manholes and markings leave holes in paved areas: fill those smaller than ~30 m^2.
+    holes, nh = ndi.label(ndi.binary_fill_holes(hard) & ~hard)
+    if nh:
+        small = np.asarray(ndi.sum(holes > 0, holes, np.arange(1, nh + 1))) < 30.0 / gsd_m**2
+        hard |= _per_component(holes, small)
     wide = _opening(hard, road_width_m / (2 * gsd_m)) & hard
     thin = hard & ~wide
     labels, n = ndi.label(thin)
@@ -130,9 +135,15 @@ def _split_impervious(scores: np.ndarray, f: Features, gsd_m: float, road_width_
     wlabels, wn = ndi.label(wide)
     parking = np.zeros(imperv.shape, bool)
     if wn:
+        idx = np.arange(1, wn + 1)
         inner = ndi.binary_erosion(wide, iterations=px(2.0, gsd_m))
-        busy = np.asarray(ndi.mean(f.edges, wlabels * inner, np.arange(1, wn + 1)))
-        parking = _per_component(wlabels, np.nan_to_num(busy) > 0.06)
+        edges = np.nan_to_num(np.asarray(ndi.mean(f.edges, wlabels * inner, idx)))
+        # Junctions: small wide parts touching a road, without a lot's dense stall lines.
+        area = np.asarray(ndi.sum(wide, wlabels, idx))
+        touches = np.asarray(ndi.maximum(ndi.binary_dilation(road, iterations=2), wlabels, idx)) > 0
+        junction = touches & (area < (2.5 * road_width_m / gsd_m) ** 2) & (edges < 0.2)
+        road |= _per_component(wlabels, junction)
+        parking = _per_component(wlabels, (edges > 0.06) & ~junction)
     # Corners that the disk opening cut off a parking lot belong to the lot.
     rest, rn = ndi.label(hard & ~road)
     if rn and parking.any():
@@ -156,7 +167,7 @@ def _split_impervious(scores: np.ndarray, f: Features, gsd_m: float, road_width_
         scores[C.BARE] = np.where(roofs, 0.0, bare)
 
 
-def class_scores(window: np.ndarray, gsd_m: float, *, road_width_m: float = 16.0) -> np.ndarray:
+def class_scores(window: np.ndarray, gsd_m: float, *, road_width_m: float = 20.0) -> np.ndarray:
     """Soft memberships (N_CLASSES, h, w) float32, one row per SurfaceClass, summing to <= 1.
 
     Row 0 (BACKGROUND) holds cast shadow and anything unclassified is left at 0 everywhere.
@@ -197,7 +208,7 @@ class DefaultSegmenter:
     name = "default"
 
     def __init__(
-        self, gsd_m: float | None = None, *, window_m: float = 100.0, road_width_m: float = 16.0
+        self, gsd_m: float | None = None, *, window_m: float = 100.0, road_width_m: float = 20.0
     ) -> None:
         if gsd_m is not None and not gsd_m > 0:
             raise SegmentationError(f"gsd_m must be positive, got {gsd_m}")
