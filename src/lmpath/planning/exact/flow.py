@@ -35,6 +35,19 @@ import numpy as np
 from lmpath.planning.exact._highs import MipOutcome, RowBuilder, solve_mip
 from lmpath.planning.exact._instance import Instance
 
+#: HiGHS options for this model, measured on the bench instance at m = 18 (2 loaded cores): 45 s
+#: with the defaults, 29 s without presolve and primal heuristics, 9 s with the root heuristics
+#: (feasibility jump, RINS, RENS, reduced-cost) off too. The warm start already supplies a
+#: near-optimal incumbent; the work that remains is the proof.
+TUNING: dict[str, bool | float | str] = {
+    "presolve": "off",
+    "mip_heuristic_effort": 0.0,
+    "mip_heuristic_run_feasibility_jump": False,
+    "mip_heuristic_run_rins": False,
+    "mip_heuristic_run_rens": False,
+    "mip_heuristic_run_root_reduced_cost": False,
+}
+
 
 class FlowModel:
     """Column layout and rows of the flow MILP on a local numbering (0 = start, 1..m = waypoints).
@@ -152,6 +165,7 @@ def solve_flow(
         model.rows(),
         time_limit_s=time_limit_s,
         start_values=start,
+        options=TUNING,
     )
     order = None if out.values is None else model.order_of(out.values)
     return order, out
