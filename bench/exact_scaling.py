@@ -7,6 +7,7 @@ to prove a size within the limit, larger sizes skip it (``--paper-max`` caps it 
 Usage::
 
     python bench/exact_scaling.py --sizes 6,8,10,15,20,25,30 --time-limit 60 --json out.json
+    python bench/exact_scaling.py --sizes 20,22 --instances 3 --paper-max 0
 """
 
 from __future__ import annotations
@@ -59,19 +60,20 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--sizes", default="6,8,10,12,15,18,20,22,25,30")
     ap.add_argument("--time-limit", type=float, default=60.0)
     ap.add_argument("--seed", type=int, default=2026)
+    ap.add_argument("--instances", type=int, default=1, help="seeded instances per size")
     ap.add_argument("--paper-max", type=int, default=12, help="largest m to give the paper ILP")
     ap.add_argument("--json", help="write the records here")
     args = ap.parse_args(argv)
     sizes = [int(s) for s in args.sizes.split(",") if s]
     print(f"# exact_scaling  {datetime.now(UTC):%Y-%m-%d %H:%M} UTC  {platform.node()}")
     print(f"# time limit {args.time_limit:g} s, seed {args.seed}")
-    head = f"{'m':>3} | {'paper-ilp s':>11} {'gap':>8} | {'exact s':>8} {'gap':>7} {'method':>10} | check"
+    head = f"{'m':>3} {'inst':>4} | {'paper-ilp s':>11} {'gap':>8} | {'exact s':>8} {'gap':>7} {'method':>10} | check"
     print(head)
     print("-" * len(head))
     records = []
     paper_ok = True
-    for m in sizes:
-        times, weights = bench_instance(m, args.seed)
+    for m, k in ((m, k) for m in sizes for k in range(args.instances)):
+        times, weights = bench_instance(m, args.seed + k)
         paper = None
         if paper_ok and m <= args.paper_max:
             paper = solve_paper_ilp(times, weights, 0, time_limit_s=args.time_limit)
@@ -86,6 +88,7 @@ def main(argv: list[str] | None = None) -> int:
         records.append(
             {
                 "m": m,
+                "seed": args.seed + k,
                 "paper_seconds": None if paper is None else paper.seconds,
                 "paper_gap": None if paper is None else paper.gap,
                 "paper_objective": None if paper is None else paper.objective,

@@ -21,11 +21,11 @@ the route, :math:`z^j_{ab} \in [0, 1]`, so the arrival time is
     y_{kj} + y_{jk} = 1.
 
 Commodity :math:`j` passes node :math:`k` exactly when :math:`k` precedes :math:`j`, and of two
-waypoints one precedes the other; these precedence rows are what make the LP strong. On the bench
-instances the LP bound is within a few per cent of the optimum (a single-commodity flow
-:math:`f_{ab} \le W x_{ab}` leaves 25-35 %, the paper's big-M rows leave about 100 %), and HiGHS
-usually closes the rest at the root. The model has :math:`O(m^3)` columns, so it pays from about
-m = 18 upwards, where the subset DP runs out of memory and time.
+waypoints one precedes the other; these precedence rows are what make the LP strong. Measured on
+seeded instances with m = 6-25: the LP bound lies 0-6 % under the optimum (14-41 % without the
+precedence rows, 21-36 % for a single-commodity flow, about 0 for the paper's big-M rows), and HiGHS
+usually closes the rest at the root. The model has :math:`O(m^3)` columns and its LP gets slow past
+m = 20, so :func:`~lmpath.planning.exact.solve_exact` uses it only above the subset DP's range.
 """
 
 from __future__ import annotations
