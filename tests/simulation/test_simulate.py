@@ -63,11 +63,29 @@ def test_times_and_distances_by_hand() -> None:
     assert res.mission_s == pytest.approx((30 + np.hypot(10, 20)) / 5.0 + 4.0)
 
 
-def test_footprint_is_axis_aligned_across_east_along_north() -> None:
+def test_footprint_along_the_lines_and_across_them() -> None:
     r = make_route([[0.0, 0.0]], launch=(-50.0, 0.0))
-    q = np.array([[4.9, 0.0], [0.0, 4.9], [0.0, 2.4], [5.1, 0.0]])
+    q = np.array([[2.4, 0.0], [0.0, 2.4], [0.0, 4.9], [4.9, 0.0], [0.0, 5.1]])
+    # Lines run east (angle 0): along = x (5 m), across = y (10 m).
     res = simulate(r, q, speed_m_s=10.0, footprint_m=(10.0, 5.0))
-    assert res.found.tolist() == [True, False, True, False]
+    assert res.found.tolist() == [True, True, True, False, False]
+    # Lines running north: the rectangle turns with them.
+    north = simulate(r, q, speed_m_s=10.0, footprint_m=(10.0, 5.0), line_angle_rad=np.pi / 2)
+    assert north.found.tolist() == [True, True, False, True, False]
+
+
+def test_rotated_lines_equal_rotating_the_world() -> None:
+    rng = np.random.default_rng(9)
+    wp, q = rng.uniform(0, 100, (20, 2)), rng.uniform(0, 100, (400, 2))
+    ang = 0.6
+    rot = np.array(
+        [[np.cos(ang), np.sin(ang)], [-np.sin(ang), np.cos(ang)]]
+    )  # x @ rot turns by ang
+    kw = {"speed_m_s": 4.0, "footprint_m": (12.0, 7.0), "mode": "sweep"}
+    plain = simulate(make_route(wp), q, **kw)
+    turned = simulate(make_route(wp @ rot), q @ rot, line_angle_rad=ang, **kw)
+    np.testing.assert_allclose(turned.times_s, plain.times_s)
+    assert plain.found.any() and not plain.found.all()
 
 
 def test_matches_brute_force_on_random_route() -> None:
@@ -75,7 +93,7 @@ def test_matches_brute_force_on_random_route() -> None:
     r = make_route(rng.uniform(0, 200, (60, 2)))
     q = rng.uniform(0, 200, (300, 2))
     res = simulate(r, q, speed_m_s=7.0, footprint_m=(30.0, 20.0), dwell_s=1.5)
-    ref = brute_force_waypoint(r, q, 7.0, (15.0, 10.0), 1.5)
+    ref = brute_force_waypoint(r, q, 7.0, (10.0, 15.0), 1.5)
     np.testing.assert_allclose(res.times_s, ref)
 
 
@@ -99,7 +117,7 @@ def test_sweep_is_never_later_and_matches_dense_sampling() -> None:
         t0 += seg / 10.0
     P, T = np.vstack(pts), np.concatenate(ts)
     for i in range(0, len(q), 20):
-        inside = (np.abs(P[:, 0] - q[i, 0]) <= 4.0) & (np.abs(P[:, 1] - q[i, 1]) <= 3.0)
+        inside = (np.abs(P[:, 0] - q[i, 0]) <= 3.0) & (np.abs(P[:, 1] - q[i, 1]) <= 4.0)
         expect = T[np.argmax(inside)] if inside.any() else np.inf
         assert sweep.times_s[i] == pytest.approx(expect, abs=2e-3)
 

@@ -2,11 +2,14 @@
 
 Camera model
 ------------
-The camera looks straight down (gimbal nadir) with a fixed north-up yaw, so its footprint on the
-ground is the axis-aligned rectangle ``footprint_m = (across, along)``: ``across`` metres east-west
-(the local frame's x axis) and ``along`` metres north-south (y), centred below the drone. This is
-the same orientation the waypoint lattice is spaced by; a camera that yaws with the heading would
-see a rotated rectangle, which this model does not represent.
+The camera looks straight down (gimbal nadir) and keeps its yaw along the survey lines, whose
+direction is ``line_angle_rad`` (radians counter-clockwise from the local x/east axis; 0 by
+default, i.e. lines running east). Its ground footprint is the rectangle ``footprint_m = (across,
+along)`` centred below the drone: ``along`` metres along the lines, ``across`` metres across
+them. This matches the waypoint lattice (cells of the trigger distance along the lines by the
+line spacing across), so pass the lattice's angle (``lmpath.waypoints.lattice.lattice_angle``) for
+an area that is not aligned with the axes. The yaw does not follow each leg's heading: a camera
+that turns with the drone would see a rotated rectangle on diagonal legs, which is not modelled.
 
 Looks
 -----
@@ -137,6 +140,7 @@ def simulate(
     mode: str = "waypoint",
     p_detect: float = 1.0,
     rng: np.random.Generator | int = 0,
+    line_angle_rad: float = 0.0,
 ) -> SimResult:
     """Fly ``route`` at ``speed_m_s`` and record when each target first gets detected.
 
@@ -149,13 +153,15 @@ def simulate(
     speed_m_s, dwell_s
         Cruise speed and the hold at each photo point (the photo is taken on arrival).
     footprint_m
-        (across, along): the camera footprint's east-west and north-south size (see module notes).
+        (across, along): the footprint's size across and along the survey lines (module notes).
     mode
         ``"waypoint"``: look only at photo points; ``"sweep"``: also along the legs.
     p_detect
         Probability that one look at a target in view detects it, in (0, 1].
     rng
         Seed or generator for the detection draws (unused when ``p_detect`` is 1).
+    line_angle_rad
+        Direction of the survey lines (the camera's fixed yaw), from the x axis.
 
     Returns
     -------
@@ -180,16 +186,29 @@ def simulate(
     # Looks needed before detection: 1 when p_detect is 1, else geometric.
     need = np.ones(n, np.int64) if p_detect >= 1.0 else gen.geometric(p_detect, size=n)
     tl = _timeline(route, speed_m_s, dwell_s)
-    half = (footprint_m[0] / 2.0, footprint_m[1] / 2.0)
+    # In the frame of the lines (u along, v across) the footprint is axis-aligned.
+    path, targets = (
+        _to_line_frame(route.path_xy, line_angle_rad),
+        _to_line_frame(targets, line_angle_rad),
+    )
+    half = (footprint_m[1] / 2.0, footprint_m[0] / 2.0)
     times = np.full(n, np.inf)
     dists = np.full(n, np.inf)
-    look_id, boxes = _look_boxes(route.path_xy, route.path_is_waypoint, half, mode)
+    look_id, boxes = _look_boxes(path, route.path_is_waypoint, half, mode)
     looks = _Looks(look_id, shapely.STRtree(boxes))
     for lo in range(0, n, _CHUNK_TARGETS):
         sl = slice(lo, min(lo + _CHUNK_TARGETS, n))
-        t, d = _first_detection(route, tl, looks, targets[sl], need[sl], half, speed_m_s)
+        t, d = _first_detection(path, tl, looks, targets[sl], need[sl], half, speed_m_s)
         times[sl], dists[sl] = t, d
     return SimResult(route.planner, times, dists, float(tl.depart_s[-1]), mode, p_detect)
+
+
+def _to_line_frame(xy: np.ndarray, angle: float) -> np.ndarray:
+    """Coordinates in the frame whose first axis runs along the survey lines."""
+    if angle == 0.0:
+        return xy
+    c, s = np.cos(angle), np.sin(angle)
+    return xy @ np.array([[c, -s], [s, c]])
 
 
 def _look_boxes(
@@ -217,7 +236,7 @@ class _Looks:
 
 
 def _first_detection(
-    route: Route,
+    path: np.ndarray,
     tl: _Timeline,
     looks: _Looks,
     q: np.ndarray,
@@ -230,7 +249,6 @@ def _first_detection(
     Candidate (target, look) pairs come from an R-tree over the looks' boxes, so the work grows
     with the pairs that can see each other, not with targets x looks.
     """
-    path = route.path_xy
     ti, bi = looks.tree.query(shapely.points(q), predicate="intersects")
     look = looks.ids[bi]
     vert = look // 2
