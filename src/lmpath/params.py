@@ -79,6 +79,7 @@ class ImageryParams:
         _check(self.max_tiles > 0, "imagery", "max_tiles must be positive")
         _check(self.gsd_m is None or self.gsd_m > 0, "imagery", "gsd_m must be positive")
         _check(self.zoom is None or 0 <= self.zoom <= 24, "imagery", "zoom must be in [0, 24]")
+        _check(self.margin_m >= 0, "imagery", f"margin_m must be >= 0, got {self.margin_m}")
 
 
 @dataclass(frozen=True)
@@ -92,11 +93,22 @@ class LabelParams:
     override: tuple[str, ...] = ()
     cache_dir: str | None = None
     timeout_s: float = 30.0
+    similarity: str = "auto"  # unseen targets in the offline table: "auto", "embedding", "string"
+    retries: int = 3  # extra attempts on 429, 5xx, timeouts and dropped connections
+    backoff_s: float = 1.0  # first retry delay; doubles each time (a Retry-After header wins)
 
     def __post_init__(self) -> None:
         _check(
             1 <= self.n_labels <= 12, "labels", f"n_labels must be in [1, 12], got {self.n_labels}"
         )
+        _check(self.timeout_s > 0, "labels", f"timeout_s must be positive, got {self.timeout_s}")
+        _check(
+            self.similarity in ("auto", "embedding", "string"),
+            "labels",
+            f"similarity must be 'auto', 'embedding' or 'string', got {self.similarity!r}",
+        )
+        _check(0 <= self.retries <= 10, "labels", f"retries must be in [0, 10], got {self.retries}")
+        _check(self.backoff_s >= 0, "labels", f"backoff_s must be >= 0, got {self.backoff_s}")
 
 
 @dataclass(frozen=True)
@@ -111,9 +123,15 @@ class PriorParams:
     score_threshold: float = 0.3
     mask_threshold: float = 0.5
     workers: int = 1
+    batch_size: int = 4  # windows per model forward pass (learned segmenters)
+    device: str | None = None  # "cuda", "cpu", ...; None: CUDA when present
 
     def __post_init__(self) -> None:
         _check(self.window_m > 0, "prior", "window_m must be positive")
+        for name in ("score_threshold", "mask_threshold"):
+            v = getattr(self, name)
+            _check(0 <= v <= 1, "prior", f"{name} must be in [0, 1], got {v}")
+        _check(self.batch_size >= 1, "prior", "batch_size must be >= 1")
         _check(0 <= self.overlap < 1, "prior", f"overlap must be in [0, 1), got {self.overlap}")
         _check(self.workers >= 1, "prior", "workers must be >= 1")
 
