@@ -162,7 +162,7 @@ def found_figure(
     ax = fig.add_subplot()
     finite = [v[np.isfinite(v)] for v in values.values()]
     top = horizon or max((float(f.max()) for f in finite if f.size), default=1.0)
-    grid = np.linspace(0.0, max(top, 1e-9), 400)
+    grid = np.linspace(0.0, max(1.05 * top, 1e-9), 400)
     for name, v in values.items():
         is_base = name == baseline
         ax.step(

@@ -18,11 +18,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import shapely
+from pyproj import Transformer
 from scipy import ndimage
 
 from lmpath.errors import SimulationError
 from lmpath.geo.frame import LocalFrame
-from lmpath.types import GeoRaster
+from lmpath.geo.rasterize import area_mask
+from lmpath.types import GeoRaster, SearchArea
 
 PER_CHOICES = ("pixel", "object")
 
@@ -186,3 +189,34 @@ def count_objects(raster: GeoRaster, class_id: int) -> int:
     """Number of 8-connected objects of class ``class_id``."""
     _, k = ndimage.label(raster.data == class_id, structure=np.ones((3, 3), bool))
     return int(k)
+
+
+def sample_classes_in_area(
+    classes: GeoRaster,
+    area: SearchArea,
+    class_id: int,
+    n: int,
+    *,
+    per: str = "object",
+    rng: np.random.Generator | int = 0,
+) -> np.ndarray:
+    """Targets on class ``class_id`` inside ``area``, returned in the area's local frame.
+
+    The class raster may be in any CRS: the area is carried into the raster's CRS for the mask and
+    the sampled points are carried back, so class ids are never resampled.
+    """
+    to_raster = Transformer.from_crs(area.frame.crs, classes.crs, always_xy=True)
+
+    def carry(xy: np.ndarray) -> np.ndarray:
+        return np.column_stack(to_raster.transform(xy[:, 0], xy[:, 1]))
+
+    within = area_mask(classes, shapely.transform(area.area, carry))
+    xy = sample_from_classes(classes, class_id, n, per=per, rng=rng, within=within)
+    back = Transformer.from_crs(classes.crs, area.frame.crs, always_xy=True)
+    x, y = back.transform(xy[:, 0], xy[:, 1])
+    return np.column_stack([x, y])
+
+
+def inside_area(area: SearchArea, xy: np.ndarray) -> np.ndarray:
+    """(n,) bool: which points lie in the searchable area (fence minus no-fly zones)."""
+    return np.asarray(shapely.contains_xy(area.area, xy[:, 0], xy[:, 1]), dtype=bool)

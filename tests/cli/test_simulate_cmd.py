@@ -1,0 +1,166 @@
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from affine import Affine
+
+from lmpath.cli import main
+from lmpath.geo.frame import LocalFrame
+from lmpath.raster_io import write_geotiff
+from lmpath.types import GeoRaster
+from tests.scenes import CRS, ORIGIN, write_field
+
+FAST = ["--altitude", "30", "--time-limit", "0.3"]
+
+
+def _run(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
+    try:
+        main(args)
+        code = 0
+    except SystemExit as exc:
+        code = int(exc.code or 0)
+    out = capsys.readouterr()
+    return code, out.out, out.err
+
+
+def _classes(tmp: Path) -> Path:
+    """Class raster on the field's grid: 12 cars (class 5) in the prior's hot corner, 4 elsewhere."""
+    c = np.zeros((200, 300), np.uint8)
+    for k in range(12):
+        r, col = 15 + 12 * (k // 4), 210 + 20 * (k % 4)
+        c[r : r + 2, col : col + 4] = 5
+    for r, col in ((150, 40), (170, 100), (120, 60), (160, 250)):
+        c[r : r + 2, col : col + 4] = 5
+    return write_geotiff(
+        tmp / "classes.tif", GeoRaster(c, Affine(1, 0, ORIGIN[0], 0, -1, ORIGIN[1] + 200), CRS)
+    )
+
+
+def test_simulate_with_class_raster_writes_json_and_report(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plan, heat = write_field(tmp_path)
+    out = tmp_path / "out"
+    args = [
+        "simulate",
+        str(plan),
+        "--prior",
+        str(heat),
+        "--target-raster",
+        str(_classes(tmp_path)),
+        "--target-class",
+        "5",
+        "--planners",
+        "min-time,threshold,coverage-tsp",
+        "--n-targets",
+        "60",
+        "--out",
+        str(out),
+        *FAST,
+    ]
+    code, stdout, err = _run(args, capsys)
+    assert code == 0, err
+    rec = json.loads((out / "simulation.json").read_text())
+    assert rec["baseline"] == "coverage-tsp"
+    assert set(rec["planners"]) == {"min-time", "threshold", "coverage-tsp"}
+    for p in rec["planners"].values():
+        for key in (
+            "mean_time_s",
+            "median_time_s",
+            "p90_time_s",
+            "found_fraction",
+            "win_rate_vs_baseline",
+        ):
+            assert key in p
+        assert p["n_targets"] == 60
+    mt, base = rec["planners"]["min-time"], rec["planners"]["coverage-tsp"]
+    # 12 of the 16 cars sit where the prior is hot: the prior-guided route finds them sooner.
+    assert mt["mean_time_s"] < base["mean_time_s"]
+    assert mt["win_rate_vs_baseline"] > 0.5
+    assert rec["targets"]["kind"] == "class-raster" and rec["targets"]["per"] == "object"
+    assert rec["planner_settings"]["threshold"]["keep_mass"] == 0.9
+    page = (out / "report.html").read_text()
+    assert "Planner comparison" in page and "min-time" in page
+    assert "win rate vs coverage-tsp" in stdout
+
+
+def test_simulate_with_points_is_seeded(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    plan, heat = write_field(tmp_path)
+    frame = LocalFrame(CRS)
+    rng = np.random.default_rng(0)
+    xy = np.column_stack([rng.uniform(20, 280, 60), rng.uniform(20, 180, 60)])
+    in_box = (np.abs(xy[:, 0] - 145) < 30) & (np.abs(xy[:, 1] - 105) < 30)
+    in_circle = np.hypot(xy[:, 0] - 240, xy[:, 1] - 150) < 25
+    xy = xy[~in_box & ~in_circle][:30] + ORIGIN
+    xy = np.vstack([xy, [[ORIGIN[0] + 145, ORIGIN[1] + 105]]])  # inside the square no-fly zone
+    ll = frame.to_wgs84(xy)
+    feats = [
+        {"type": "Feature", "geometry": {"type": "Point", "coordinates": list(p)}}
+        for p in ll.tolist()
+    ]
+    pts = tmp_path / "cars.geojson"
+    pts.write_text(json.dumps({"type": "FeatureCollection", "features": feats}))
+    recs = []
+    for run in ("a", "b"):
+        args = [
+            "simulate",
+            str(plan),
+            "--prior",
+            str(heat),
+            "--targets",
+            str(pts),
+            "--planners",
+            "min-time,coverage-tsp",
+            "--seed",
+            "3",
+            "--p-detect",
+            "0.7",
+            "--mode",
+            "sweep",
+            "--out",
+            str(tmp_path / run),
+            *FAST,
+        ]
+        code, _, err = _run(args, capsys)
+        assert code == 0, err
+        recs.append(json.loads((tmp_path / run / "simulation.json").read_text()))
+    assert recs[0]["targets"]["n_outside_area_left_out"] == 1
+    assert recs[0]["n_targets"] == 30
+    assert recs[0]["flight"]["mode"] == "sweep" and recs[0]["flight"]["p_detect"] == 0.7
+    # Same seed, same targets and looks (the time-limited planners may still differ in wall time).
+    assert recs[0]["targets"] == recs[1]["targets"]
+    keys = ("mean_time_s", "median_time_s", "p90_time_s", "found_fraction", "mean_time_ci95_s")
+    a, b = (r["planners"]["coverage-tsp"] for r in recs)
+    assert [a[k] for k in keys] == [b[k] for k in keys]
+
+
+@pytest.mark.parametrize(
+    ("extra", "needle"),
+    [
+        (["--planners", "min-time,teleport"], "unknown planner 'teleport'"),
+        (["--target-class", "5"], "exactly one of --targets"),
+        (["--target-raster", "{classes}"], "needs --target-class"),
+        (["--target-raster", "{classes}", "--target-class", "9"], "class 9 has no pixels"),
+        (["--target-raster", "{missing}", "--target-class", "5"], "missing.tif"),
+        (
+            ["--target-raster", "{classes}", "--target-class", "5", "--n-targets", "0"],
+            "--n-targets",
+        ),
+    ],
+)
+def test_user_errors_are_one_line_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], extra: list[str], needle: str
+) -> None:
+    plan, heat = write_field(tmp_path)
+    classes = _classes(tmp_path)
+    fill = {"{classes}": str(classes), "{missing}": str(tmp_path / "missing.tif")}
+    extra = [fill.get(e, e) for e in extra]
+    code, _, err = _run(
+        ["simulate", str(plan), "--prior", str(heat), "--out", str(tmp_path / "o"), *FAST, *extra],
+        capsys,
+    )
+    assert code == 2
+    assert needle in err and len(err.strip().splitlines()) == 1
