@@ -7,7 +7,6 @@ budget); the others re-plan on the same waypoints and travel model. Writes
 
 from __future__ import annotations
 
-import dataclasses
 import logging
 from pathlib import Path
 from typing import Any
@@ -19,42 +18,16 @@ from lmpath.cli.app import cli
 from lmpath.cli.options import apply_planner_options, config_option, load_params
 from lmpath.errors import ConfigError, SimulationError
 from lmpath.params import Params
+from lmpath.simulation.runner import (
+    DEFAULT_KEEP_MASS,
+    DEFAULT_PLANNERS,
+    build_report_context,
+    flight_model,
+    parse_planners,
+    plan_all,
+)
 
 log = logging.getLogger("lmpath")
-
-#: Planners compared when ``--planners`` is not given (those not installed are left out).
-DEFAULT_PLANNERS = ("min-time", "threshold", "budget", "lawnmower", "coverage-tsp")
-#: The threshold planner's default when neither --threshold nor --keep-mass is given.
-DEFAULT_KEEP_MASS = 0.9
-#: The budget planner's default distance budget, as a share of the baseline's path length.
-DEFAULT_BUDGET_SHARE = 0.5
-
-
-def parse_planners(text: str | None, baseline: str) -> list[str]:
-    """Planner names to compare, the baseline first; unknown names raise :class:`ConfigError`."""
-    from lmpath.planning import planners
-
-    if text is None:
-        names = [n for n in DEFAULT_PLANNERS if n in planners]
-    else:
-        names = [s.strip() for s in text.split(",") if s.strip()]
-        if not names:
-            raise ConfigError("--planners is empty")
-        for n in names:
-            planners.get(n)  # ConfigError listing the choices
-    if baseline not in planners:
-        planners.get(baseline)
-    return [baseline, *(n for n in dict.fromkeys(names) if n != baseline)]
-
-
-def planner_settings(params: Params, name: str, baseline_length_m: float | None) -> Params:
-    """``params`` for planner ``name``, with defaults where that planner needs a setting."""
-    p = dataclasses.replace(params.planner, name=name)
-    if name == "threshold" and p.threshold is None and p.keep_mass is None:
-        p = dataclasses.replace(p, keep_mass=DEFAULT_KEEP_MASS)
-    if name == "budget" and p.budget_m is None and p.budget_s is None and baseline_length_m:
-        p = dataclasses.replace(p, budget_m=DEFAULT_BUDGET_SHARE * baseline_length_m)
-    return dataclasses.replace(params, planner=p)
 
 
 def load_targets(
@@ -106,66 +79,6 @@ def _sample_raster(area: Any, path: Path, class_id: int, per: str, n: int, seed:
         return sample_classes_in_area(classes, area, class_id, n, per=per, rng=seed)
     except (ImageryError, SimulationError) as exc:
         raise SimulationError(exc.message, path=path) from None
-
-
-def build_report_context(
-    outcome: Any,
-    evaluation: Any | None = None,
-    notes: tuple[str, ...] = (),
-    *,
-    show: str | None = None,
-) -> Any:
-    """A :class:`~lmpath.report.ReportContext` from a pipeline outcome (and an evaluation).
-
-    ``show`` names the evaluated planner whose route the map draws (default: the outcome's).
-    """
-    from lmpath.pipeline import summary
-    from lmpath.report import ReportContext
-
-    s = summary(outcome)
-    r = outcome.route
-    if evaluation is not None and show is not None:
-        r = evaluation.routes[show]
-    labels = tuple(s["labels"])
-    key_numbers = {
-        "planner": r.planner,
-        "expected_time_to_find_s": r.expected_time_s,
-        "path_length_m": r.path_length_m,
-        "n_waypoints": s["n_waypoints"],
-        "n_waypoints_visited": len(r.order),
-        "solver_gap": r.gap,
-        "solver_seconds": r.solver_seconds,
-        "footprint_m": s["camera"]["footprint_m"],
-        "searchable_area_m2": s["searchable_area_m2"],
-    }
-    return ReportContext(
-        title=f"lmpath: search for {outcome.target!r}",
-        target=outcome.target,
-        crs=outcome.area.frame.crs,
-        image=outcome.image,
-        heatmap=outcome.heatmap,
-        fence=outcome.area.fence,
-        no_fly=tuple(outcome.area.no_fly),
-        launch_xy=outcome.area.launch_xy,
-        waypoints_xy=outcome.waypoints.xy,
-        waypoints_p=outcome.waypoints.p,
-        route_path_xy=r.path_xy,
-        route_is_waypoint=r.path_is_waypoint,
-        route_planner=r.planner,
-        labels=labels,
-        labels_source=s.get("label_source") or "",
-        comparison=None if evaluation is None else evaluation.comparison.to_dict(),
-        found_times={}
-        if evaluation is None
-        else {k: v.times_s for k, v in evaluation.results.items()},
-        found_distances={}
-        if evaluation is None
-        else {k: v.distance_m for k, v in evaluation.results.items()},
-        key_numbers=key_numbers,
-        stage_seconds=dict(outcome.stage_seconds),
-        attribution=outcome.attribution,
-        notes=notes,
-    )
 
 
 @cli.command("simulate")
@@ -326,12 +239,9 @@ def run_simulation(
     from lmpath.atomic import write_json
     from lmpath.geo.area import build_search_area
     from lmpath.mission import read_plan
-    from lmpath.pipeline import run_plan
-    from lmpath.planning import plan_route
     from lmpath.progress import tqdm_progress
     from lmpath.report import write_report
-    from lmpath.simulation.evaluate import FlightModel, evaluate_routes
-    from lmpath.waypoints.lattice import lattice_angle
+    from lmpath.simulation.evaluate import evaluate_routes
 
     if n_targets is not None and n_targets < 1:
         raise ConfigError(f"--n-targets must be >= 1, got {n_targets}")
@@ -341,28 +251,25 @@ def run_simulation(
     xy, info = load_targets(
         area, points=points, raster=raster, class_id=class_id, per=per, n=n_targets, seed=seed
     )
-    outcome = run_plan(
-        plan_path, target, planner_settings(params, baseline, None), prior=prior, imagery=imagery
+    planned = plan_all(
+        plan_path,
+        params,
+        names,
+        target=target,
+        prior=prior,
+        imagery=imagery,
+        progress=tqdm_progress,
     )
-    routes = {baseline: outcome.route}
-    settings = {baseline: dataclasses.asdict(outcome.params.planner)}
-    for name in names[1:]:
-        p = planner_settings(params, name, outcome.route.path_length_m)
-        routes[name] = plan_route(outcome.problem, p.planner, progress=tqdm_progress)
-        settings[name] = dataclasses.asdict(p.planner)
+    outcome = planned.outcome
     if params.planner.turn_penalty_s > 0:
         log.warning("the simulator does not model the planners' turn penalty")
-    fp = outcome.footprint
-    flight = FlightModel(
-        params.survey.speed_m_s,
-        (fp.side_m, fp.front_m),
-        params.planner.dwell_s,
-        lattice_angle(outcome.area.area),
-        mode,
-        p_detect,
-    )
-    ev = evaluate_routes(routes, xy, flight, baseline=baseline, seed=seed)
-    record = ev.to_dict() | {"targets": info, "planner_settings": settings, "plan": str(plan_path)}
+    flight = flight_model(outcome, mode=mode, p_detect=p_detect)
+    ev = evaluate_routes(planned.routes, xy, flight, baseline=baseline, seed=seed)
+    record = ev.to_dict() | {
+        "targets": info,
+        "planner_settings": planned.settings,
+        "plan": str(plan_path),
+    }
     out_dir.mkdir(parents=True, exist_ok=True)
     notes = (
         f"{len(xy)} targets from {info['source']} ({info['kind']}); flight: "
