@@ -1,0 +1,200 @@
+"""Search effectiveness: scenario x planner, time-to-find against the coverage-tsp baseline.
+
+For every scenario the pipeline plans once with the baseline (coverage-tsp), every other planner
+re-plans on the same waypoints and travel model, and all routes are flown over the same targets
+(waypoint mode: a photo at each search waypoint, p_detect 1). Targets are ground-truth cars drawn
+at random (50 as in the paper, and 500): in the synthetic town from its cars (placed by the demo's
+fixed rule), in the Potsdam crop from its 4 cars (one per connected component of class 5).
+
+The Potsdam crop is run twice: with the prior the offline segmenter makes from its pixels
+(``potsdam/segmenter``), and with the ground-truth impervious-surface class as the prior
+(``potsdam/gt-context``: what a perfect road/parking segmentation would give, an upper bound).
+
+Usage::
+
+    python bench/search_effectiveness.py --data ../shared/data [--towns grid:0,suburb:0]
+        [--n-targets 50,500] [--time-limit 5] [--json OUT.json] [--reports DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lmpath.params import Params
+from lmpath.raster_io import write_geotiff
+from lmpath.report import write_report
+from lmpath.simulation.evaluate import evaluate_routes
+from lmpath.simulation.runner import build_report_context, flight_model, parse_planners, plan_all
+from lmpath.simulation.scenarios import (
+    POTSDAM_IMPERVIOUS_CLASS,
+    Scenario,
+    pick_targets,
+    potsdam_scenario,
+    town_scenario,
+    write_scenario,
+)
+from lmpath.simulation.targets import inside_area, load_target_points
+
+PLANNERS = "min-time,threshold,budget,lawnmower,coverage-tsp"
+BASELINE = "coverage-tsp"
+
+
+def _runs(args: argparse.Namespace, work: Path) -> list[tuple[str, Scenario, dict[str, Any]]]:
+    """(row name, scenario, pipeline inputs) for every scenario asked for."""
+    runs: list[tuple[str, Scenario, dict[str, Any]]] = []
+    for spec in filter(None, args.towns.split(",")):
+        layout, _, seed = spec.partition(":")
+        try:
+            s = town_scenario(int(seed or 0), layout=layout)
+        except ImportError:
+            print("lmpath.demo is not installed here: town scenarios skipped", file=sys.stderr)
+            break
+        files = write_scenario(s, work / s.name)
+        runs.append(
+            (s.name, s, {"imagery": str(files.image), "plan": files.plan, "cars": files.cars})
+        )
+    if args.data is not None:
+        s = potsdam_scenario(args.data)
+        files = write_scenario(s, work / s.name)
+        assert s.classes is not None
+        gt = s.classes.with_data((s.classes.data == POTSDAM_IMPERVIOUS_CLASS).astype(np.float32))
+        gt_path = write_geotiff(work / s.name / "gt-context-prior.tif", gt)
+        common = {"plan": files.plan, "cars": files.cars}
+        runs.append(("potsdam/segmenter", s, {**common, "imagery": str(files.image)}))
+        runs.append(("potsdam/gt-context", s, {**common, "prior": gt_path}))
+    return runs
+
+
+def _params(s: Scenario, args: argparse.Namespace) -> Params:
+    p = Params().replace("planner", time_limit_s=args.time_limit, seed=args.seed)
+    return p.replace("survey", **s.survey) if s.survey else p
+
+
+def _row(
+    name: str, n: int, planner: str, rec: dict[str, Any], base: dict[str, Any]
+) -> dict[str, Any]:
+    mean, bmean = rec["mean_time_s"], base["mean_time_s"]
+    return {
+        "scenario": name,
+        "n_targets": n,
+        "planner": planner,
+        "mean_time_s": mean,
+        "ratio_to_baseline": None if mean is None or not bmean else mean / bmean,
+        "median_time_s": rec["median_time_s"],
+        "p90_time_s": rec["p90_time_s"],
+        "found_fraction": rec["found_fraction"],
+        "penalised_mean_time_s": rec["penalised_mean_time_s"],
+        "penalised_ratio": rec["penalised_mean_time_s"] / base["penalised_mean_time_s"],
+        "win_rate": rec["win_rate_vs_baseline"],
+        "win_rate_ci95": rec["win_rate_ci95"],
+        "path_length_m": rec["route_path_length_m"],
+        "n_waypoints_visited": rec["n_waypoints_visited"],
+    }
+
+
+def _fmt(v: Any, spec: str) -> str:
+    return "-" if v is None else format(v, spec)
+
+
+def print_table(rows: list[dict[str, Any]]) -> None:
+    """The result table, one line per scenario x targets x planner."""
+    head = (
+        f"{'scenario':<20} {'n':>4} {'planner':<13} {'mean s':>8} {'ratio':>6} {'median':>7} "
+        f"{'p90':>7} {'found':>6} {'pen.mean':>8} {'pen.ratio':>9} {'win rate':>8} {'95% CI':>13} "
+        f"{'path m':>7} {'wps':>4}"
+    )
+    print(head)
+    print("-" * len(head))
+    for r in rows:
+        ci = r["win_rate_ci95"]
+        print(
+            f"{r['scenario']:<20} {r['n_targets']:>4} {r['planner']:<13} "
+            f"{_fmt(r['mean_time_s'], '8.1f')} {_fmt(r['ratio_to_baseline'], '6.2f')} "
+            f"{_fmt(r['median_time_s'], '7.1f')} {_fmt(r['p90_time_s'], '7.1f')} "
+            f"{r['found_fraction']:>6.0%} {r['penalised_mean_time_s']:>8.1f} {r['penalised_ratio']:>9.2f} "
+            f"{r['win_rate']:>8.0%} {'' if ci is None else f'[{ci[0]:.2f}, {ci[1]:.2f}]':>13} "
+            f"{r['path_length_m']:>7.0f} {r['n_waypoints_visited']:>4}"
+        )
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the benchmark; returns the exit code."""
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("--data", type=Path, default=None, help="the shared data folder (Potsdam crop)")
+    ap.add_argument(
+        "--towns",
+        default="grid:0,grid:1,grid:2,suburb:0,industrial:0",
+        help="town layouts and seeds, LAYOUT:SEED,... ('' for none)",
+    )
+    ap.add_argument("--n-targets", default="50,500", help="target counts, comma-separated")
+    ap.add_argument("--planners", default=PLANNERS)
+    ap.add_argument(
+        "--time-limit", type=float, default=5.0, help="solver time limit per planner (s)"
+    )
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--json", type=Path, default=None, help="write the rows as JSON here")
+    ap.add_argument(
+        "--reports", type=Path, default=None, help="write one report.html per scenario here"
+    )
+    args = ap.parse_args(argv)
+    from lmpath.planning import planners as registry
+
+    wanted = [n for n in args.planners.split(",") if n]
+    missing = [n for n in wanted if n not in registry]
+    if missing:
+        print(f"planners not available here (left out): {', '.join(missing)}", file=sys.stderr)
+    names = parse_planners(",".join(n for n in wanted if n in registry), BASELINE)
+    counts = [int(c) for c in args.n_targets.split(",")]
+    rows: list[dict[str, Any]] = []
+    t_all = time.perf_counter()
+    with tempfile.TemporaryDirectory(prefix="lmpath-bench-") as tmp:
+        for name, scen, inputs in _runs(args, Path(tmp)):
+            t0 = time.perf_counter()
+            planned = plan_all(
+                inputs["plan"],
+                _params(scen, args),
+                names,
+                imagery=inputs.get("imagery"),
+                prior=inputs.get("prior"),
+            )
+            area = planned.outcome.area
+            cars = load_target_points(inputs["cars"], area.frame)
+            cars = cars[inside_area(area, cars)]
+            flight = flight_model(planned.outcome)
+            for n in counts:
+                xy = pick_targets(cars, n, rng=args.seed)
+                ev = evaluate_routes(planned.routes, xy, flight, baseline=BASELINE, seed=args.seed)
+                rec = ev.to_dict()["planners"]
+                rows += [_row(name, n, p, rec[p], rec[BASELINE]) for p in names]
+                if args.reports is not None and n == counts[0]:
+                    ctx = build_report_context(planned.outcome, ev, (scen.notes,), show=names[1])
+                    write_report(args.reports / name.replace("/", "-") / "report.html", context=ctx)
+            print(
+                f"{name}: {len(cars)} cars, {len(planned.outcome.waypoints)} waypoints, "
+                f"{time.perf_counter() - t0:.1f} s",
+                file=sys.stderr,
+            )
+    print(
+        f"# search effectiveness, baseline {BASELINE}; {platform.node()} "
+        f"{platform.machine()}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
+        f"{time.perf_counter() - t_all:.0f} s"
+    )
+    print_table(rows)
+    if args.json is not None:
+        args.json.write_text(json.dumps(rows, indent=1))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
