@@ -143,6 +143,8 @@ def main(argv: list[str] | None = None) -> int:
         "--time-limit", type=float, default=5.0, help="solver time limit per planner (s)"
     )
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--mode", choices=["waypoint", "sweep"], default="waypoint")
+    ap.add_argument("--yaw", choices=["fixed", "heading"], default="fixed")
     ap.add_argument("--json", type=Path, default=None, help="write the rows as JSON here")
     ap.add_argument(
         "--reports", type=Path, default=None, help="write one report.html per scenario here"
@@ -171,7 +173,7 @@ def main(argv: list[str] | None = None) -> int:
             area = planned.outcome.area
             cars = load_target_points(inputs["cars"], area.frame)
             cars = cars[inside_area(area, cars)]
-            flight = flight_model(planned.outcome)
+            flight = flight_model(planned.outcome, mode=args.mode, yaw=args.yaw)
             for n in counts:
                 xy = pick_targets(cars, n, rng=args.seed)
                 ev = evaluate_routes(planned.routes, xy, flight, baseline=BASELINE, seed=args.seed)

@@ -120,6 +120,8 @@ def test_simulate_with_points_is_seeded(tmp_path: Path, capsys: pytest.CaptureFi
             "0.7",
             "--mode",
             "sweep",
+            "--yaw",
+            "heading",
             "--out",
             str(tmp_path / run),
             *FAST,
@@ -130,6 +132,7 @@ def test_simulate_with_points_is_seeded(tmp_path: Path, capsys: pytest.CaptureFi
     assert recs[0]["targets"]["n_outside_area_left_out"] == 1
     assert recs[0]["n_targets"] == 30
     assert recs[0]["flight"]["mode"] == "sweep" and recs[0]["flight"]["p_detect"] == 0.7
+    assert recs[0]["flight"]["yaw"] == "heading"
     # Same seed, same targets and looks (the time-limited planners may still differ in wall time).
     assert recs[0]["targets"] == recs[1]["targets"]
     keys = ("mean_time_s", "median_time_s", "p90_time_s", "found_fraction", "mean_time_ci95_s")

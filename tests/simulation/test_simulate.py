@@ -185,11 +185,67 @@ def test_no_targets_gives_empty_result() -> None:
     assert res.n_targets == 0
 
 
+@pytest.mark.parametrize("yaw", ["fixed", "heading"])
 @pytest.mark.parametrize("mode", ["waypoint", "sweep"])
-def test_ten_thousand_targets_two_thousand_waypoints_under_5_s(mode: str) -> None:
+def test_ten_thousand_targets_two_thousand_waypoints_under_5_s(mode: str, yaw: str) -> None:
     r = lattice_route(45, 20.0)  # 2,025 waypoints over 900 m x 900 m
     q = np.random.default_rng(0).uniform(0, 900, (10_000, 2))
     t0 = time.perf_counter()
-    res = simulate(r, q, speed_m_s=10.0, footprint_m=(20.0, 20.0), mode=mode, p_detect=0.8)
+    res = simulate(r, q, speed_m_s=10.0, footprint_m=(20.0, 20.0), mode=mode, p_detect=0.8, yaw=yaw)
     assert time.perf_counter() - t0 < 5.0
     assert res.found.mean() > 0.7
+
+
+def test_heading_yaw_turns_the_footprint_with_the_arrival_leg() -> None:
+    # Arrive at (10, 10) flying north-east; a 2 m x 10 m footprint (across, along).
+    r = make_route([[10.0, 10.0]])
+    d = 4.0 / np.sqrt(2)
+    q = np.array([[10 + d, 10 + d], [10 + d, 10 - d]])  # 4 m ahead / 4 m to the side
+    fixed = simulate(r, q, speed_m_s=1.0, footprint_m=(2.0, 10.0))
+    turned = simulate(r, q, speed_m_s=1.0, footprint_m=(2.0, 10.0), yaw="heading")
+    assert fixed.found.tolist() == [False, False]
+    assert turned.found.tolist() == [True, False]
+
+
+def brute_force_heading(route: Route, q: np.ndarray, speed: float, fp: tuple, sweep: bool):
+    """Dense sampling of the flight with the footprint aligned to each leg."""
+    path = route.path_xy
+    best = np.full(len(q), np.inf)
+    t0 = 0.0
+    for j, (a, b) in enumerate(itertools.pairwise(path)):
+        seg = np.hypot(*(b - a))
+        ang = np.arctan2(*(b - a)[::-1])
+        s = np.linspace(0, 1, max(2, int(seg / 0.01))) if sweep else np.array([1.0])
+        c = a + s[:, None] * (b - a)
+        rel = q[:, None, :] - c[None]
+        u = np.cos(ang) * rel[..., 0] + np.sin(ang) * rel[..., 1]
+        v = np.cos(ang) * rel[..., 1] - np.sin(ang) * rel[..., 0]
+        inside = (np.abs(u) <= fp[1] / 2) & (np.abs(v) <= fp[0] / 2)
+        if not sweep and not route.path_is_waypoint[j + 1]:
+            inside[:] = False
+        ts = t0 + s * seg / speed
+        first = np.where(inside.any(axis=1), ts[np.argmax(inside, axis=1)], np.inf)
+        best = np.minimum(best, first)
+        t0 += seg / speed
+    return best
+
+
+@pytest.mark.parametrize("mode", ["waypoint", "sweep"])
+def test_heading_yaw_matches_brute_force(mode: str) -> None:
+    rng = np.random.default_rng(11)
+    r = make_route(rng.uniform(0, 60, (10, 2)))
+    q = rng.uniform(0, 60, (150, 2))
+    res = simulate(r, q, speed_m_s=5.0, footprint_m=(6.0, 9.0), mode=mode, yaw="heading")
+    ref = brute_force_heading(r, q, 5.0, (6.0, 9.0), sweep=mode == "sweep")
+    np.testing.assert_allclose(res.times_s, ref, atol=3e-3)
+    assert res.found.any() and not res.found.all()
+
+
+def test_headings_skip_zero_length_legs() -> None:
+    path = np.array([[0.0, 0.0], [0.0, 0.0], [1.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    h = sim_mod._headings(path)
+    np.testing.assert_allclose(h, [0.0, 0.0, 0.0, 0.0, np.pi / 2])
+    with pytest.raises(SimulationError, match="yaw"):
+        simulate(
+            make_route([[1.0, 1.0]]), np.zeros((1, 2)), speed_m_s=1, footprint_m=(1, 1), yaw="x"
+        )

@@ -135,6 +135,13 @@ def _sample_raster(area: Any, path: Path, class_id: int, per: str, n: int, seed:
 @click.option(
     "--p-detect", type=float, default=1.0, show_default=True, help="Detection probability per look."
 )
+@click.option(
+    "--yaw",
+    type=click.Choice(["fixed", "heading"]),
+    default="fixed",
+    show_default=True,
+    help="Camera yaw: fixed along the survey lines, or turning with each leg.",
+)
 @click.option("--altitude", "altitude_m", type=float, default=None, help="Flight altitude (m AGL).")
 @click.option("--speed", "speed_m_s", type=float, default=None, help="Cruise speed (m/s).")
 @click.option("--camera", default=None, help="Camera preset.")
@@ -175,6 +182,7 @@ def simulate_cmd(
     seed: int,
     mode: str,
     p_detect: float,
+    yaw: str,
     altitude_m: float | None,
     speed_m_s: float | None,
     camera: str | None,
@@ -199,6 +207,7 @@ def simulate_cmd(
         seed=seed,
         mode=mode,
         p_detect=p_detect,
+        yaw=yaw,
         params=_params(config_path, altitude_m, speed_m_s, camera, seed, planner_values),
     )
 
@@ -234,6 +243,7 @@ def run_simulation(
     seed: int,
     mode: str,
     p_detect: float,
+    yaw: str,
 ) -> dict[str, Path]:
     """The command's work, callable from Python (the bench uses it)."""
     from lmpath.atomic import write_json
@@ -263,7 +273,7 @@ def run_simulation(
     outcome = planned.outcome
     if params.planner.turn_penalty_s > 0:
         log.warning("the simulator does not model the planners' turn penalty")
-    flight = flight_model(outcome, mode=mode, p_detect=p_detect)
+    flight = flight_model(outcome, mode=mode, p_detect=p_detect, yaw=yaw)
     ev = evaluate_routes(planned.routes, xy, flight, baseline=baseline, seed=seed)
     record = ev.to_dict() | {
         "targets": info,
@@ -273,7 +283,7 @@ def run_simulation(
     out_dir.mkdir(parents=True, exist_ok=True)
     notes = (
         f"{len(xy)} targets from {info['source']} ({info['kind']}); flight: "
-        f"{mode} mode, p_detect {p_detect}, {params.survey.speed_m_s} m/s.",
+        f"{mode} mode, p_detect {p_detect}, {yaw} yaw, {params.survey.speed_m_s} m/s.",
     )
     ctx = build_report_context(outcome, ev, notes, show=names[1] if len(names) > 1 else None)
     paths = {

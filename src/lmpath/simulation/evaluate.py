@@ -28,6 +28,7 @@ class FlightModel:
     line_angle_rad: float = 0.0
     mode: str = "waypoint"
     p_detect: float = 1.0
+    yaw: str = "fixed"
 
     def to_dict(self) -> dict[str, Any]:
         """JSON-ready settings."""
@@ -38,6 +39,7 @@ class FlightModel:
             "line_angle_deg": float(np.degrees(self.line_angle_rad)),
             "mode": self.mode,
             "p_detect": self.p_detect,
+            "yaw": self.yaw,
         }
 
 
@@ -109,6 +111,7 @@ def evaluate_routes(
             p_detect=flight.p_detect,
             rng=seed,  # the same draws for every planner
             line_angle_rad=flight.line_angle_rad,
+            yaw=flight.yaw,
         )
         for name, route in routes.items()
     }

@@ -88,7 +88,9 @@ def plan_all(
     return PlannedRoutes(outcome, routes, settings)
 
 
-def flight_model(outcome: Any, *, mode: str = "waypoint", p_detect: float = 1.0) -> FlightModel:
+def flight_model(
+    outcome: Any, *, mode: str = "waypoint", p_detect: float = 1.0, yaw: str = "fixed"
+) -> FlightModel:
     """How the outcome's routes are flown: its speed, dwell, camera footprint and lattice angle."""
     from lmpath.waypoints.lattice import lattice_angle
 
@@ -101,6 +103,7 @@ def flight_model(outcome: Any, *, mode: str = "waypoint", p_detect: float = 1.0)
         lattice_angle(outcome.area.area),
         mode,
         p_detect,
+        yaw,
     )
 
 

@@ -8,8 +8,12 @@ default, i.e. lines running east). Its ground footprint is the rectangle ``footp
 along)`` centred below the drone: ``along`` metres along the lines, ``across`` metres across
 them. This matches the waypoint lattice (cells of the trigger distance along the lines by the
 line spacing across), so pass the lattice's angle (``lmpath.waypoints.lattice.lattice_angle``) for
-an area that is not aligned with the axes. The yaw does not follow each leg's heading: a camera
-that turns with the drone would see a rotated rectangle on diagonal legs, which is not modelled.
+an area that is not aligned with the axes. This is ``yaw="fixed"``, the default.
+
+``yaw="heading"`` models a vehicle that turns to face where it flies (PX4's and ArduPilot's default
+when a mission item leaves the yaw unset): each photo's footprint is aligned with the leg that
+arrived at it, and each leg sweeps a footprint aligned with itself. On a lattice flown diagonally
+the rotated photos leave gaps, which is the real cost of not fixing the yaw.
 
 Looks
 -----
@@ -36,6 +40,7 @@ from lmpath.errors import SimulationError
 from lmpath.types import Route
 
 MODES = ("waypoint", "sweep")
+YAWS = ("fixed", "heading")
 
 #: Targets per chunk (bounds the memory of the candidate pairs).
 _CHUNK_TARGETS = 4096
@@ -141,6 +146,7 @@ def simulate(
     p_detect: float = 1.0,
     rng: np.random.Generator | int = 0,
     line_angle_rad: float = 0.0,
+    yaw: str = "fixed",
 ) -> SimResult:
     """Fly ``route`` at ``speed_m_s`` and record when each target first gets detected.
 
@@ -162,6 +168,8 @@ def simulate(
         Seed or generator for the detection draws (unused when ``p_detect`` is 1).
     line_angle_rad
         Direction of the survey lines (the camera's fixed yaw), from the x axis.
+    yaw
+        ``"fixed"`` (along ``line_angle_rad``) or ``"heading"`` (along each leg flown).
 
     Returns
     -------
@@ -181,21 +189,22 @@ def simulate(
     """
     targets = np.asarray(targets_xy, dtype=np.float64)
     _check_inputs(route, targets, speed_m_s, footprint_m, dwell_s, mode, p_detect)
+    if yaw not in YAWS:
+        raise SimulationError(f"unknown yaw model {yaw!r}; choose one of: {', '.join(YAWS)}")
     gen = np.random.default_rng(rng)
     n = len(targets)
     # Looks needed before detection: 1 when p_detect is 1, else geometric.
     need = np.ones(n, np.int64) if p_detect >= 1.0 else gen.geometric(p_detect, size=n)
     tl = _timeline(route, speed_m_s, dwell_s)
-    # In the frame of the lines (u along, v across) the footprint is axis-aligned.
-    path, targets = (
-        _to_line_frame(route.path_xy, line_angle_rad),
-        _to_line_frame(targets, line_angle_rad),
-    )
+    # Fixed yaw: in the frame of the lines (u along, v across) the footprint is axis-aligned.
+    angle0 = line_angle_rad if yaw == "fixed" else 0.0
+    path, targets = _to_line_frame(route.path_xy, angle0), _to_line_frame(targets, angle0)
     half = (footprint_m[1] / 2.0, footprint_m[0] / 2.0)
+    heading = _headings(path) if yaw == "heading" else np.zeros(len(path))
     times = np.full(n, np.inf)
     dists = np.full(n, np.inf)
-    look_id, boxes = _look_boxes(path, route.path_is_waypoint, half, mode)
-    looks = _Looks(look_id, shapely.STRtree(boxes))
+    look_id, boxes = _look_boxes(path, route.path_is_waypoint, half, mode, heading)
+    looks = _Looks(look_id, shapely.STRtree(boxes), heading)
     for lo in range(0, n, _CHUNK_TARGETS):
         sl = slice(lo, min(lo + _CHUNK_TARGETS, n))
         t, d = _first_detection(path, tl, looks, targets[sl], need[sl], half, speed_m_s)
@@ -211,16 +220,43 @@ def _to_line_frame(xy: np.ndarray, angle: float) -> np.ndarray:
     return xy @ np.array([[c, -s], [s, c]])
 
 
+def _headings(path: np.ndarray) -> np.ndarray:
+    """(k,) direction of the leg arriving at each vertex (then leg j flies heading[j + 1]).
+
+    A zero-length leg keeps the previous heading; the launch takes the first leg's.
+    """
+    d = np.diff(path, axis=0)
+    ang = np.arctan2(d[:, 1], d[:, 0]) if len(d) else np.zeros(0)
+    moving = np.hypot(d[:, 0], d[:, 1]) > 0 if len(d) else np.zeros(0, bool)
+    if not moving.any():
+        return np.zeros(len(path))
+    idx = np.maximum.accumulate(np.where(moving, np.arange(len(d)), -1))
+    idx[idx < 0] = int(np.flatnonzero(moving)[0])
+    return np.r_[ang[idx[0]], ang[idx]]
+
+
+def _half_box(half: tuple[float, float], angle: np.ndarray) -> np.ndarray:
+    """(n, 2) half-extents along x and y of the footprint turned by ``angle``."""
+    c, s = np.abs(np.cos(angle)), np.abs(np.sin(angle))
+    return np.column_stack([c * half[0] + s * half[1], s * half[0] + c * half[1]])
+
+
 def _look_boxes(
-    path: np.ndarray, photo: np.ndarray, half: tuple[float, float], mode: str
+    path: np.ndarray,
+    photo: np.ndarray,
+    half: tuple[float, float],
+    mode: str,
+    heading: np.ndarray,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Look ids (2j: photo at vertex j, 2j+1: leg j) and the boxes within which each can see."""
     vid = np.flatnonzero(photo)
-    boxes = [np.column_stack([path[vid] - half, path[vid] + half])]
+    hv = _half_box(half, heading[vid])
+    boxes = [np.column_stack([path[vid] - hv, path[vid] + hv])]
     ids = [2 * vid]
     if mode == "sweep" and len(path) > 1:
-        lo = np.minimum(path[:-1], path[1:]) - half
-        hi = np.maximum(path[:-1], path[1:]) + half
+        hl = _half_box(half, heading[1:])
+        lo = np.minimum(path[:-1], path[1:]) - hl
+        hi = np.maximum(path[:-1], path[1:]) + hl
         boxes.append(np.column_stack([lo, hi]))
         ids.append(2 * np.arange(len(path) - 1) + 1)
     b = np.vstack(boxes)
@@ -233,6 +269,7 @@ class _Looks:
 
     ids: np.ndarray
     tree: shapely.STRtree
+    heading: np.ndarray  # (k,) footprint angle per vertex (leg j uses heading[j + 1])
 
 
 def _first_detection(
@@ -255,10 +292,17 @@ def _first_detection(
     is_leg = (look % 2) == 1
     t = tl.arrive_s[vert].copy()
     d = tl.dist_m[vert].copy()
-    seen = np.ones(len(ti), dtype=bool)
+    # Exact test in each look's footprint frame (the R-tree boxes only bound it).
+    ang = looks.heading[vert + is_leg]
+    c, s = np.cos(ang), np.sin(ang)
+    rel = q[ti] - path[vert]
+    u, v = c * rel[:, 0] + s * rel[:, 1], c * rel[:, 1] - s * rel[:, 0]
+    seen = (np.abs(u) <= half[0]) & (np.abs(v) <= half[1])
     if is_leg.any():
         li, lj = ti[is_leg], vert[is_leg]
-        s_in = _leg_entry(path[lj], path[lj + 1], q[li], half)
+        rot = np.stack([np.column_stack([c, -s]), np.column_stack([s, c])], axis=1)[is_leg]
+        a, b, qq = (np.einsum("ni,nij->nj", x, rot) for x in (path[lj], path[lj + 1], q[li]))
+        s_in = _leg_entry(a, b, qq, half)
         seen[is_leg] = np.isfinite(s_in)
         s0 = np.where(np.isfinite(s_in), s_in, 0.0)
         t[is_leg] = tl.depart_s[lj] + s0 * tl.leg_len_m[lj] / speed
