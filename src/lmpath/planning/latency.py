@@ -6,9 +6,11 @@ with the leg time t from the last node of s to the first of u, gives (Silva et a
 
     T = T_s + t + T_u,   W = W_s + W_u,   C = C_s + W_u * (T_s + t) + C_u
 
-since every node of u arrives ``T_s + t`` later than it would alone. On the current tour the data of
-every forward or reversed subsequence come in O(1) from prefix sums, so a whole neighbourhood is
-evaluated in one vectorised expression (see :class:`Tour`).
+since every node of u arrives ``T_s + t`` later than it would alone. A move cuts the tour into
+blocks and re-concatenates them, so its price is sum(block weight * shift of the block's arrival
+times); on the current tour every such term comes in O(1) from prefix sums of the forward and
+backward leg times and of the weights (see :class:`Tour`), and a whole neighbourhood is priced in
+one vectorised expression.
 
 The tour is held as ``start, ..., end`` where ``end`` is an extra node: a copy of the start with
 weight 1 when the return counts (the TSPLIB MLP), or a zero-time, zero-weight sink otherwise.
@@ -17,8 +19,6 @@ weight 1 when the return counts (the TSPLIB MLP), or a zero-time, zero-weight si
 from __future__ import annotations
 
 import numpy as np
-
-Seg = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]  # T, W, C, first, last
 
 
 def latency_cost(
@@ -53,7 +53,7 @@ def extend(
 
 
 class Tour:
-    """A sequence ``seq`` (start first, end node last) with the prefix sums for O(1) subsequences."""
+    """A sequence ``seq`` (start first, end node last) with the prefix sums for O(1) move prices."""
 
     def __init__(self, times: np.ndarray, weights: np.ndarray, seq: np.ndarray) -> None:
         self.t = times
@@ -84,27 +84,6 @@ class Tour:
     def n(self) -> int:
         """Position of the end node (= number of movable nodes + 1)."""
         return len(self.seq) - 1
-
-    def fwd(self, i: np.ndarray, j: np.ndarray) -> Seg:
-        """Data of the forward subsequences seq[i..j] (i <= j)."""
-        w = self.Wc[j + 1] - self.Wc[i]
-        c = (self.WF[j + 1] - self.WF[i]) - self.F[i] * w
-        return self.F[j] - self.F[i], w, c, self.seq[i], self.seq[j]
-
-    def rev(self, i: np.ndarray, j: np.ndarray) -> Seg:
-        """Data of the reversed subsequences seq[j..i] (flown from j down to i)."""
-        w = self.Wc[j + 1] - self.Wc[i]
-        c = self.B[j] * w - (self.WB[j + 1] - self.WB[i])
-        return self.B[j] - self.B[i], w, c, self.seq[j], self.seq[i]
-
-    def cat(self, *segs: Seg) -> np.ndarray:
-        """Cost of flying the subsequences one after another."""
-        T, W, C, _, last = segs[0]
-        for T2, W2, C2, first2, last2 in segs[1:]:
-            gap = T + self.t[last, first2]
-            C = C + W2 * gap + C2
-            T, W, last = gap + T2, W + W2, last2
-        return C
 
     # -- neighbourhoods: each returns (delta, i, j) of the best move, delta < 0 if improving ----
     # The deltas below are the concatenation rule written out: a move shifts the arrival time of

@@ -9,6 +9,11 @@ leg may run inside a zone's margin (or the fence's) only on a stretch that touch
 points lying inside that same margin; such a leg must still keep out of the unbuffered zone and
 inside the fence (both up to ``EPS_M``, so that touching an edge is allowed).
 
+The buffered regions are mitred offsets of the zones (and of the fence) simplified to within
+``CORNER_TOLERANCE_M``, by ``margin + CORNER_TOLERANCE_M - EPS_M``: a clear leg keeps at least the
+margin, and at most about a metre more, from every zone and from the fence; circles become a few
+dozen corners, which keeps the tests fast.
+
 A clear straight leg costs no graph search; only blocked legs go through the corners (a min-plus
 product over the corner-to-corner shortest paths from ``scipy.sparse.csgraph``).
 """
