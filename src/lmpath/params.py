@@ -157,6 +157,7 @@ class PlannerParams:
     name: str = "min-time"
     time_limit_s: float = 30.0
     seed: int = 0
+    restarts: int = 10  # GILS-RVND restarts: the search's work limit (the time limit is the other)
     threshold: float | None = None
     keep_mass: float | None = None
     budget_m: float | None = None
@@ -168,6 +169,7 @@ class PlannerParams:
     def __post_init__(self) -> None:
         _check(self.time_limit_s > 0, "planner", "time_limit_s must be positive")
         _check(self.dwell_s >= 0, "planner", "dwell_s must be >= 0")
+        _check(self.restarts >= 1, "planner", f"restarts must be >= 1, got {self.restarts}")
         _check(self.turn_penalty_s >= 0, "planner", "turn_penalty_s must be >= 0")
         _check(self.safety_margin_m >= 0, "planner", "safety_margin_m must be >= 0")
         _check(

@@ -25,6 +25,8 @@ from lmpath.progress import tqdm_progress
 
 log = logging.getLogger("lmpath")
 
+DEMO_RESTARTS = 3
+
 
 def _services(params: Params) -> Any:
     from lmpath.pipeline import Services
@@ -176,6 +178,10 @@ def demo_cmd(
     from lmpath.pipeline import run_plan, write_outputs
 
     params = load_params(config_path)
+    if planner_values.get("restarts") is None and config_path is None:
+        # Three restarts finish on the iteration limit well inside the time limit, so the demo's
+        # mission is the same on every machine (ten gain < 1 % on this scene).
+        params = params.replace("planner", restarts=DEMO_RESTARTS)
     params = apply_planner_options(params, planner_values)
     # --seed seeds both the synthetic town and the planner: same seed, same scene, same mission.
     town = make_town(params.planner.seed, layout=layout, size_m=_parse_size(size_text))

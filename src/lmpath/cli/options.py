@@ -42,6 +42,12 @@ def planner_options(f: F) -> F:
             "--seed", type=int, default=None, help="Random seed (same seed, same mission)."
         ),
         click.option(
+            "--restarts",
+            type=int,
+            default=None,
+            help="min-time: GILS-RVND restarts, the search effort (default 10).",
+        ),
+        click.option(
             "--threshold", type=float, default=None, help="threshold planner: drop p_i < RHO."
         ),
         click.option(
@@ -76,6 +82,7 @@ def apply_planner_options(params: Params, values: dict[str, Any]) -> Params:
         "planner",
         "time_limit_s",
         "seed",
+        "restarts",
         "threshold",
         "keep_mass",
         "budget_m",

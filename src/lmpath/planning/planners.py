@@ -53,6 +53,7 @@ class MinLatencyPlanner:
                 method=self.method,
                 time_limit_s=params.time_limit_s,
                 seed=params.seed,
+                restarts=params.restarts,
             )
         finally:
             bar.close()
@@ -181,6 +182,7 @@ class BudgetPlanner:
             method="gils-rvnd",
             time_limit_s=left,
             seed=params.seed,
+            restarts=params.restarts,
         )
         order = sub[lat.order]
         seq = np.r_[0, order, 0]

@@ -23,6 +23,8 @@ from lmpath.planning.result import LatencyResult
 from lmpath.planning.search import Neighbours, descend, gils_rvnd
 
 METHODS = ("auto", "gils-rvnd", "greedy", "paper-ilp", "exact")
+#: GRASP restarts of GILS-RVND by default (Silva et al. 2012 use 10).
+DEFAULT_RESTARTS = 10
 AUTO_EXACT_MAX = 15  # nodes besides the start up to which ``auto`` also runs the exact method
 
 
@@ -79,6 +81,7 @@ def solve_min_latency(
     time_limit_s: float = 30.0,
     seed: int = 0,
     count_return: bool = False,
+    restarts: int = DEFAULT_RESTARTS,
 ) -> LatencyResult:
     """Minimise sum_i w_i t_i, t_i the arrival time at node i from ``start``.
 
@@ -100,6 +103,9 @@ def solve_min_latency(
         on its iteration limits rather than on the clock.
     count_return
         Add the arrival back at ``start`` with weight 1 (the TSPLIB MLP convention).
+    restarts
+        GRASP restarts of GILS-RVND (each followed by its iterated local search). Fewer restarts
+        end sooner on the iteration limit, so the result does not depend on the machine's speed.
     """
     t0 = time.perf_counter()
     if method not in METHODS:
@@ -117,7 +123,9 @@ def solve_min_latency(
     if len(t) == 1:
         return LatencyResult(np.empty(0, np.int64), 0.0, 0.0, 0.0, 0.0, method)
     deadline = t0 + time_limit_s
-    order = _heuristic(t, w, start, method, deadline, seed, count_return)
+    if restarts < 1:
+        raise ConfigError(f"restarts must be >= 1, got {restarts}")
+    order = _heuristic(t, w, start, method, deadline, seed, count_return, restarts)
     obj = objective(t, w, order, start, count_return)
     name = "greedy-2opt" if method == "greedy" else "gils-rvnd"
     result = LatencyResult(order, obj, None, None, time.perf_counter() - t0, name)
@@ -134,6 +142,7 @@ def _heuristic(
     deadline: float,
     seed: int,
     count_return: bool,
+    restarts: int,
 ) -> np.ndarray:
     te, we, end = extend(t, w, start, count_return)
     movable = np.array([i for i in range(len(t)) if i != start], dtype=np.int64)
@@ -142,7 +151,7 @@ def _heuristic(
     descend(tour, Neighbours(te, movable, start), ("two_opt",), None, deadline)
     if method != "greedy":
         rng = np.random.default_rng(seed)
-        tour.set(gils_rvnd(te, we, tour.seq, deadline=deadline, rng=rng))
+        tour.set(gils_rvnd(te, we, tour.seq, deadline=deadline, rng=rng, max_restarts=restarts))
     return tour.seq[1:-1].copy()
 
 
