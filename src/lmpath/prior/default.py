@@ -6,7 +6,8 @@ pixel features (:mod:`lmpath.prior.features`), then the grey (impervious) surfac
 * vegetation by excess green; trees are the darker or rougher part of it, grass the rest;
 * water is blue-dominant and smooth; bare soil is warm (red over blue) and moderately saturated;
 * impervious is unsaturated and neither dark shadow nor any of the above. Its parts narrower than
-  ``road_width_m`` that are long are roads, and so are small wide parts touching them (junctions); wide parts with many edges (stall lines, cars) are parking;
+  ``road_width_m`` that are long are roads, and so are small wide parts touching them
+  (junctions); wide parts with many edges (stall lines, cars) are parking;
   wide smooth parts and short compact narrow parts are buildings, as are warm areas beside a
   cast shadow or of terracotta hue (tile roofs).
 
@@ -44,6 +45,13 @@ def _opening(mask: np.ndarray, radius_px: float) -> np.ndarray:
     if not eroded.any():
         return eroded
     return np.asarray(ndi.distance_transform_edt(~eroded) <= radius_px)
+
+
+def _closing(mask: np.ndarray, iterations: int) -> np.ndarray:
+    """Binary closing by a square, with the border extended so the window's rim is kept."""
+    padded = np.pad(mask, iterations, mode="edge")
+    closed = ndi.binary_closing(padded, structure=np.ones((3, 3), bool), iterations=iterations)
+    return np.asarray(closed[iterations:-iterations, iterations:-iterations])
 
 
 def _colour_scores(f: Features, gsd_m: float) -> dict[SurfaceClass, np.ndarray]:
@@ -112,9 +120,7 @@ def _split_impervious(scores: np.ndarray, f: Features, gsd_m: float, road_width_
     """
     imperv = scores[C.ROAD].copy()
     shadow = scores[C.BACKGROUND] > 0.5
-    hard = ndi.binary_closing(
-        imperv > 0.5, structure=np.ones((3, 3), bool), iterations=px(1.0, gsd_m)
-    )
+    hard = _closing(imperv > 0.5, px(1.0, gsd_m))
     hard &= imperv > 0.1
     # Cars, manholes and markings leave holes in paved areas: fill those smaller than ~30 m^2.
     holes, nh = ndi.label(ndi.binary_fill_holes(hard) & ~hard)
