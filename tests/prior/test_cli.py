@@ -1,6 +1,6 @@
 from __future__ import annotations
 
-import importlib.util
+import json
 from pathlib import Path
 
 import numpy as np
@@ -10,8 +10,8 @@ from click.testing import CliRunner
 from lmpath.cli import cli, main
 from lmpath.raster_io import read_geotiff, write_geotiff
 
-from ..prior.helpers import utm_image
-from ..prior.scenes import GSD_M, mini_town
+from .helpers import utm_image
+from .scenes import GSD_M, mini_town
 
 
 @pytest.fixture()
@@ -66,9 +66,6 @@ def test_both_segmenters_are_offered() -> None:
     assert res.exit_code == 0 and "[default|sam3]" in res.output
 
 
-@pytest.mark.skipif(
-    importlib.util.find_spec("lmpath.labels") is None, reason="lmpath.labels not merged yet"
-)
 def test_prior_with_target_uses_the_offline_labels(town_tif: Path, tmp_path: Path) -> None:
     res = CliRunner().invoke(
         cli,
@@ -85,3 +82,27 @@ def test_prior_with_target_uses_the_offline_labels(town_tif: Path, tmp_path: Pat
     )
     assert res.exit_code == 0, res.output
     assert "labels:" in res.output and (tmp_path / "h.tif").is_file()
+
+
+def test_prior_with_plan_puts_no_mass_outside_the_fence(tmp_path: Path) -> None:
+    from lmpath.demo import make_town
+    from lmpath.geo.area import build_search_area
+    from lmpath.geo.rasterize import area_mask
+    from lmpath.mission import read_plan
+
+    town = make_town(1, size_m=(300.0, 200.0), gsd_m=1.0)
+    tif = write_geotiff(tmp_path / "town.tif", town.image)
+    plan = tmp_path / "town.plan"
+    plan.write_text(json.dumps(town.plan), encoding="utf-8")
+    out = tmp_path / "heat.tif"
+    res = CliRunner().invoke(
+        cli,
+        ["prior", str(tif), "--labels", "parking lot,road", "--plan", str(plan), "--out", str(out)],
+    )
+    assert res.exit_code == 0, res.output
+    heat = read_geotiff(out).data
+    area = build_search_area(read_plan(plan))  # the town is in its own UTM frame already
+    inside = area_mask(town.image, area.area)
+    assert 0 < inside.sum() < inside.size
+    assert float(heat[~inside].sum()) == 0.0
+    assert float(heat[inside].sum(dtype=np.float64)) == pytest.approx(1.0, abs=1e-4)
