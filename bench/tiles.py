@@ -25,7 +25,13 @@ import httpx
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))  # the loopback server lives with the tests
 
-from tests.imagery.conftest import TileServer, encode, serve_tiles, tile_pixels  # noqa: E402
+from tests.imagery.conftest import (  # noqa: E402
+    TileServer,
+    encode,
+    serve_tiles,
+    tile_pixels,
+    tile_png,
+)
 
 from lmpath.imagery.cache import MemoryTileStore, SqliteTileCache  # noqa: E402
 from lmpath.imagery.fetch_http import TileFetcher, fetch_tiles  # noqa: E402
@@ -40,6 +46,8 @@ def bench_fetch(n_tiles: int, latency_s: float, pools: list[int]) -> list[dict[s
     side = int(n_tiles**0.5) + 1
     origin = lonlat_to_tile(13.4, 52.5, 17)
     tiles = [Tile(17, origin.x + i % side, origin.y + i // side) for i in range(n_tiles)]
+    for t in tiles:  # the server encodes each tile once; do it now, outside the timings
+        tile_png(*t)
     rows = []
     with serve_tiles(TileServer(latency_s=latency_s)) as server:
         provider = provider_for(server.template)

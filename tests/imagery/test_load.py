@@ -53,3 +53,18 @@ def test_mapbox_without_token_fails_before_any_request() -> None:
         pytest.raises(ConfigError, match="MAPBOX_ACCESS_TOKEN"),
     ):
         load_imagery("mapbox", (15.0, 52.0, 15.01, 52.01), ImageryParams(), client=client)
+
+
+@pytest.mark.parametrize(
+    ("field", "value"),
+    [
+        ("tile_size", 300),
+        ("concurrency", 0),
+        ("timeout_s", 0.0),
+        ("retries", -1),
+        ("backoff_s", -1.0),
+    ],
+)
+def test_fetch_settings_are_checked(field: str, value: object) -> None:
+    with pytest.raises(ConfigError, match=rf"\[imagery\] {field}"):
+        ImageryParams(**{field: value})  # type: ignore[arg-type]

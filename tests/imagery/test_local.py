@@ -11,6 +11,7 @@ from lmpath.errors import ImageryError
 from lmpath.geo.frame import LocalFrame
 from lmpath.imagery import load_imagery, reproject_raster
 from lmpath.imagery.local import read_geotiff_window, to_rgb8
+from lmpath.imagery.warp import raster_bounds
 from lmpath.params import ImageryParams
 from lmpath.raster_io import write_geotiff
 from lmpath.types import GeoRaster
@@ -44,13 +45,8 @@ def test_window_inside_matches_source_pixels(tmp_path: Path) -> None:
     h, w = img.raster.data.shape[:2]
     np.testing.assert_array_equal(img.raster.data, full[row0 : row0 + h, col0 : col0 + w])
     # The margin is honoured: the box plus at least 5 m on every side.
-    minx, miny, maxx, maxy = _bounds(img.raster)
+    minx, miny, maxx, maxy = raster_bounds(img.raster)
     assert minx <= x0 + 15 and maxx >= x0 + 55 and miny <= y1 - 65 and maxy >= y1 - 25
-
-
-def _bounds(r: GeoRaster) -> tuple[float, float, float, float]:
-    t = r.transform
-    return t.c, t.f + t.e * r.height, t.c + t.a * r.width, t.f
 
 
 def test_window_partly_outside_is_padded_invalid(tmp_path: Path) -> None:

@@ -66,7 +66,7 @@ def _check_pattern(data: np.ndarray, transform: object, z: int) -> None:
 
 
 def test_mbtiles_source(tmp_path: Path) -> None:
-    path = _mbtiles(tmp_path / "t.mbtiles", _tiles())
+    path = _mbtiles(tmp_path / "my tiles #1.mbtiles", _tiles())  # URI-unsafe name
     img = load_imagery(str(path), BOX, PARAMS)
     assert img.zoom == 18 and img.attribution == "© Test Survey" and img.source == str(path)
     assert img.missing_fraction == 0

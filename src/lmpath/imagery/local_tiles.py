@@ -48,7 +48,7 @@ class MBTilesReader:
         self.path = Path(path)
         self.label = str(self.path)
         try:
-            self._db = sqlite3.connect(f"file:{self.path}?mode=ro", uri=True)
+            self._db = sqlite3.connect(f"{self.path.resolve().as_uri()}?mode=ro", uri=True)
             meta = dict(self._db.execute("SELECT name, value FROM metadata").fetchall())
             rows = self._db.execute("SELECT DISTINCT zoom_level FROM tiles").fetchall()
         except sqlite3.Error as exc:

@@ -46,8 +46,6 @@ class TileProvider:
         Tile edge in pixels (256, or 512 for ``@2x``/retina tiles).
     max_zoom
         Deepest zoom served; a ground resolution finer than this is capped with a warning.
-    needs_token
-        True when ``{token}`` must be filled.
     bytes_per_tile
         Rough size of one tile, for the download estimate.
     """
@@ -57,7 +55,6 @@ class TileProvider:
     attribution: str | None
     tile_size: int = 256
     max_zoom: int = 20
-    needs_token: bool = False
     bytes_per_tile: int = 25_000
 
     def __post_init__(self) -> None:
@@ -65,13 +62,22 @@ class TileProvider:
         if self.tile_size not in (256, 512):
             raise ConfigError(f"tile_size must be 256 or 512, got {self.tile_size}")
 
-    def url(self, tile: Tile, token: str | None = None) -> str:
-        """The URL of ``tile``; ``token`` fills ``{token}``."""
-        if "{token}" in self.template and not token:
+    @property
+    def needs_token(self) -> bool:
+        """True when the template has ``{token}`` to fill."""
+        return "{token}" in self.template
+
+    def check_token(self, token: str | None) -> None:
+        """Raise a :class:`ConfigError` saying where the token comes from if one is needed."""
+        if self.needs_token and not token:
             raise ConfigError(
                 f"tile provider {self.id!r} needs an access token "
                 "(the CLI reads it from MAPBOX_ACCESS_TOKEN for mapbox, LMPATH_TILE_TOKEN otherwise)"
             )
+
+    def url(self, tile: Tile, token: str | None = None) -> str:
+        """The URL of ``tile``; ``token`` fills ``{token}``."""
+        self.check_token(token)
         values = {
             "z": tile.z,
             "x": tile.x,
@@ -146,7 +152,6 @@ def _mapbox(tile_size: int | None = None) -> TileProvider:
         "© Mapbox © Maxar",
         tile_size=512 if retina else 256,
         max_zoom=22,
-        needs_token=True,
         bytes_per_tile=90_000 if retina else 25_000,
     )
 
@@ -184,6 +189,5 @@ def provider_for(source: str, tile_size: int | None = None) -> TileProvider:
         "Imagery © Google" if google else None,
         tile_size=size,
         max_zoom=MAX_ZOOM,
-        needs_token="{token}" in source,
         bytes_per_tile=25_000 * (size // 256) ** 2,
     )

@@ -136,8 +136,8 @@ def web_tiles(
     progress: ProgressFactory | None,
 ) -> Iterator[TileSet]:
     """Fetch (or, offline, look up) the tiles of the fence into the store and yield them."""
-    if provider.needs_token and not token and not params.offline:
-        provider.url(Tile(0, 0, 0))  # raises the ConfigError that says where the token comes from
+    if not params.offline:
+        provider.check_token(token)
     deepest = provider.max_zoom
     if params.zoom is not None and params.zoom > deepest:
         log.warning(
