@@ -6,9 +6,12 @@ re-plans on the same waypoints and travel model, and all routes are flown over t
 at random (50 as in the paper, and 500): in the synthetic town from its cars (placed by the demo's
 fixed rule), in the Potsdam crop from its 4 cars (one per connected component of class 5).
 
-The Potsdam crop is run twice: with the prior the offline segmenter makes from its pixels
-(``potsdam/segmenter``), and with the ground-truth impervious-surface class as the prior
-(``potsdam/gt-context``: what a perfect road/parking segmentation would give, an upper bound).
+Every scenario is run twice: with the prior the offline segmenter makes from the image
+(``/segmenter``), and with a ground-truth context prior (``/gt-context``): what a perfect
+segmentation of the labels would give, to tell the prior's errors from the planners'. In the towns
+that is each pixel's largest weight among the offline labels for "car" whose classes hold the
+pixel's ground-truth class (parking 0.9, road 0.8, else 0); in the Potsdam crop, the
+impervious-surface class (the crop's classes are ISPRS ones, not lmpath's).
 
 Usage::
 
@@ -19,6 +22,7 @@ Usage::
 from __future__ import annotations
 
 import argparse
+import itertools
 import json
 import platform
 import sys
@@ -29,7 +33,9 @@ from typing import Any
 
 import numpy as np
 
-from lmpath.params import Params
+from lmpath.errors import LmpathError
+from lmpath.labels import get_labels
+from lmpath.params import LabelParams, Params
 from lmpath.raster_io import write_geotiff
 from lmpath.report import write_report
 from lmpath.simulation.evaluate import evaluate_routes
@@ -43,6 +49,8 @@ from lmpath.simulation.scenarios import (
     write_scenario,
 )
 from lmpath.simulation.targets import inside_area, load_target_points
+from lmpath.types import GeoRaster
+from lmpath.vocabulary import classes_for
 
 PLANNERS = "min-time,threshold,budget,lawnmower,coverage-tsp"
 BASELINE = "coverage-tsp"
@@ -59,9 +67,11 @@ def _runs(args: argparse.Namespace, work: Path) -> list[tuple[str, Scenario, dic
             print("lmpath.demo is not installed here: town scenarios skipped", file=sys.stderr)
             break
         files = write_scenario(s, work / s.name)
-        runs.append(
-            (s.name, s, {"imagery": str(files.image), "plan": files.plan, "cars": files.cars})
-        )
+        common = {"plan": files.plan, "cars": files.cars}
+        runs.append((f"{s.name}/segmenter", s, {**common, "imagery": str(files.image)}))
+        if s.classes is not None:
+            gt_path = write_geotiff(work / s.name / "gt-context.tif", context_prior(s.classes))
+            runs.append((f"{s.name}/gt-context", s, {**common, "prior": gt_path}))
     if args.data is not None:
         s = potsdam_scenario(args.data)
         files = write_scenario(s, work / s.name)
@@ -74,18 +84,43 @@ def _runs(args: argparse.Namespace, work: Path) -> list[tuple[str, Scenario, dic
     return runs
 
 
+def context_prior(classes: GeoRaster, target: str = "car") -> GeoRaster:
+    """Per pixel, the largest offline label weight whose classes hold its ground-truth class."""
+    labels = get_labels(target, LabelParams())
+    heat = np.zeros(classes.data.shape, np.float32)
+    for lab in labels.labels:
+        covered = np.isin(classes.data, [int(c) for c in classes_for(lab.label) or ()])
+        heat = np.where(covered, np.maximum(heat, lab.weight), heat)
+    return classes.with_data(heat)
+
+
+def prior_spread(outcome: Any) -> dict[str, float]:
+    """How broad the prior is: area share above 5 % of its peak, effective number of cells."""
+    heat = np.asarray(outcome.heatmap.data, dtype=np.float64)[outcome.mask]
+    p = outcome.waypoints.p
+    return {
+        "prior_area_share": float(np.mean(heat > 0.05 * heat.max())) if heat.size else 0.0,
+        "effective_cells": float(1.0 / np.sum(p**2)),
+        "m": len(p),
+    }
+
+
 def _params(s: Scenario, args: argparse.Namespace) -> Params:
-    p = Params().replace("planner", time_limit_s=args.time_limit, seed=args.seed)
-    return p.replace("survey", **s.survey) if s.survey else p
+    p = Params().replace("planner", time_limit_s=args.time_limit, seed=args.seed, **s.planner)
+    p = p.replace("survey", **s.survey) if s.survey else p
+    if args.altitude is not None and s.name.startswith("town"):
+        p = p.replace("survey", altitude_m=args.altitude)
+    return p
 
 
 def _row(
-    name: str, n: int, planner: str, rec: dict[str, Any], base: dict[str, Any]
+    name: str, n: int, yaw: str, planner: str, rec: dict[str, Any], base: dict[str, Any]
 ) -> dict[str, Any]:
     mean, bmean = rec["mean_time_s"], base["mean_time_s"]
     return {
         "scenario": name,
         "n_targets": n,
+        "yaw": yaw,
         "planner": planner,
         "mean_time_s": mean,
         "ratio_to_baseline": None if mean is None or not bmean else mean / bmean,
@@ -108,7 +143,7 @@ def _fmt(v: Any, spec: str) -> str:
 def print_table(rows: list[dict[str, Any]]) -> None:
     """The result table, one line per scenario x targets x planner."""
     head = (
-        f"{'scenario':<20} {'n':>4} {'planner':<13} {'mean s':>8} {'ratio':>6} {'median':>7} "
+        f"{'scenario':<26} {'n':>4} {'yaw':<7} {'planner':<13} {'mean s':>8} {'ratio':>6} {'median':>7} "
         f"{'p90':>7} {'found':>6} {'pen.mean':>8} {'pen.ratio':>9} {'win rate':>8} {'95% CI':>13} "
         f"{'path m':>7} {'wps':>4}"
     )
@@ -117,7 +152,7 @@ def print_table(rows: list[dict[str, Any]]) -> None:
     for r in rows:
         ci = r["win_rate_ci95"]
         print(
-            f"{r['scenario']:<20} {r['n_targets']:>4} {r['planner']:<13} "
+            f"{r['scenario']:<26} {r['n_targets']:>4} {r['yaw']:<7} {r['planner']:<13} "
             f"{_fmt(r['mean_time_s'], '8.1f')} {_fmt(r['ratio_to_baseline'], '6.2f')} "
             f"{_fmt(r['median_time_s'], '7.1f')} {_fmt(r['p90_time_s'], '7.1f')} "
             f"{r['found_fraction']:>6.0%} {r['penalised_mean_time_s']:>8.1f} {r['penalised_ratio']:>9.2f} "
@@ -143,8 +178,11 @@ def main(argv: list[str] | None = None) -> int:
         "--time-limit", type=float, default=5.0, help="solver time limit per planner (s)"
     )
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument(
+        "--altitude", type=float, default=None, help="town flight altitude (m; default: lmpath's)"
+    )
     ap.add_argument("--mode", choices=["waypoint", "sweep"], default="waypoint")
-    ap.add_argument("--yaw", choices=["fixed", "heading"], default="fixed")
+    ap.add_argument("--yaw", default="fixed,heading", help="camera yaw models: fixed, heading")
     ap.add_argument("--json", type=Path, default=None, help="write the rows as JSON here")
     ap.add_argument(
         "--reports", type=Path, default=None, help="write one report.html per scenario here"
@@ -159,42 +197,65 @@ def main(argv: list[str] | None = None) -> int:
     names = parse_planners(",".join(n for n in wanted if n in registry), BASELINE)
     counts = [int(c) for c in args.n_targets.split(",")]
     rows: list[dict[str, Any]] = []
+    failures: list[str] = []
+    spreads: dict[str, dict[str, float]] = {}
     t_all = time.perf_counter()
     with tempfile.TemporaryDirectory(prefix="lmpath-bench-") as tmp:
         for name, scen, inputs in _runs(args, Path(tmp)):
             t0 = time.perf_counter()
-            planned = plan_all(
-                inputs["plan"],
-                _params(scen, args),
-                names,
-                imagery=inputs.get("imagery"),
-                prior=inputs.get("prior"),
-            )
+            try:
+                planned = plan_all(
+                    inputs["plan"],
+                    _params(scen, args),
+                    names,
+                    imagery=inputs.get("imagery"),
+                    prior=inputs.get("prior"),
+                )
+            except LmpathError as exc:  # reported, not hidden: the table says why
+                print(f"{name}: FAILED: {exc}", file=sys.stderr)
+                failures.append(f"{name}: {exc}")
+                continue
             area = planned.outcome.area
             cars = load_target_points(inputs["cars"], area.frame)
             cars = cars[inside_area(area, cars)]
-            flight = flight_model(planned.outcome, mode=args.mode, yaw=args.yaw)
-            for n in counts:
+            for yaw, n in itertools.product(args.yaw.split(","), counts):
+                flight = flight_model(planned.outcome, mode=args.mode, yaw=yaw)
                 xy = pick_targets(cars, n, rng=args.seed)
                 ev = evaluate_routes(planned.routes, xy, flight, baseline=BASELINE, seed=args.seed)
                 rec = ev.to_dict()["planners"]
-                rows += [_row(name, n, p, rec[p], rec[BASELINE]) for p in names]
+                rows += [_row(name, n, yaw, p, rec[p], rec[BASELINE]) for p in names]
                 if args.reports is not None and n == counts[0]:
                     ctx = build_report_context(planned.outcome, ev, (scen.notes,), show=names[1])
-                    write_report(args.reports / name.replace("/", "-") / "report.html", context=ctx)
+                    folder = args.reports / f"{name.replace('/', '-')}-{yaw}"
+                    write_report(folder / "report.html", context=ctx)
+            spread = prior_spread(planned.outcome)
+            spreads[name] = spread
             print(
-                f"{name}: {len(cars)} cars, {len(planned.outcome.waypoints)} waypoints, "
-                f"{time.perf_counter() - t0:.1f} s",
+                f"{name}: {len(cars)} cars, {len(planned.outcome.waypoints)} waypoints, prior on "
+                f"{spread['prior_area_share']:.0%} of the area, effective cells "
+                f"{spread['effective_cells']:.0f}, {time.perf_counter() - t0:.1f} s",
                 file=sys.stderr,
             )
     print(
-        f"# search effectiveness, baseline {BASELINE}; {platform.node()} "
+        f"# search effectiveness, baseline {BASELINE}, {args.mode} mode, seed {args.seed}, "
+        f"solver time limit {args.time_limit} s, town altitude "
+        f"{args.altitude or Params().survey.altitude_m} m; {platform.node()} "
         f"{platform.machine()}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
         f"{time.perf_counter() - t_all:.0f} s"
     )
     print_table(rows)
+    print(
+        "\nprior spread (share of the searchable area above 5 % of the peak; 1 / sum p_i^2 of m):"
+    )
+    for name, sp in spreads.items():
+        print(
+            f"  {name:<26} {sp['prior_area_share']:6.0%}   {sp['effective_cells']:5.1f} of {sp['m']}"
+        )
+    for f in failures:
+        print(f"FAILED {f}")
     if args.json is not None:
-        args.json.write_text(json.dumps(rows, indent=1))
+        doc = {"rows": rows, "prior_spread": spreads, "failures": failures}
+        args.json.write_text(json.dumps(doc, indent=1))
     return 0
 
 

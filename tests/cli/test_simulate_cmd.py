@@ -54,7 +54,7 @@ def test_simulate_with_class_raster_writes_json_and_report(
         "--target-class",
         "5",
         "--planners",
-        "min-time,threshold,coverage-tsp",
+        "min-time,threshold,budget,lawnmower,coverage-tsp",
         "--n-targets",
         "60",
         "--out",
@@ -65,7 +65,7 @@ def test_simulate_with_class_raster_writes_json_and_report(
     assert code == 0, err
     rec = json.loads((out / "simulation.json").read_text())
     assert rec["baseline"] == "coverage-tsp"
-    assert set(rec["planners"]) == {"min-time", "threshold", "coverage-tsp"}
+    assert set(rec["planners"]) == {"min-time", "threshold", "budget", "lawnmower", "coverage-tsp"}
     for p in rec["planners"].values():
         for key in (
             "mean_time_s",
@@ -82,6 +82,9 @@ def test_simulate_with_class_raster_writes_json_and_report(
     assert mt["win_rate_vs_baseline"] > 0.5
     assert rec["targets"]["kind"] == "class-raster" and rec["targets"]["per"] == "object"
     assert rec["planner_settings"]["threshold"]["keep_mass"] == 0.9
+    budget = rec["planner_settings"]["budget"]["budget_m"]
+    assert budget == pytest.approx(0.5 * base["route_path_length_m"])
+    assert rec["planners"]["budget"]["route_path_length_m"] <= budget + 1e-6
     page = (out / "report.html").read_text()
     assert "Planner comparison" in page and "min-time" in page
     assert "win rate vs coverage-tsp" in stdout

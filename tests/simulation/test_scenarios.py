@@ -53,3 +53,15 @@ def test_write_scenario_round_trips(shared_dir: Path, tmp_path: Path) -> None:
     cars = load_target_points(files.cars, LocalFrame(s.image.crs))
     np.testing.assert_allclose(cars, s.candidates_xy, atol=1e-3)
     assert files.classes is not None and read_geotiff(files.classes).data.max() == 5
+
+
+def test_town_scenario_keeps_the_towns_cars_and_plan() -> None:
+    from lmpath.demo import make_town
+    from lmpath.simulation.scenarios import town_scenario
+
+    s = town_scenario(1, layout="suburb", size_m=(300.0, 200.0), gsd_m=1.0)
+    town = make_town(1, layout="suburb", size_m=(300.0, 200.0), gsd_m=1.0)
+    assert s.name == "town-suburb-s1"
+    np.testing.assert_array_equal(s.candidates_xy, town.cars_xy)
+    assert s.plan == town.plan and s.classes is not None
+    assert str(len(town.cars_xy)) in s.notes

@@ -87,7 +87,9 @@ def map_figure(ctx: ReportContext) -> Figure:
         rgb = d[:, :, :3] if d.ndim == 3 else d
         ax.imshow(rgb, extent=_extent(ctx.image), cmap="gray", interpolation="bilinear")
     if ctx.heatmap is not None:
-        h = np.ma.masked_less_equal(np.asarray(ctx.heatmap.data, dtype=float), 0)
+        h = np.asarray(ctx.heatmap.data, dtype=float)
+        # Hide the faintest 5 % so the image shows through where the prior is near zero.
+        h = np.ma.masked_less_equal(h, 0.05 * float(np.nanmax(h)) if h.size else 0.0)
         im = ax.imshow(
             h, extent=_extent(ctx.heatmap), cmap="inferno", alpha=0.55 if ctx.image else 1.0
         )

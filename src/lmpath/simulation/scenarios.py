@@ -59,6 +59,8 @@ class Scenario:
         (k, 2) every ground-truth target (cars) the trials draw from.
     survey
         Camera settings the scenario is flown with (``camera``, ``altitude_m``, ``speed_m_s``).
+    planner
+        Planner settings the scenario needs (e.g. a safety margin that fits a small area).
     notes
         How the ground truth and the setup were chosen, for the report.
     """
@@ -69,6 +71,7 @@ class Scenario:
     classes: GeoRaster | None
     candidates_xy: np.ndarray
     survey: dict[str, Any] = field(default_factory=dict)
+    planner: dict[str, Any] = field(default_factory=dict)
     notes: str = ""
 
 
@@ -177,10 +180,11 @@ def potsdam_scenario(data_dir: str | Path, *, altitude_m: float = 4.0) -> Scenar
         classes=classes,
         candidates_xy=cars,
         survey={"camera": "dji-mavic-3e", "altitude_m": altitude_m, "speed_m_s": 2.0},
+        planner={"safety_margin_m": 0.5},  # the default 5 m would eat most of a 25 m crop
         notes=(
             f"ISPRS Potsdam crop 2_10 (512 x 512 px, 5 cm nominal, {n_cars} cars), synthetic "
             f"georeference in {frame.crs}; flown at {altitude_m} m with the dji-mavic-3e preset "
-            "(small footprint) at 2 m/s; targets: the cars' centroids."
+            "(small footprint) at 2 m/s, 0.5 m safety margin; targets: the cars' centroids."
         ),
     )
 
