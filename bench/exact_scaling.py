@@ -67,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
     sizes = [int(s) for s in args.sizes.split(",") if s]
     print(f"# exact_scaling  {datetime.now(UTC):%Y-%m-%d %H:%M} UTC  {platform.node()}")
     print(f"# time limit {args.time_limit:g} s, seed {args.seed}")
-    head = f"{'m':>3} {'inst':>4} | {'paper-ilp s':>11} {'gap':>8} | {'exact s':>8} {'gap':>7} {'method':>10} | check"
+    head = f"{'m':>3} {'seed':>4} | {'paper-ilp s':>11} {'gap':>8} | {'exact s':>8} {'gap':>7} {'method':>10} | check"
     print(head)
     print("-" * len(head))
     records = []
@@ -83,7 +83,8 @@ def main(argv: list[str] | None = None) -> int:
         es, eg = _cell(exact)
         check = _agree(paper, exact)
         print(
-            f"{m:>3} | {ps:>11} {pg:>8} | {es:>8} {eg:>7} {exact.method:>10} | {check}", flush=True
+            f"{m:>3} {args.seed + k:>4} | {ps:>11} {pg:>8} | {es:>8} {eg:>7} {exact.method:>10} | {check}",
+            flush=True,
         )
         records.append(
             {

@@ -147,7 +147,7 @@ def greedy_order(inst: Instance) -> np.ndarray:
     while left:
         cand = np.array(left)
         c = inst.times[here, cand]
-        # weight gained per second; +ret keeps zero-weight nodes ordered by distance
+        # weight gained per second; the 1e-12 keeps zero-weight nodes ordered by distance
         score = (inst.weights[cand] + 1e-12) / np.maximum(c, 1e-12)
         best = int(cand[np.lexsort((cand, c, -score))[0]])
         order.append(best)
