@@ -1,5 +1,7 @@
 from __future__ import annotations
 
+import time
+
 import numpy as np
 import pytest
 
@@ -37,7 +39,7 @@ def test_route_columns_satisfy_every_row(instance) -> None:
 def test_flow_milp_matches_brute_force(instance, brute, m: int, count_return: bool) -> None:
     times, weights = instance(m, 20 + m, asymmetric=m % 2 == 1)
     inst = check_instance(times, weights, 0, count_return=count_return)
-    order, out = solve_flow(inst, time_limit_s=20.0)
+    order, out = solve_flow(inst, deadline=time.perf_counter() + 20.0)
     assert order is not None
     opt = brute(times, weights, 0, count_return)
     assert route_objective(inst, order) == pytest.approx(opt)

@@ -74,3 +74,14 @@ def test_flow_time_limit_returns_best_with_bound(monkeypatch, instance) -> None:
     assert sorted(res.order.tolist()) == list(range(1, 23))
     assert res.bound is not None and res.gap is not None
     assert 0.0 < res.bound < res.objective and res.gap > 0.0
+
+
+def test_beyond_the_flow_range_returns_a_local_optimum(monkeypatch, caplog, instance) -> None:
+    monkeypatch.setattr(solve, "DP_AUTO_M", 0)
+    monkeypatch.setattr(solve, "FLOW_MAX_M", 8)
+    times, weights = instance(10, 4)
+    with caplog.at_level("WARNING", logger="lmpath"):
+        res = solve_exact(times, weights, time_limit_s=5.0)
+    assert res.method == "local-search" and res.gap is not None and res.gap > 0.0
+    assert sorted(res.order.tolist()) == list(range(1, 11))
+    assert "beyond the exact methods" in caplog.text

@@ -58,11 +58,11 @@ def solve_mip(
     integer: np.ndarray,
     rows: RowBuilder,
     *,
-    time_limit_s: float,
+    deadline: float,
     start_values: np.ndarray | None = None,
     options: dict[str, bool | float | str] | None = None,
 ) -> MipOutcome:
-    """Minimise ``cost @ x`` over the rows, with HiGHS silent and bounded by ``time_limit_s``."""
+    """Minimise ``cost @ x`` over the rows, HiGHS silent, stopping by ``deadline`` (perf_counter)."""
     import highspy
 
     # highspy.Highs() installs its log callback before any option can be set, which prints the
@@ -88,10 +88,9 @@ def solve_mip(
     lp.a_matrix_.index_ = a.indices.astype(np.int32)
     lp.a_matrix_.value_ = a.data
     kinds = (highspy.HighsVarType.kContinuous, highspy.HighsVarType.kInteger)
-    lp.integrality_ = [kinds[int(b)] for b in integer]
+    lp.integrality_ = [kinds[1] if b else kinds[0] for b in integer.tolist()]
     h = _Highs()
     h.setOptionValue("output_flag", False)
-    h.setOptionValue("time_limit", float(max(time_limit_s, 1e-3)))
     h.setOptionValue("mip_rel_gap", 1e-6)
     for key, value in (options or {}).items():
         h.setOptionValue(key, value)
@@ -102,6 +101,8 @@ def solve_mip(
         sol.value_valid = True
         h.setSolution(sol)
     t0 = time.perf_counter()
+    # the clock starts after the model is built, so building counts against the caller's limit
+    h.setOptionValue("time_limit", float(max(deadline - t0, 1e-3)))
     h.run()
     seconds = time.perf_counter() - t0
     info = h.getInfo()

@@ -8,6 +8,7 @@ minimum-latency convention.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -173,13 +174,17 @@ def _neighbours(order: np.ndarray) -> np.ndarray:
     return np.array(rows, dtype=np.int64).reshape(-1, m)
 
 
-def local_search(inst: Instance, order: np.ndarray, max_rounds: int = 200) -> np.ndarray:
+def local_search(
+    inst: Instance, order: np.ndarray, max_rounds: int = 200, deadline: float | None = None
+) -> np.ndarray:
     """Best-improvement descent over relocations and reversals, evaluated in vectorised batches."""
     best = np.asarray(order, dtype=np.int64)
     if best.size < 2:
         return best
     best_obj = route_objective(inst, best)
     for _ in range(max_rounds):
+        if deadline is not None and time.perf_counter() > deadline:
+            break
         cand = _neighbours(best)
         obj = batch_objectives(inst, cand)
         k = int(np.argmin(obj))
@@ -189,10 +194,10 @@ def local_search(inst: Instance, order: np.ndarray, max_rounds: int = 200) -> np
     return best
 
 
-def heuristic_order(inst: Instance) -> np.ndarray:
+def heuristic_order(inst: Instance, deadline: float | None = None) -> np.ndarray:
     """A quick incumbent: the better of greedy and nearest-neighbour, polished by local search."""
     starts = [greedy_order(inst), _nearest_order(inst)]
-    polished = [local_search(inst, s) for s in starts]
+    polished = [local_search(inst, s, deadline=deadline) for s in starts]
     objs = [route_objective(inst, o) for o in polished]
     return polished[int(np.argmin(objs))]
 

@@ -148,7 +148,7 @@ class FlowModel:
 
 
 def solve_flow(
-    inst: Instance, *, time_limit_s: float, incumbent: np.ndarray | None = None
+    inst: Instance, *, deadline: float, incumbent: np.ndarray | None = None
 ) -> tuple[np.ndarray | None, MipOutcome]:
     """Solve the flow MILP; returns the order found (None without one) and HiGHS's outcome."""
     model = FlowModel(inst)
@@ -163,7 +163,7 @@ def solve_flow(
         upper,
         integer,
         model.rows(),
-        time_limit_s=time_limit_s,
+        deadline=deadline,
         start_values=start,
         options=TUNING,
     )

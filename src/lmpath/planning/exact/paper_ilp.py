@@ -97,9 +97,7 @@ def solve_paper_ilp(
         order = inst.others
         return make_result(inst, order, route_objective(inst, order), t0, "paper-ilp")
     cost, lower, upper, integer, rows = _model(inst)
-    out = solve_mip(
-        cost, lower, upper, integer, rows, time_limit_s=time_limit_s - (time.perf_counter() - t0)
-    )
+    out = solve_mip(cost, lower, upper, integer, rows, deadline=t0 + time_limit_s)
     n = inst.n
     if out.values is not None:
         x = np.zeros((n, n))

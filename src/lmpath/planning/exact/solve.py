@@ -33,6 +33,10 @@ log = logging.getLogger("lmpath")
 
 #: Largest number of waypoints solved by the subset DP (above it: the flow MILP).
 DP_AUTO_M = 20
+#: Above this many waypoints the flow MILP (O(m^3) columns) cannot even finish its root LP within a
+#: minute here, and HiGHS overruns short limits while loading it; the local-search route comes back
+#: instead, with the cheap bound (``method="local-search"``). Use the metaheuristic at that size.
+FLOW_MAX_M = 40
 
 
 def solve_exact(
@@ -64,7 +68,8 @@ def solve_exact(
     Returns
     -------
     LatencyResult
-        ``method`` is ``"exact-dp"`` or ``"exact-flow"``; ``gap == 0`` when proven optimal.
+        ``method`` is ``"exact-dp"`` or ``"exact-flow"`` (``"local-search"`` above
+        :data:`FLOW_MAX_M` waypoints); ``gap == 0`` when proven optimal.
 
     Examples
     --------
@@ -90,8 +95,12 @@ def solve_exact(
             log.info("exact: the subset DP ran out of time at m = %d; returning the heuristic", m)
             incumbent = _best(inst, [given, heuristic_order(inst)])
             return make_result(inst, incumbent, simple_bound(inst), t0, "exact-dp")
-    incumbent = _best(inst, [given, heuristic_order(inst)])
-    found, out = solve_flow(inst, time_limit_s=deadline - time.perf_counter(), incumbent=incumbent)
+    # the local search may use at most a tenth of the limit; the proof needs the rest
+    incumbent = _best(inst, [given, heuristic_order(inst, deadline=t0 + 0.1 * time_limit_s)])
+    if m > FLOW_MAX_M:
+        log.warning("exact: %d waypoints is beyond the exact methods; returning a local optimum", m)
+        return make_result(inst, incumbent, simple_bound(inst), t0, "local-search")
+    found, out = solve_flow(inst, deadline=deadline, incumbent=incumbent)
     best = _best(inst, [found, incumbent])
     return make_result(inst, best, max(out.bound, simple_bound(inst)), t0, "exact-flow")
 
