@@ -31,7 +31,7 @@ DP_MAX_M = 22
 
 
 class DpTimeout(Exception):
-    """Raised inside :func:`dp_order` when the time limit passes between layers."""
+    """Raised inside :func:`dp_order` when the deadline passes (checked before every step)."""
 
 
 def dp_order(inst: Instance, deadline: float | None = None) -> tuple[np.ndarray, float]:
@@ -65,10 +65,10 @@ def dp_order(inst: Instance, deadline: float | None = None) -> tuple[np.ndarray,
     single = 1 << np.arange(m)
     f[single, np.arange(m)] = inst.times[inst.start, others] * (inst.weights.sum() + inst.ret)
     for k in range(2, m + 1):
-        if deadline is not None and time.perf_counter() > deadline:
-            raise DpTimeout
         layer = masks[size == k]
         for j in range(m):
+            if deadline is not None and time.perf_counter() > deadline:
+                raise DpTimeout
             sets = layer[(layer >> j) & 1 == 1]
             prev = sets ^ (1 << j)
             cand = f[prev]
