@@ -117,3 +117,40 @@ def test_console_script_exit_code(tmp_path: Path) -> None:
     )
     assert proc.returncode == 2 and "Traceback" not in proc.stderr
     assert len(proc.stderr.strip().splitlines()) == 1
+
+
+def test_plan_with_web_tiles_from_a_loopback_server(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from tests.imagery.conftest import serve_tiles
+
+    plan, _ = write_field(tmp_path)
+    cache = tmp_path / "tiles"
+    with serve_tiles() as server:
+        args = [
+            "plan",
+            str(plan),
+            "--target",
+            "car",
+            "--imagery",
+            server.template,
+            "--zoom",
+            "17",
+            "--tile-cache",
+            str(cache),
+            "--planner",
+            "greedy",
+            "--altitude",
+            "30",
+            "--out",
+            str(tmp_path / "out"),
+        ]
+        try:
+            main(args)
+        except SystemExit as exc:  # pragma: no cover
+            pytest.fail(f"exit {exc.code}: {capsys.readouterr().err}")
+        fetched = server.requests()
+    assert fetched > 0 and any(cache.iterdir())
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert s["imagery"]["source"].startswith("http://127.0.0.1") and s["labels"]
+    assert s["stage_seconds"]["imagery"] >= 0 and s["n_waypoints"] > 5

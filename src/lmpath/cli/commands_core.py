@@ -28,14 +28,21 @@ log = logging.getLogger("lmpath")
 DEMO_RESTARTS = 3
 
 
-def _services(params: Params) -> Any:
+def _services(params: Params, imagery: str | None) -> Any:
+    from lmpath.cli.tiles import tile_token_from_env
     from lmpath.pipeline import Services
 
     return Services(
         llm_api_key=env("OPENAI_API_KEY") if params.labels.llm != "offline" else None,
-        tile_token=env("MAPBOX_ACCESS_TOKEN"),
+        tile_token=None if imagery is None else tile_token_from_env(imagery),
         progress=tqdm_progress,
     )
+
+
+def _user_cache(kind: str) -> Path:
+    """``$XDG_CACHE_HOME/lmpath/KIND`` or ``~/.cache/lmpath/KIND``."""
+    root = env("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(root) / "lmpath" / kind
 
 
 @cli.command("plan")
@@ -76,6 +83,30 @@ def _services(params: Params) -> Any:
     type=click.Choice(["photo", "distance"]),
     help="Camera: a photo at each waypoint (default) or a distance trigger.",
 )
+@click.option(
+    "--segmenter-model", default=None, help="Segmenter weights: a local folder or hub id."
+)
+@click.option(
+    "--fusion",
+    default=None,
+    type=click.Choice(["sum", "max", "weighted"]),
+    help="Label fusion: sum (paper), max, or weighted by the label weights.",
+)
+@click.option(
+    "--gsd", "gsd_m", type=float, default=None, help="Web tiles: ground resolution (m/px)."
+)
+@click.option("--zoom", type=int, default=None, help="Web tiles: zoom level (instead of --gsd).")
+@click.option(
+    "--tile-cache",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Web tiles: cache folder (default ~/.cache/lmpath/tiles).",
+)
+@click.option("--max-tiles", type=int, default=None, help="Web tiles: refuse mosaics needing more.")
+@click.option("--offline", is_flag=True, default=None, help="Web tiles: use the cache alone.")
+@click.option(
+    "--allow-missing", is_flag=True, default=None, help="Web tiles: leave failures as nodata."
+)
 @planner_options
 @config_option
 def plan_cmd(
@@ -94,6 +125,14 @@ def plan_cmd(
     base_url: str | None,
     segmenter: str | None,
     trigger: str | None,
+    segmenter_model: str | None,
+    fusion: str | None,
+    gsd_m: float | None,
+    zoom: int | None,
+    tile_cache: Path | None,
+    max_tiles: int | None,
+    offline: bool | None,
+    allow_missing: bool | None,
     config_path: Path | None,
     **planner_values: Any,
 ) -> None:
@@ -114,7 +153,17 @@ def plan_cmd(
 
         # LLM answers are cached so that re-planning is offline and reproducible.
         params = params.replace("labels", cache_dir=str(default_cache_dir()))
-    params = params.replace("prior", segmenter=segmenter)
+    params = params.replace("prior", segmenter=segmenter, model=segmenter_model, fusion=fusion)
+    if zoom is not None:
+        params = params.replace("imagery", zoom=zoom)
+    params = params.replace(
+        "imagery",
+        gsd_m=gsd_m,
+        max_tiles=max_tiles,
+        offline=offline or None,
+        allow_missing=allow_missing or None,
+        cache_dir=str(tile_cache or params.imagery.cache_dir or _user_cache("tiles")),
+    )
     params = params.replace("mission", trigger=trigger)
     params = apply_planner_options(params, planner_values)
     outcome = run_plan(
@@ -124,7 +173,7 @@ def plan_cmd(
         imagery=imagery,
         prior=prior_path,
         launch_lonlat=parse_lat_lon(launch),
-        services=_services(params),
+        services=_services(params, imagery),
     )
     paths = write_outputs(outcome, out_dir, input_plan=plan_path)
     _report_done(outcome, paths)
@@ -187,7 +236,7 @@ def demo_cmd(
     town = make_town(params.planner.seed, layout=layout, size_m=_parse_size(size_text))
     scene = write_town(town, out_dir / "scene")
     outcome = run_plan(
-        scene["plan"], target, params, imagery=str(scene["image"]), services=_services(params)
+        scene["plan"], target, params, imagery=str(scene["image"]), services=_services(params, None)
     )
     paths = write_outputs(outcome, out_dir, input_plan=scene["plan"])
     _report_done(outcome, paths)

@@ -25,7 +25,7 @@ from lmpath.planning.search import Neighbours, descend, gils_rvnd
 METHODS = ("auto", "gils-rvnd", "greedy", "paper-ilp", "exact")
 #: GRASP restarts of GILS-RVND by default (Silva et al. 2012 use 10).
 DEFAULT_RESTARTS = 10
-AUTO_EXACT_MAX = 15  # nodes besides the start up to which ``auto`` also runs the exact method
+AUTO_EXACT_MAX = 20  # nodes besides the start up to which ``auto`` also runs the exact method
 
 
 def exact_module() -> ModuleType:
