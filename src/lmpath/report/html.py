@@ -30,7 +30,7 @@ th,td{padding:.3rem .7rem;border-bottom:1px solid #e4e7ee;text-align:right}
 th:first-child,td:first-child{text-align:left}th{background:#eef1f6}
 tr.baseline td{color:#56607a;font-style:italic}
 img{max-width:100%;height:auto;border:1px solid #d8dce6;background:#fff}
-.kv td{text-align:left}.muted{color:#69718a;font-size:.85rem}
+.kv td,.kv th{text-align:left}.muted{color:#69718a;font-size:.85rem}
 .grid{display:grid;grid-template-columns:repeat(auto-fill,minmax(180px,1fr));gap:.6rem}
 .card{background:#fff;border:1px solid #e0e3ea;border-radius:6px;padding:.5rem .7rem}
 .card b{display:block;font-size:1.15rem}.card span{color:#69718a;font-size:.8rem}
@@ -73,14 +73,19 @@ def _img(png: bytes, alt: str) -> str:
 
 
 def _table(
-    header: Iterable[str], rows: Iterable[Iterable[str]], classes: Sequence[str] = ()
+    header: Iterable[str],
+    rows: Iterable[Iterable[str]],
+    classes: Sequence[str] = (),
+    *,
+    table_class: str = "",
 ) -> str:
     head = "".join(f"<th>{html.escape(h)}</th>" for h in header)
     body = []
     for i, row in enumerate(rows):
         cls = f' class="{classes[i]}"' if i < len(classes) and classes[i] else ""
         body.append(f"<tr{cls}>" + "".join(f"<td>{c}</td>" for c in row) + "</tr>")
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
+    cls_attr = f' class="{table_class}"' if table_class else ""
+    return f"<table{cls_attr}><thead><tr>{head}</tr></thead><tbody>{''.join(body)}</tbody></table>"
 
 
 def _key_numbers(ctx: ReportContext) -> str:
@@ -110,7 +115,9 @@ def _labels(ctx: ReportContext) -> str:
         f' <span class="muted">source: {fmt(ctx.labels_source)}</span>' if ctx.labels_source else ""
     )
     target = f" for “{fmt(ctx.target)}”" if ctx.target else ""
-    return f"<h2>Context labels{target}</h2>{src}" + _table(["label", "weight", "rationale"], rows)
+    return f"<h2>Context labels{target}</h2>{src}" + _table(
+        ["label", "weight", "rationale"], rows, table_class="kv"
+    )
 
 
 def comparison_rows(comparison: Mapping[str, Any]) -> tuple[list[list[str]], list[str]]:
