@@ -119,6 +119,8 @@ class Blueprint:
         A sensitive site (a school's grounds, a plant) the demo plan makes a no-fly polygon.
     helipad
         (x, y, radius) of a helipad the demo plan makes a no-fly circle.
+    pools
+        Garden pools: WATER in the class raster (listed in ``surfaces`` too), turquoise in the image.
     """
 
     width_m: float
@@ -132,6 +134,7 @@ class Blueprint:
     driveways: list[tuple[float, float, float]] = field(default_factory=list)
     no_fly_polygon: Polygon | None = None
     helipad: tuple[float, float, float] | None = None
+    pools: list[BaseGeometry] = field(default_factory=list)
 
     def bounds(self) -> Polygon:
         """The image extent as a polygon."""
@@ -165,13 +168,15 @@ def parking_lot(
     stall_w, stall_d, aisle = 2.5, 5.0, 6.0
     n_cols = int((length - 4.0) // stall_w)
     module = 2 * stall_d + aisle
-    n_mod = max(1, int((depth - 2.0 + aisle) // module))
+    n_mod = int((depth - 2.0 + aisle) // module)
     rows: list[tuple[float, float]] = []  # (row centre v, heading sign)
     v0 = -((n_mod * module - aisle) / 2)
     for m in range(n_mod):
         base = v0 + m * module
         rows.append((base + stall_d / 2, 1.0))
         rows.append((base + stall_d * 1.5, -1.0))
+    if n_mod == 0 and depth >= stall_d + 1.0:  # too shallow for a double row: one row
+        rows.append((0.0, 1.0))
     u0 = -n_cols * stall_w / 2
     a = math.radians(angle_deg)
     cos_a, sin_a = math.cos(a), math.sin(a)
@@ -283,4 +288,5 @@ def rotate_blueprint(bp: Blueprint, angle_deg: float) -> Blueprint:
         driveways=spots(bp.driveways),
         no_fly_polygon=extra[0] if extra else None,
         helipad=heli,
+        pools=geoms(bp.pools),
     )

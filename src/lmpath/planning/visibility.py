@@ -1,23 +1,24 @@
 """Collision-free shortest paths inside the fence and around the no-fly zones (a visibility graph).
 
-The graph's corner nodes sit ``margin + CORNER_TOLERANCE_M`` outside every no-fly zone (convex corners
-of a mitred offset of the simplified zone) and as far inside the fence (its reflex corners). A leg
-between two points is *clear* when
+The graph's corner nodes sit ``margin + CORNER_TOLERANCE_M`` outside every no-fly zone (convex
+corners of a mitred offset of the simplified zone) and as far inside the fence (its reflex
+corners). A straight leg between two points is *clear* when it keeps out of every no-fly zone
+buffered by the safety margin and inside the fence shrunk by it, with one exemption, because
+waypoints (and launch points, often on the fence line) may themselves lie inside the margin: a
+leg may run inside a zone's margin (or the fence's) only on a stretch that touches one of its end
+points lying inside that same margin; such a leg must still keep out of the unbuffered zone and
+inside the fence (both up to ``EPS_M``, so that touching an edge is allowed).
 
-- it stays out of every no-fly zone buffered by the safety margin and inside the fence shrunk by it
-  (the *soft* test), except within ``margin`` metres of an end point that itself lies inside that
-  margin (a waypoint close to a zone or to the fence edge, or a launch point on the edge): that
-  stretch is only held to the *hard* test;
-- and, where such an exemption applied, it stays out of the unbuffered zones and inside the
-  unbuffered fence (the *hard* test), both up to ``EPS_M`` so that touching an edge is allowed.
+The buffered regions are mitred offsets of the zones (and of the fence) simplified to within
+``CORNER_TOLERANCE_M``, by ``margin + CORNER_TOLERANCE_M - EPS_M``: a clear leg keeps at least the
+margin, and at most about a metre more, from every zone and from the fence; circles become a few
+dozen corners, which keeps the tests fast.
 
-A straight leg that is clear costs no graph search; only blocked legs go through the corners
-(a min-plus product over the corner-to-corner shortest paths from ``scipy.sparse.csgraph``).
+A clear straight leg costs no graph search; only blocked legs go through the corners (a min-plus
+product over the corner-to-corner shortest paths from ``scipy.sparse.csgraph``).
 """
 
 from __future__ import annotations
-
-from dataclasses import dataclass
 
 import numpy as np
 import shapely
@@ -25,129 +26,22 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import shortest_path
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
-from shapely.geometry.polygon import orient
 
+from lmpath.planning.segments import CHUNK as _CHUNK
+from lmpath.planning.segments import (
+    CORNER_TOLERANCE_M,
+    PartSet,
+    convex_edges,
+    parts,
+    pockets,
+    simple,
+    touching_only,
+    turning_vertices,
+)
 from lmpath.types import SearchArea
 
 EPS_M = 0.05
-CORNER_TOLERANCE_M = 1.0
-_CHUNK = 200_000
-
-
-def _parts(geom: BaseGeometry) -> list[Polygon]:
-    if geom.is_empty:
-        return []
-    if isinstance(geom, Polygon):
-        return [geom]
-    return [g for g in getattr(geom, "geoms", []) if isinstance(g, Polygon) and not g.is_empty]
-
-
-@dataclass(frozen=True, eq=False)
-class _PartSet:
-    """Polygons with bounding circles, for a cheap pre-filter before the exact shapely test."""
-
-    parts: tuple[Polygon, ...]
-    centres: np.ndarray
-    radii: np.ndarray
-    inner: tuple[tuple[np.ndarray, float], ...]  # a disc inside each part: a leg touching it hits
-
-    @classmethod
-    def of(cls, geoms: list[Polygon]) -> _PartSet:
-        for g in geoms:
-            shapely.prepare(g)
-        cents = np.array([[g.centroid.x, g.centroid.y] for g in geoms]).reshape(-1, 2)
-        radii = np.array(
-            [
-                np.max(np.hypot(*(np.asarray(g.exterior.coords) - c).T))
-                for g, c in zip(geoms, cents, strict=True)
-            ]
-        )
-        inner = []
-        for g in geoms:
-            mic = np.asarray(shapely.maximum_inscribed_circle(g, 0.5).coords)
-            inner.append((mic[0], float(np.hypot(*(mic[1] - mic[0]))) * 0.999))
-        return cls(tuple(geoms), cents, radii.reshape(-1), tuple(inner))
-
-    def hits(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """True where segment a[k]-b[k] intersects (or touches) any part."""
-        out = np.zeros(len(a), dtype=bool)
-        if not self.parts or not len(a):
-            return out
-        for part, c, r, (ci, ri) in zip(
-            self.parts, self.centres, self.radii, self.inner, strict=True
-        ):
-            out |= _near(a, b, ci, ri)
-            cand = np.flatnonzero(~out & _near(a, b, c, r))
-            if len(cand):
-                lines = shapely.linestrings(np.stack([a[cand], b[cand]], axis=1))
-                out[cand] = shapely.intersects(lines, part)
-        return out
-
-    def contains(self, xy: np.ndarray) -> np.ndarray:
-        """True where a point lies inside or on any part."""
-        out = np.zeros(len(xy), dtype=bool)
-        for part in self.parts:
-            out |= shapely.intersects_xy(part, xy[:, 0], xy[:, 1])
-        return out
-
-
-def _near(a: np.ndarray, b: np.ndarray, c: np.ndarray, r: float) -> np.ndarray:
-    """True where segment a-b comes within ``r`` of point ``c``."""
-    d = b - a
-    len2 = np.einsum("ij,ij->i", d, d)
-    t = np.clip(np.einsum("ij,ij->i", c - a, d) / np.maximum(len2, 1e-300), 0.0, 1.0)
-    near = a + t[:, None] * d
-    return np.hypot(near[:, 0] - c[0], near[:, 1] - c[1]) <= r + 1e-9
-
-
-def _touching_only(
-    a: np.ndarray, b: np.ndarray, ea: np.ndarray, eb: np.ndarray, region: BaseGeometry
-) -> np.ndarray:
-    """True where every piece of segment a-b inside ``region`` touches an exempt end (ea/eb)."""
-    lines = shapely.linestrings(np.stack([a, b], axis=1))
-    inter = shapely.intersection(lines, region)
-    parts, idx = shapely.get_parts(inter, return_index=True)
-    bad = np.zeros(len(a), dtype=bool)
-    if len(parts):
-        near_a = ea[idx] & (shapely.distance(parts, shapely.points(a[idx])) <= 1e-6)
-        near_b = eb[idx] & (shapely.distance(parts, shapely.points(b[idx])) <= 1e-6)
-        np.logical_or.at(bad, idx, ~(near_a | near_b))
-    return ~bad
-
-
-def _convex_edges(poly: BaseGeometry) -> tuple[np.ndarray, np.ndarray] | None:
-    """Edge points and inward unit normals of a convex polygon, or None if it is not convex."""
-    if not isinstance(poly, Polygon) or poly.interiors:
-        return None
-    if poly.convex_hull.area - poly.area > 1e-9 * max(poly.area, 1.0):
-        return None
-    pts = np.asarray(orient(poly, 1.0).exterior.coords)
-    d = np.diff(pts, axis=0)
-    keep = np.hypot(d[:, 0], d[:, 1]) > 1e-12
-    d, p = d[keep], pts[:-1][keep]
-    n = np.column_stack([-d[:, 1], d[:, 0]]) / np.hypot(d[:, 0], d[:, 1])[:, None]
-    return p, n
-
-
-def _pockets(fence: BaseGeometry) -> list[Polygon]:
-    """Regions of the fence's convex hull outside the fence (concave bays and holes)."""
-    return _parts(fence.convex_hull.difference(fence))
-
-
-def _turning_vertices(poly: Polygon, *, convex: bool) -> np.ndarray:
-    """Vertices of every ring of ``poly`` that are convex (or reflex) for its interior."""
-    poly = orient(poly, 1.0)
-    out = []
-    for ring in [poly.exterior, *poly.interiors]:
-        pts = np.asarray(ring.coords)[:-1]
-        if len(pts) < 3:
-            continue
-        prev, nxt = np.roll(pts, 1, axis=0), np.roll(pts, -1, axis=0)
-        u, v = pts - prev, nxt - pts
-        cross = u[:, 0] * v[:, 1] - u[:, 1] * v[:, 0]
-        keep = cross > 1e-9 if convex else cross < -1e-9
-        out.append(pts[keep])
-    return np.vstack(out) if out else np.empty((0, 2))
+__all__ = ["CORNER_TOLERANCE_M", "EPS_M", "TravelGraph"]
 
 
 class TravelGraph:
@@ -166,16 +60,29 @@ class TravelGraph:
         fence = area.fence
         zones = shapely.union_all(list(area.no_fly)) if area.no_fly else Polygon()
         launch_out = float(fence.distance(shapely.Point(area.launch_xy)))
-        self._fence_soft = fence.buffer(-(self.margin - EPS_M), join_style="mitre")
+        # soft regions: simplified shapes offset by margin + tolerance (mitred: few vertices),
+        # EPS_M short of the corner nodes so that legs between corners are clear
+        soft_off = self.margin + CORNER_TOLERANCE_M - EPS_M
+        self._fence_soft = simple(fence).buffer(-soft_off, join_style="mitre", mitre_limit=2.0)
         self._fence_hard = fence.buffer(EPS_M + launch_out)
         shapely.prepare(self._fence_soft)
         shapely.prepare(self._fence_hard)
-        self._soft = _PartSet.of(
-            _parts(zones.buffer(self.margin - EPS_M)) + _pockets(self._fence_soft)
+        soft_zones = (
+            parts(
+                shapely.union_all(
+                    [
+                        simple(z).buffer(soft_off, join_style="mitre", mitre_limit=2.0)
+                        for z in parts(zones)
+                    ]
+                )
+            )
+            if not zones.is_empty
+            else []
         )
-        self._hard = _PartSet.of(_parts(zones.buffer(-EPS_M)) + _pockets(self._fence_hard))
-        self._soft_zones = _PartSet.of(_parts(zones.buffer(self.margin - EPS_M)))
-        self._fence_edges = _convex_edges(self._fence_soft)
+        self._soft = PartSet.of(soft_zones + pockets(self._fence_soft))
+        self._hard = PartSet.of(parts(zones.buffer(-EPS_M)) + pockets(self._fence_hard))
+        self._soft_zones = PartSet.of(soft_zones)
+        self._fence_edges = convex_edges(self._fence_soft)
         frame = self._fence_hard.envelope.buffer(10.0 + self.margin)
         self._ring_region = frame.difference(self._fence_soft)
         shapely.prepare(self._ring_region)
@@ -194,19 +101,36 @@ class TravelGraph:
         ring = ~shapely.intersects_xy(self._fence_soft, xy[:, 0], xy[:, 1])
         return ring, self._soft_zones.contains(xy)
 
-    def clear(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        """True where the straight leg a[k] -> b[k] is clear (see the module docstring)."""
+    def clear(
+        self,
+        a: np.ndarray,
+        b: np.ndarray,
+        flags_a: tuple[np.ndarray, np.ndarray] | None = None,
+        flags_b: tuple[np.ndarray, np.ndarray] | None = None,
+    ) -> np.ndarray:
+        """True where the straight leg a[k] -> b[k] is clear (see the module docstring).
+
+        ``flags_a``/``flags_b`` are the end points' (in fence margin, in zone margin), if known.
+        """
         a = np.asarray(a, dtype=float).reshape(-1, 2)
         b = np.asarray(b, dtype=float).reshape(-1, 2)
+        fa = self._margin_flags(a) if flags_a is None else flags_a
+        fb = self._margin_flags(b) if flags_b is None else flags_b
         out = np.empty(len(a), dtype=bool)
         for s in range(0, len(a), _CHUNK):
             sl = slice(s, s + _CHUNK)
-            out[sl] = self._clear_chunk(a[sl], b[sl])
+            out[sl] = self._clear_chunk(a[sl], b[sl], fa[0][sl], fa[1][sl], fb[0][sl], fb[1][sl])
         return out
 
-    def _clear_chunk(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        ring_a, zone_a = self._margin_flags(a)
-        ring_b, zone_b = self._margin_flags(b)
+    def _clear_chunk(
+        self,
+        a: np.ndarray,
+        b: np.ndarray,
+        ring_a: np.ndarray,
+        zone_a: np.ndarray,
+        ring_b: np.ndarray,
+        zone_b: np.ndarray,
+    ) -> np.ndarray:
         plain = ~(ring_a | zone_a | ring_b | zone_b)
         ok = np.zeros(len(a), dtype=bool)
         ok[plain] = ~self._soft.hits(a[plain], b[plain])
@@ -222,7 +146,7 @@ class TravelGraph:
     def _ring_ok(self, a: np.ndarray, b: np.ndarray, ra: np.ndarray, rb: np.ndarray) -> np.ndarray:
         """The leg may run inside the fence margin only on stretches that touch an end in it."""
         if self._fence_edges is None:
-            return _touching_only(a, b, ra, rb, self._ring_region)
+            return touching_only(a, b, ra, rb, self._ring_region)
         p, n = self._fence_edges  # edge points and inward normals of the convex inner fence
         d = b - a
         f0 = np.einsum("ikj,kj->ik", a[:, None, :] - p[None, :, :], n)  # >= 0 inside at t = 0
@@ -241,13 +165,18 @@ class TravelGraph:
         """A leg may cross a zone's margin only on stretches touching an end inside that margin."""
         ok = np.ones(len(a), dtype=bool)
         zs = self._soft_zones
-        for part, c, r in zip(zs.parts, zs.centres, zs.radii, strict=True):
-            cand = np.flatnonzero(ok & _near(a, b, c, r))
+        lo, hi = np.minimum(a, b), np.maximum(a, b)
+        for part, (x0, y0, x1, y1) in zip(zs.parts, zs.bounds, strict=True):
+            box = (hi[:, 0] >= x0) & (lo[:, 0] <= x1) & (hi[:, 1] >= y0) & (lo[:, 1] <= y1)
+            cand = np.flatnonzero(ok & box)
+            if not len(cand):
+                continue
+            cand = cand[zs.hits_one(part, a[cand], b[cand])]
             if not len(cand):
                 continue
             ia = shapely.intersects_xy(part, a[cand, 0], a[cand, 1])
             ib = shapely.intersects_xy(part, b[cand, 0], b[cand, 1])
-            ok[cand] = _touching_only(a[cand], b[cand], ia, ib, part)
+            ok[cand] = touching_only(a[cand], b[cand], ia, ib, part)
         return ok
 
     # -- corners --------------------------------------------------------------------------------
@@ -255,15 +184,11 @@ class TravelGraph:
     def _corners(self, fence: BaseGeometry, zones: BaseGeometry) -> np.ndarray:
         off = self.margin + CORNER_TOLERANCE_M
         pts = []
-        for z in _parts(zones):
-            grown = shapely.simplify(z, CORNER_TOLERANCE_M).buffer(
-                off, join_style="mitre", mitre_limit=2.0
-            )
-            pts += [_turning_vertices(g, convex=True) for g in _parts(grown)]
-        shrunk = shapely.simplify(fence, CORNER_TOLERANCE_M).buffer(
-            -off, join_style="mitre", mitre_limit=2.0
-        )
-        pts += [_turning_vertices(g, convex=False) for g in _parts(shrunk)]
+        for z in parts(zones):
+            grown = simple(z).buffer(off, join_style="mitre", mitre_limit=2.0)
+            pts += [turning_vertices(g, convex=True) for g in parts(grown)]
+        shrunk = simple(fence).buffer(-off, join_style="mitre", mitre_limit=2.0)
+        pts += [turning_vertices(g, convex=False) for g in parts(shrunk)]
         xy = np.vstack(pts) if pts else np.empty((0, 2))
         if not len(xy):
             return xy
@@ -324,14 +249,15 @@ class TravelGraph:
         n, k = len(xy), len(self.corners_xy)
         dist = np.zeros((n, n))
         iu, ju = np.triu_indices(n, 1)
-        ok = self.clear(xy[iu], xy[ju])
+        ring, zone = self._margin_flags(xy)
+        ok = self.clear(xy[iu], xy[ju], (ring[iu], zone[iu]), (ring[ju], zone[ju]))
         straight = np.hypot(*(xy[iu] - xy[ju]).T)
         dist[iu, ju] = np.where(ok, straight, np.inf)
         last = np.full((n, n), -1, dtype=np.int32)
         first = np.zeros((n, k), dtype=np.int32)
         ncorn = np.zeros((n, n), dtype=np.int32)
         if k and not ok.all():
-            vis = self._point_corner_lengths(xy)
+            vis = self._point_corner_lengths(xy, ring, zone)
             dnc, first = self._to_corners(vis)
             bi, bj = iu[~ok], ju[~ok]
             step = _CHUNK // k + 1
@@ -349,11 +275,14 @@ class TravelGraph:
         dist = dist + dist.T
         return dist, last, first, ncorn
 
-    def _point_corner_lengths(self, xy: np.ndarray) -> np.ndarray:
+    def _point_corner_lengths(
+        self, xy: np.ndarray, ring: np.ndarray, zone: np.ndarray
+    ) -> np.ndarray:
         n, k = len(xy), len(self.corners_xy)
         pi = np.repeat(np.arange(n), k)
         ci = np.tile(np.arange(k), n)
-        ok = self.clear(xy[pi], self.corners_xy[ci])
+        no = np.zeros(len(pi), dtype=bool)
+        ok = self.clear(xy[pi], self.corners_xy[ci], (ring[pi], zone[pi]), (no, no))
         lengths = np.hypot(*(xy[pi] - self.corners_xy[ci]).T)
         return np.where(ok, lengths, np.inf).reshape(n, k)
 
