@@ -155,6 +155,11 @@ def test_simulate_with_points_is_seeded(tmp_path: Path, capsys: pytest.CaptureFi
             ["--target-raster", "{classes}", "--target-class", "5", "--n-targets", "0"],
             "--n-targets",
         ),
+        (
+            ["--target-raster", "{classes}", "--target-class", "5", "--p-detect", "1.5"],
+            "--p-detect",
+        ),
+        (["--targets", "{classes}"], "not JSON"),
     ],
 )
 def test_user_errors_are_one_line_exit_2(

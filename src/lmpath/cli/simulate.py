@@ -191,25 +191,62 @@ def simulate_cmd(
     **planner_values: Any,
 ) -> None:
     """Compare planners on PLAN by flying them over ground-truth targets."""
-    run_simulation(
-        plan_path,
-        out_dir,
-        prior=prior_path,
-        imagery=imagery,
-        target=target,
+    from lmpath.atomic import write_json
+    from lmpath.geo.area import build_search_area
+    from lmpath.mission import read_plan
+    from lmpath.progress import tqdm_progress
+    from lmpath.report import write_report
+    from lmpath.simulation.evaluate import evaluate_routes
+
+    if n_targets is not None and n_targets < 1:
+        raise ConfigError(f"--n-targets must be >= 1, got {n_targets}")
+    if not 0 < p_detect <= 1:
+        raise ConfigError(f"--p-detect must be in (0, 1], got {p_detect}")
+    params = _params(config_path, altitude_m, speed_m_s, camera, seed, planner_values)
+    names = parse_planners(planners_text, baseline)
+    # Targets first (cheap, and user errors surface before any planning).
+    area = build_search_area(read_plan(plan_path))
+    xy, info = load_targets(
+        area,
         points=points_path,
         raster=raster_path,
         class_id=class_id,
         per=per,
-        planners_text=planners_text,
-        baseline=baseline,
-        n_targets=n_targets,
+        n=n_targets,
         seed=seed,
-        mode=mode,
-        p_detect=p_detect,
-        yaw=yaw,
-        params=_params(config_path, altitude_m, speed_m_s, camera, seed, planner_values),
     )
+    planned = plan_all(
+        plan_path,
+        params,
+        names,
+        target=target,
+        prior=prior_path,
+        imagery=imagery,
+        progress=tqdm_progress,
+    )
+    if params.planner.turn_penalty_s > 0:
+        log.warning("the simulator does not model the planners' turn penalty")
+    flight = flight_model(planned.outcome, mode=mode, p_detect=p_detect, yaw=yaw)
+    ev = evaluate_routes(planned.routes, xy, flight, baseline=baseline, seed=seed)
+    record = ev.to_dict() | {
+        "targets": info,
+        "planner_settings": planned.settings,
+        "plan": str(plan_path),
+    }
+    notes = (
+        f"{len(xy)} targets from {info['source']} ({info['kind']}); flight: "
+        f"{mode} mode, p_detect {p_detect}, {yaw} yaw, {params.survey.speed_m_s} m/s.",
+    )
+    show = names[1] if len(names) > 1 else None
+    ctx = build_report_context(planned.outcome, ev, notes, show=show)
+    write_json(out_dir / "simulation.json", record)
+    write_report(out_dir / "report.html", context=ctx)
+    for name, rec in record["planners"].items():
+        click.echo(
+            f"{name:>14}: mean {_s(rec['mean_time_s'])}, found {rec['found_fraction']:.0%}, "
+            f"win rate vs {baseline} {rec['win_rate_vs_baseline']:.0%}"
+        )
+    click.echo(f"outputs in {out_dir}/: simulation.json, report.html")
 
 
 def _params(
@@ -223,80 +260,6 @@ def _params(
     params = load_params(config_path)
     params = params.replace("survey", altitude_m=altitude_m, speed_m_s=speed_m_s, camera=camera)
     return apply_planner_options(params, {**planner_values, "seed": seed})
-
-
-def run_simulation(
-    plan_path: Path,
-    out_dir: Path,
-    *,
-    params: Params,
-    prior: Path | None,
-    imagery: str | None,
-    target: str,
-    points: Path | None,
-    raster: Path | None,
-    class_id: int | None,
-    per: str,
-    planners_text: str | None,
-    baseline: str,
-    n_targets: int | None,
-    seed: int,
-    mode: str,
-    p_detect: float,
-    yaw: str,
-) -> dict[str, Path]:
-    """The command's work, callable from Python (the bench uses it)."""
-    from lmpath.atomic import write_json
-    from lmpath.geo.area import build_search_area
-    from lmpath.mission import read_plan
-    from lmpath.progress import tqdm_progress
-    from lmpath.report import write_report
-    from lmpath.simulation.evaluate import evaluate_routes
-
-    if n_targets is not None and n_targets < 1:
-        raise ConfigError(f"--n-targets must be >= 1, got {n_targets}")
-    names = parse_planners(planners_text, baseline)
-    # Targets first (cheap, and user errors surface before any planning).
-    area = build_search_area(read_plan(plan_path))
-    xy, info = load_targets(
-        area, points=points, raster=raster, class_id=class_id, per=per, n=n_targets, seed=seed
-    )
-    planned = plan_all(
-        plan_path,
-        params,
-        names,
-        target=target,
-        prior=prior,
-        imagery=imagery,
-        progress=tqdm_progress,
-    )
-    outcome = planned.outcome
-    if params.planner.turn_penalty_s > 0:
-        log.warning("the simulator does not model the planners' turn penalty")
-    flight = flight_model(outcome, mode=mode, p_detect=p_detect, yaw=yaw)
-    ev = evaluate_routes(planned.routes, xy, flight, baseline=baseline, seed=seed)
-    record = ev.to_dict() | {
-        "targets": info,
-        "planner_settings": planned.settings,
-        "plan": str(plan_path),
-    }
-    out_dir.mkdir(parents=True, exist_ok=True)
-    notes = (
-        f"{len(xy)} targets from {info['source']} ({info['kind']}); flight: "
-        f"{mode} mode, p_detect {p_detect}, {yaw} yaw, {params.survey.speed_m_s} m/s.",
-    )
-    ctx = build_report_context(outcome, ev, notes, show=names[1] if len(names) > 1 else None)
-    paths = {
-        "simulation": write_json(out_dir / "simulation.json", record),
-        "report": write_report(out_dir / "report.html", context=ctx),
-    }
-    for name, rec in record["planners"].items():
-        click.echo(
-            f"{name:>14}: mean {_s(rec['mean_time_s'])}, found {rec['found_fraction']:.0%}, "
-            f"win rate vs {baseline} {rec['win_rate_vs_baseline']:.0%}"
-        )
-    click.echo(f"outputs in {out_dir}/: simulation.json, report.html")
-    return paths
 
 
 def _s(v: float | None) -> str:
