@@ -53,3 +53,13 @@ def test_compare_rejects_missing_baseline_and_unpaired_targets() -> None:
         compare(res, baseline="b")
     with pytest.raises(SimulationError, match="no simulation result"):
         compare({"a": res["a"]}, baseline="a", n_boot=0).score("zz")
+
+
+def test_public_exports_resolve() -> None:
+    import lmpath.report
+    import lmpath.simulation
+
+    for mod in (lmpath.simulation, lmpath.report):
+        for name in mod.__all__:
+            assert getattr(mod, name) is not None
+    assert "simulate" in lmpath.simulation.__all__ and "write_report" in lmpath.report.__all__

@@ -1,6 +1,7 @@
 """Search-effectiveness evaluation: fly routes over targets, score planners against a baseline."""
 
 from lmpath.simulation.compare import Comparison, PlannerScore, compare
+from lmpath.simulation.evaluate import Evaluation, FlightModel, evaluate_routes
 from lmpath.simulation.metrics import (
     TimeStats,
     WinRate,
@@ -22,6 +23,8 @@ from lmpath.simulation.targets import (
 __all__ = [
     "MODES",
     "Comparison",
+    "Evaluation",
+    "FlightModel",
     "PlannerScore",
     "SimResult",
     "TimeStats",
@@ -30,6 +33,7 @@ __all__ = [
     "bootstrap_ci",
     "compare",
     "count_objects",
+    "evaluate_routes",
     "found_curve",
     "found_within",
     "load_target_points",
