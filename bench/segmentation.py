@@ -12,13 +12,17 @@ the dataset's labels (ignore pixels excluded), next to two baselines measured in
 
 The crops are not georeferenced except SpaceNet's; the others get a UTM grid at their dataset's
 nominal resolution (Potsdam 5 cm, LoveDA 0.3 m).
+
+``--demo`` adds the synthetic demo towns (``lmpath.demo.make_town``, all three layouts): IoU per
+class against the town's class raster, and for the target ``car`` (offline labels) the lift of the
+prior at the cars: mean H at the car pixels over mean H in the image (1 = no better than uniform).
 """
 
 from __future__ import annotations
 
 import argparse
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -157,6 +161,46 @@ def run(
     return rows
 
 
+def run_demo(seeds: Sequence[int], echo: Callable[[str], None] = print) -> None:
+    """IoU per class and the car lift on the demo towns."""
+    from lmpath.demo import make_town
+    from lmpath.labels import get_labels
+    from lmpath.params import LabelParams
+    from lmpath.vocabulary import SurfaceClass
+
+    names = {
+        SurfaceClass.ROAD: "road", SurfaceClass.PARKING: "parking lot",
+        SurfaceClass.BUILDING: "building", SurfaceClass.GRASS: "grass",
+        SurfaceClass.TREES: "trees", SurfaceClass.WATER: "water", SurfaceClass.BARE: "bare soil",
+    }  # fmt: skip
+    all_labels = LabelSet("bench", tuple(Label(n) for n in names.values()), "bench")
+    car = get_labels("car", LabelParams())
+    echo(f"\ndemo towns, 600 x 400 m at 0.5 m; car labels: {', '.join(car.names)}")
+    echo(
+        f"{'layout':10} {'seed':>4} "
+        + " ".join(f"{n[:8]:>8}" for n in names.values())
+        + f" {'car lift':>8} {'s':>5}"
+    )
+    for layout in ("grid", "suburb", "industrial"):
+        for seed in seeds:
+            town = make_town(seed, layout=layout)
+            t0 = time.perf_counter()
+            prior = build_prior(town.image, all_labels, PriorParams())
+            stack = np.stack([prior.per_label[n].data for n in names.values()])
+            best = np.asarray(list(names))[stack.argmax(axis=0)]
+            best[stack.max(axis=0) < 0.5] = 0
+            ious = [iou(best == c, town.classes.data == c, np.ones_like(best, bool)) for c in names]
+            heat = build_prior(town.image, car, PriorParams()).heatmap.data
+            secs = time.perf_counter() - t0
+            r, c = town.image.xy_to_rowcol(town.cars_xy)
+            lift = float(heat[r, c].mean() / heat.mean())
+            echo(
+                f"{layout:10} {seed:4d} "
+                + " ".join(f"{v:8.3f}" for v in ious)
+                + f" {lift:8.2f} {secs:5.1f}"
+            )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument(
@@ -165,8 +209,12 @@ def main() -> None:
         default=Path(__file__).resolve().parents[1].parent / "shared" / "data" / "imagery",
     )
     ap.add_argument("--window-m", type=float, default=100.0)
+    ap.add_argument("--demo", action="store_true", help="also measure on the demo towns")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0])
     args = ap.parse_args()
     run(args.data, args.window_m)
+    if args.demo:
+        run_demo(args.seeds)
 
 
 if __name__ == "__main__":
