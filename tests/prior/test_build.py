@@ -133,3 +133,20 @@ class BadSegmenter(ChannelSegmenter):
 def test_a_misbehaving_segmenter_is_caught() -> None:
     with pytest.raises(SegmentationError, match="shape"):
         build_prior(utm_image(10, 10), labelset("red"), PriorParams(), segmenter=BadSegmenter())
+
+
+def test_a_repeated_label_is_served_once_with_a_warning() -> None:
+    img = utm_image(20, 20)
+    prior = _run(img, "red", "red", "green")
+    assert list(prior.per_label) == ["red", "green"]
+    assert any("more than once" in w for w in prior.warnings)
+    single = _run(img, "red", "green")
+    np.testing.assert_array_equal(prior.heatmap.data, single.heatmap.data)
+
+
+def test_the_callers_mask_is_not_aliased() -> None:
+    img = utm_image(20, 20)
+    mask = np.ones((20, 20), bool)
+    prior = _run(img, "red", mask=mask)
+    mask[:] = False
+    assert prior.heatmap.valid is not None and prior.heatmap.valid.all()

@@ -132,8 +132,6 @@ def prior_command(
     raster = as_rgb8(read_geotiff(image))
     mask = plan_mask(plan_path, raster) if plan_path is not None else None
     prior = build_prior(raster, labels, params.prior, mask=mask, progress=tqdm_progress)
-    for w in prior.warnings:
-        log.warning(w)
     written = write_prior(
         prior, out_path, per_label_dir=per_label_dir, overlay_png=overlay_path, image=raster
     )

@@ -20,7 +20,7 @@ from lmpath.prior.windows import (
     window_grid,
 )
 from lmpath.progress import ProgressFactory, get_progress
-from lmpath.types import GeoRaster, LabelSet
+from lmpath.types import GeoRaster, Label, LabelSet
 
 log = logging.getLogger("lmpath")
 
@@ -89,7 +89,7 @@ def _search_mask(image: GeoRaster, mask: np.ndarray | None) -> np.ndarray:
         m = np.asarray(mask)
         if m.shape != shape:
             raise SegmentationError(f"search mask has shape {m.shape}, the image {shape}")
-        m = m.astype(bool, copy=False)
+        m = m.astype(bool)  # a copy: the caller's array is not aliased by the output
     if image.valid is not None:
         m = m & image.valid
     if not m.any():
@@ -120,6 +120,51 @@ def _executor(params: PriorParams, segmenter: Segmenter) -> WindowExecutor:
         )
         return make_executor(1)
     return make_executor(params.workers)
+
+
+def _split_labels(
+    labels: LabelSet, segmenter: Segmenter
+) -> tuple[list[Label], tuple[str, ...], list[str]]:
+    """(served labels, unsupported names, warnings); a repeated label is served once."""
+    served: list[Label] = []
+    unsupported: list[str] = []
+    warnings: list[str] = []
+    for lab in labels.labels:
+        if any(lab.label == s.label for s in served) or lab.label in unsupported:
+            warnings.append(f"label {lab.label!r} is given more than once; using the first")
+        elif segmenter.supports(lab.label):
+            served.append(lab)
+        else:
+            unsupported.append(lab.label)
+    if unsupported:
+        warnings.append(
+            f"segmenter {segmenter.name!r} cannot serve label(s) {', '.join(unsupported)}"
+        )
+    for w in warnings:
+        log.warning(w)
+    return served, tuple(unsupported), warnings
+
+
+def _batch_size(segmenter: Segmenter) -> int:
+    return max(1, int(getattr(segmenter, "batch_size", 1)))
+
+
+def _run_windows(
+    runner: WindowExecutor,
+    task: _WindowTask,
+    batches: Iterator[Batch],
+    acc: MaskAccumulator,
+    progress: ProgressFactory | None,
+    total: int,
+) -> None:
+    bar = get_progress(progress)(total, "windows")
+    try:
+        for done in runner.map(task, batches):
+            for spec, masks in done:
+                acc.add(spec, masks)
+            bar.update(len(done))
+    finally:
+        bar.close()
 
 
 def build_prior(
@@ -163,13 +208,7 @@ def build_prior(
     gsd = ground_pixel_size(image)
     if segmenter is None:
         segmenter = segmenters.create(params.segmenter, params, gsd_m=float(np.mean(gsd)))
-    served = [lab for lab in labels.labels if segmenter.supports(lab.label)]
-    unsupported = tuple(lab.label for lab in labels.labels if not segmenter.supports(lab.label))
-    warnings: list[str] = []
-    if unsupported:
-        warnings.append(
-            f"segmenter {segmenter.name!r} cannot serve label(s) {', '.join(unsupported)}"
-        )
+    served, unsupported, warnings = _split_labels(labels, segmenter)
     side_px = (max(1, round(params.window_m / gsd[1])), max(1, round(params.window_m / gsd[0])))
     specs = window_grid(search.shape, side_px, params.overlap, mask=search) if served else []
     log.info(
@@ -180,15 +219,9 @@ def build_prior(
     acc = MaskAccumulator(len(served), search.shape)
     task = _WindowTask(segmenter, tuple(lab.label for lab in served))
     runner = executor if executor is not None else _executor(params, segmenter)
-    batch = max(1, int(getattr(segmenter, "batch_size", 1)))
-    bar = get_progress(progress)(len(specs), "windows")
-    try:
-        for done in runner.map(task, _batches(image, specs, batch)):
-            for spec, masks in done:
-                acc.add(spec, masks)
-            bar.update(len(done))
-    finally:
-        bar.close()
+    _run_windows(
+        runner, task, _batches(image, specs, _batch_size(segmenter)), acc, progress, len(specs)
+    )
     means = acc.means()
     weights = [1.0 if rule is not Fusion.WEIGHTED else lab.weight for lab in served]
     heat, empty = normalise(fuse(means, weights, rule), search)
