@@ -60,3 +60,17 @@ def assert_segmenter_contract(
         rev = seg.segment(window, list(reversed(labels)))
         np.testing.assert_allclose(rev[::-1], masks, atol=1e-5)
     return masks
+
+
+def assert_prior_invariants(prior: object, mask: np.ndarray, n_served: int) -> None:
+    """What every prior must satisfy, whatever the segmenter and the fusion rule."""
+    heat = prior.heatmap.data  # type: ignore[attr-defined]
+    assert heat.dtype == np.float32 and heat.shape == mask.shape
+    assert np.isfinite(heat).all() and float(heat.min()) >= 0.0
+    assert float(heat[~mask].sum()) == 0.0
+    assert abs(float(heat[mask].sum(dtype=np.float64)) - 1.0) < 1e-4
+    per_label = prior.per_label  # type: ignore[attr-defined]
+    assert len(per_label) == n_served
+    for raster in per_label.values():
+        assert raster.data.shape == mask.shape
+        assert float(raster.data.min()) >= 0.0 and float(raster.data.max()) <= 1.0 + 1e-6

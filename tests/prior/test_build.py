@@ -3,13 +3,15 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from affine import Affine
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from lmpath.errors import ConfigError, SegmentationError
 from lmpath.params import PriorParams
 from lmpath.prior import Prior, ProcessPoolWindowExecutor, build_prior
 from lmpath.types import GeoRaster
 
-from .helpers import ChannelSegmenter, labelset, utm_image
+from .helpers import ChannelSegmenter, assert_prior_invariants, labelset, utm_image
 
 
 class CountingProgress:
@@ -108,6 +110,7 @@ def test_registry_builds_the_default_segmenter_and_rejects_unknown_names() -> No
     img = utm_image(30, 30)
     prior = build_prior(img, labelset("grass", "volcano"), PriorParams(window_m=20.0))
     assert prior.unsupported == ("volcano",) and "grass" in prior.per_label
+    assert_prior_invariants(prior, np.ones((30, 30), bool), 1)
     with pytest.raises(ConfigError, match="default"):
         build_prior(img, labelset("grass"), PriorParams(segmenter="nope"))
 
@@ -150,3 +153,32 @@ def test_the_callers_mask_is_not_aliased() -> None:
     prior = _run(img, "red", mask=mask)
     mask[:] = False
     assert prior.heatmap.valid is not None and prior.heatmap.valid.all()
+
+
+class RandomSegmenter(ChannelSegmenter):
+    """Window masks drawn from a generator seeded by the window's pixels (deterministic)."""
+
+    def segment(self, window: np.ndarray, labels: object) -> np.ndarray:
+        rng = np.random.default_rng(int(window.sum()))
+        n = len(labels)  # type: ignore[arg-type]
+        return (rng.random((n, *window.shape[:2])) > 0.7).astype(np.float32)
+
+
+@settings(max_examples=25, deadline=None)
+@given(
+    seed=st.integers(0, 1000),
+    window_m=st.floats(3.0, 40.0),
+    overlap=st.sampled_from([0.0, 0.5, 0.75]),
+    fusion=st.sampled_from(["sum", "max", "weighted"]),
+)
+def test_prior_invariants_hold_for_any_grid_and_rule(
+    seed: int, window_m: float, overlap: float, fusion: str
+) -> None:
+    rng = np.random.default_rng(seed)
+    img = utm_image(int(rng.integers(5, 40)), int(rng.integers(5, 40)), seed=seed)
+    mask = rng.random((img.height, img.width)) > 0.4
+    mask[0, 0] = True
+    params = PriorParams(window_m=window_m, overlap=overlap, fusion=fusion)
+    labels = labelset("red", "green", weights=[1.0, 0.3])
+    prior = build_prior(img, labels, params, mask=mask, segmenter=RandomSegmenter())
+    assert_prior_invariants(prior, mask, 2)

@@ -16,7 +16,12 @@ pytest.importorskip("transformers", reason="the SAM 3 backend needs transformers
 from lmpath.prior import build_prior, segmenters  # noqa: E402
 from lmpath.prior.sam3_model import Sam3Segmenter, load_sam3  # noqa: E402
 
-from .helpers import assert_segmenter_contract, labelset, utm_image  # noqa: E402
+from .helpers import (  # noqa: E402
+    assert_prior_invariants,
+    assert_segmenter_contract,
+    labelset,
+    utm_image,
+)
 from .tiny_sam3 import tiny_sam3, tiny_tokenizer  # noqa: E402
 
 CHANNEL = {"red": 0, "green": 1, "blue": 2}
@@ -112,6 +117,7 @@ def test_build_prior_with_batched_sam3_puts_mass_on_the_right_pixels() -> None:
     inside = prior.heatmap.data[10:30, 40:70].sum(dtype=np.float64)
     assert inside > 0.9
     assert seg.vision_encodings == prior.n_windows
+    assert_prior_invariants(prior, np.ones((60, 80), bool), 1)
 
 
 @pytest.fixture(scope="module")
