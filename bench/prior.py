@@ -69,42 +69,15 @@ def _sam3(kind: str) -> tuple[Any, Any]:
     import sys
 
     sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
-    from tests.prior.tiny_sam3 import tiny_sam3, tiny_tokenizer
+    from tests.prior.tiny_sam3 import random_sam3, tiny_tokenizer
 
     if kind == "tiny":
-        return tiny_sam3(), tiny_tokenizer()
-    return _small_sam3(), tiny_tokenizer()
-
-
-def _small_sam3() -> Any:
-    """A small SAM 3 (ViT 256 x 6 layers at 336 px, CLIP text 256 x 2): encoder-dominated like the real one."""
-    import torch
-    from tests.prior.tiny_sam3 import VOCAB
-    from transformers import CLIPTextConfig, Sam3Config, Sam3Model, Sam3VisionConfig, Sam3ViTConfig
-
-    h, size = 256, 336
-    side = size // 14 * 4
-    vit = Sam3ViTConfig(
-        hidden_size=h, intermediate_size=1024, num_hidden_layers=6, num_attention_heads=4,
-        image_size=size, patch_size=14, window_size=8, global_attn_indexes=[2, 5], pretrain_image_size=168,
-    )  # fmt: skip
-    cfg = Sam3Config(
-        vision_config=Sam3VisionConfig(
-            backbone_config=vit, fpn_hidden_size=h,
-            backbone_feature_sizes=[[side, side], [side // 2, side // 2], [side // 4, side // 4]],
-        ),
-        text_config=CLIPTextConfig(
-            vocab_size=len(VOCAB), hidden_size=h, intermediate_size=1024, num_hidden_layers=2,
-            num_attention_heads=4, projection_dim=h, max_position_embeddings=32,
-            bos_token_id=0, eos_token_id=0, pad_token_id=0,
-        ),
-        geometry_encoder_config={"hidden_size": h, "num_layers": 1, "num_attention_heads": 4, "intermediate_size": 512},
-        detr_encoder_config={"hidden_size": h, "num_layers": 2, "num_attention_heads": 4, "intermediate_size": 512},
-        detr_decoder_config={"hidden_size": h, "num_layers": 2, "num_queries": 50, "num_attention_heads": 4, "intermediate_size": 512},
-        mask_decoder_config={"hidden_size": h, "num_attention_heads": 4},
-    )  # fmt: skip
-    torch.manual_seed(0)
-    return Sam3Model(cfg).eval()
+        return random_sam3(), tiny_tokenizer()
+    # ViT 256 x 6 layers at 336 px, DETR 256 x 2, 50 queries
+    model = random_sam3(
+        image_size=336, hidden=256, vit_layers=6, heads=4, detr_layers=2, queries=50
+    )
+    return model, tiny_tokenizer()
 
 
 def bench_encoding(n_windows: int, repeats: int) -> None:

@@ -86,42 +86,38 @@ def iou(pred: np.ndarray, truth: np.ndarray, valid: np.ndarray) -> float:
     return float((p & t).sum() / union) if union else float("nan")
 
 
-def _datasets(
-    root: Path,
-) -> list[
-    tuple[str, str, GeoRaster, np.ndarray, np.ndarray, list[tuple[str, str, np.ndarray, str]]]
-]:
-    """(dataset, image name, RGB raster, class ids, valid, [(class, label, truth, rule)])."""
-    out = []
-    pots = root / MMSEG / "pseudo_potsdam_dataset"
-    for img in sorted((pots / "img_dir").glob("*.png")):
-        ann = np.asarray(Image.open(pots / "ann_dir" / img.name))
-        out.append(("Potsdam", img.stem, _png_raster(img, 0.05), ann, ann != 0, [
-            ("impervious", "impervious surface", ann == 1, "impervious"),
-            ("building", "building", ann == 2, "impervious"),
-            ("low vegetation", "grass", ann == 3, "vegetation"),
-            ("tree", "trees", ann == 4, "vegetation"),
-        ]))  # fmt: skip
-    lov = root / MMSEG / "pseudo_loveda_dataset"
-    for img in sorted((lov / "img_dir").glob("*.png")):
-        ann = np.asarray(Image.open(lov / "ann_dir" / img.name))
-        out.append(("LoveDA", img.stem, _png_raster(img, 0.3), ann, ann != 0, [
-            ("road", "road", ann == 3, "impervious"),
-            ("building", "building", ann == 2, "impervious"),
-            ("water", "water", ann == 4, "vegetation"),
-            ("forest", "trees", ann == 6, "vegetation"),
-        ]))  # fmt: skip
+#: mmseg crops: (dataset, folder, nominal m/px, [(class, label asked, class id, baseline rule)])
+MMSEG_SETS = [
+    ("Potsdam", "pseudo_potsdam_dataset", 0.05, [
+        ("impervious", "impervious surface", 1, "impervious"), ("building", "building", 2, "impervious"),
+        ("low vegetation", "grass", 3, "vegetation"), ("tree", "trees", 4, "vegetation"),
+    ]),
+    ("LoveDA", "pseudo_loveda_dataset", 0.3, [
+        ("road", "road", 3, "impervious"), ("building", "building", 2, "impervious"),
+        ("water", "water", 4, "vegetation"), ("forest", "trees", 6, "vegetation"),
+    ]),
+]  # fmt: skip
+
+Item = tuple[str, str, GeoRaster, np.ndarray, list[tuple[str, str, np.ndarray, str]]]
+
+
+def _datasets(root: Path) -> list[Item]:
+    """(dataset, image name, RGB raster, valid, [(class, label, truth, rule)]) for every crop."""
+    out: list[Item] = []
+    for dataset, folder, gsd, classes in MMSEG_SETS:
+        base = root / MMSEG / folder
+        for img in sorted((base / "img_dir").glob("*.png")):
+            ann = np.asarray(Image.open(base / "ann_dir" / img.name))
+            cases = [(cls, label, ann == cid, rule) for cls, label, cid, rule in classes]
+            out.append((dataset, img.stem, _png_raster(img, gsd), ann != 0, cases))
     sn = root / SPACENET
-    road_img = as_rgb8(read_geotiff(sn / "road_mask_input.tif"))
     road = read_geotiff(sn / "sample_road_raster_mask.tif").data > 0
-    out.append(("SpaceNet", "road_mask_input", road_img, road.astype(np.uint8), np.ones_like(road), [
-        ("road", "road", road, "impervious"),
-    ]))  # fmt: skip
-    bld_img = as_rgb8(read_geotiff(sn / "sample_geotiff.tif"))
     fp = np.asarray(Image.open(sn / "sample_fp_mask.tif")) > 0
-    out.append(("SpaceNet", "sample_geotiff", bld_img, fp.astype(np.uint8), np.ones_like(fp), [
-        ("building", "building", fp, "impervious"),
-    ]))  # fmt: skip
+    for name, truth, cls in (("road_mask_input", road, "road"), ("sample_geotiff", fp, "building")):
+        image = as_rgb8(read_geotiff(sn / f"{name}.tif"))
+        out.append(
+            ("SpaceNet", name, image, np.ones_like(truth), [(cls, cls, truth, "impervious")])
+        )
     return out
 
 
@@ -131,7 +127,7 @@ def run(
     """Measure every case; returns the rows of the table."""
     rows: list[dict[str, object]] = []
     params = PriorParams(window_m=window_m)
-    for dataset, name, raster, _ann, valid, cases in _datasets(root):
+    for dataset, name, raster, valid, cases in _datasets(root):
         labels = LabelSet(
             "bench", tuple(Label(lab) for lab in dict.fromkeys(c[1] for c in cases)), "bench"
         )

@@ -2,10 +2,7 @@
 
 from __future__ import annotations
 
-import importlib
-import logging
 from pathlib import Path
-from typing import Any
 
 import click
 import numpy as np
@@ -18,8 +15,6 @@ from lmpath.prior.fusion import Fusion
 from lmpath.progress import tqdm_progress
 from lmpath.raster_io import read_geotiff
 from lmpath.types import GeoRaster, Label, LabelSet
-
-log = logging.getLogger("lmpath")
 
 
 def parse_labels(text: str) -> LabelSet:
@@ -42,17 +37,10 @@ def parse_labels(text: str) -> LabelSet:
     return LabelSet(target="", labels=tuple(labels), source="cli")
 
 
-def _optional(module: str, what: str) -> Any:
-    try:
-        return importlib.import_module(module)
-    except ImportError:
-        raise ConfigError(f"{what} needs {module}, which this build of lmpath lacks") from None
-
-
 def _target_labels(target: str, params: Params) -> LabelSet:
-    labels_mod = _optional("lmpath.labels", "--target")
-    result: LabelSet = labels_mod.get_labels(target, params.labels)
-    return result
+    from lmpath.labels import get_labels
+
+    return get_labels(target, params.labels)
 
 
 def plan_mask(plan_path: Path, image: GeoRaster) -> np.ndarray:
@@ -62,9 +50,9 @@ def plan_mask(plan_path: Path, image: GeoRaster) -> np.ndarray:
 
     from lmpath.geo.area import build_search_area
     from lmpath.geo.rasterize import area_mask
+    from lmpath.mission import read_plan
 
-    mission = _optional("lmpath.mission", "--plan")
-    area = build_search_area(mission.read_plan(plan_path))
+    area = build_search_area(read_plan(plan_path))
     to_image = Transformer.from_crs(area.frame.crs, image.crs, always_xy=True)
     dense = shapely.segmentize(area.area, 5.0)  # metres: keeps edges right after reprojection
     geom = shapely.transform(

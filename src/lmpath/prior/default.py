@@ -64,11 +64,10 @@ def _colour_scores(f: Features, gsd_m: float) -> dict[SurfaceClass, np.ndarray]:
     exg_ref = min(max(0.05, float(np.median(f.exg)) + 0.02), 0.08)
     smooth = sigmoid(f.texture, 0.03, -0.008)
     water = sigmoid(f.blue, 0.06, 0.015) * smooth * (1 - dark)
-    water = water * _opening(
-        water > 0.5, 1.5 / gsd_m
-    )  # no thin water: that is shadow or a roof edge
+    # No thin water: a thin blue-dark strip is shadow or a roof edge.
+    water = water * _opening(water > 0.5, 1.5 / gsd_m)
     veg = sigmoid(f.exg, exg_ref, 0.015) * (1 - water)
-    # Trees: darker than grass, or rough over ~2 m (crowns and their gaps).
+    # Trees: darker than grass over ~2 m, or rough over ~3 m (crowns and the gaps between them).
     shade = ndi.uniform_filter(f.luma, size=px(2.0, gsd_m), mode="reflect")
     canopy_texture = ndi.uniform_filter(f.texture, size=px(3.0, gsd_m), mode="reflect")
     rough = np.maximum(sigmoid(canopy_texture, 0.04, 0.008), sigmoid(shade, 0.26, -0.03))
@@ -115,8 +114,8 @@ def _split_impervious(scores: np.ndarray, f: Features, gsd_m: float, road_width_
     """Split the impervious candidate (in ROAD) into road, parking and building, in place.
 
     Thin and long parts are road; wide parts with many edges inside (stall lines, cars) are
-    parking; the rest of the wide parts and short compact thin parts are buildings. Warm saturated
-    areas (BARE) with a cast shadow beside them are roofs too.
+    parking; the rest of the wide parts and short compact thin parts are buildings. Warm areas
+    (BARE) with a cast shadow beside them or of terracotta hue are roofs too.
     """
     imperv = scores[C.ROAD].copy()
     shadow = scores[C.BACKGROUND] > 0.5
