@@ -12,13 +12,17 @@ the dataset's labels (ignore pixels excluded), next to two baselines measured in
 
 The crops are not georeferenced except SpaceNet's; the others get a UTM grid at their dataset's
 nominal resolution (Potsdam 5 cm, LoveDA 0.3 m).
+
+``--demo`` adds the synthetic demo towns (``lmpath.demo.make_town``, all three layouts): IoU per
+class against the town's class raster, and for the target ``car`` (offline labels) the lift of the
+prior at the cars: mean H at the car pixels over mean H in the image (1 = no better than uniform).
 """
 
 from __future__ import annotations
 
 import argparse
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -82,42 +86,38 @@ def iou(pred: np.ndarray, truth: np.ndarray, valid: np.ndarray) -> float:
     return float((p & t).sum() / union) if union else float("nan")
 
 
-def _datasets(
-    root: Path,
-) -> list[
-    tuple[str, str, GeoRaster, np.ndarray, np.ndarray, list[tuple[str, str, np.ndarray, str]]]
-]:
-    """(dataset, image name, RGB raster, class ids, valid, [(class, label, truth, rule)])."""
-    out = []
-    pots = root / MMSEG / "pseudo_potsdam_dataset"
-    for img in sorted((pots / "img_dir").glob("*.png")):
-        ann = np.asarray(Image.open(pots / "ann_dir" / img.name))
-        out.append(("Potsdam", img.stem, _png_raster(img, 0.05), ann, ann != 0, [
-            ("impervious", "impervious surface", ann == 1, "impervious"),
-            ("building", "building", ann == 2, "impervious"),
-            ("low vegetation", "grass", ann == 3, "vegetation"),
-            ("tree", "trees", ann == 4, "vegetation"),
-        ]))  # fmt: skip
-    lov = root / MMSEG / "pseudo_loveda_dataset"
-    for img in sorted((lov / "img_dir").glob("*.png")):
-        ann = np.asarray(Image.open(lov / "ann_dir" / img.name))
-        out.append(("LoveDA", img.stem, _png_raster(img, 0.3), ann, ann != 0, [
-            ("road", "road", ann == 3, "impervious"),
-            ("building", "building", ann == 2, "impervious"),
-            ("water", "water", ann == 4, "vegetation"),
-            ("forest", "trees", ann == 6, "vegetation"),
-        ]))  # fmt: skip
+#: mmseg crops: (dataset, folder, nominal m/px, [(class, label asked, class id, baseline rule)])
+MMSEG_SETS = [
+    ("Potsdam", "pseudo_potsdam_dataset", 0.05, [
+        ("impervious", "impervious surface", 1, "impervious"), ("building", "building", 2, "impervious"),
+        ("low vegetation", "grass", 3, "vegetation"), ("tree", "trees", 4, "vegetation"),
+    ]),
+    ("LoveDA", "pseudo_loveda_dataset", 0.3, [
+        ("road", "road", 3, "impervious"), ("building", "building", 2, "impervious"),
+        ("water", "water", 4, "vegetation"), ("forest", "trees", 6, "vegetation"),
+    ]),
+]  # fmt: skip
+
+Item = tuple[str, str, GeoRaster, np.ndarray, list[tuple[str, str, np.ndarray, str]]]
+
+
+def _datasets(root: Path) -> list[Item]:
+    """(dataset, image name, RGB raster, valid, [(class, label, truth, rule)]) for every crop."""
+    out: list[Item] = []
+    for dataset, folder, gsd, classes in MMSEG_SETS:
+        base = root / MMSEG / folder
+        for img in sorted((base / "img_dir").glob("*.png")):
+            ann = np.asarray(Image.open(base / "ann_dir" / img.name))
+            cases = [(cls, label, ann == cid, rule) for cls, label, cid, rule in classes]
+            out.append((dataset, img.stem, _png_raster(img, gsd), ann != 0, cases))
     sn = root / SPACENET
-    road_img = as_rgb8(read_geotiff(sn / "road_mask_input.tif"))
     road = read_geotiff(sn / "sample_road_raster_mask.tif").data > 0
-    out.append(("SpaceNet", "road_mask_input", road_img, road.astype(np.uint8), np.ones_like(road), [
-        ("road", "road", road, "impervious"),
-    ]))  # fmt: skip
-    bld_img = as_rgb8(read_geotiff(sn / "sample_geotiff.tif"))
     fp = np.asarray(Image.open(sn / "sample_fp_mask.tif")) > 0
-    out.append(("SpaceNet", "sample_geotiff", bld_img, fp.astype(np.uint8), np.ones_like(fp), [
-        ("building", "building", fp, "impervious"),
-    ]))  # fmt: skip
+    for name, truth, cls in (("road_mask_input", road, "road"), ("sample_geotiff", fp, "building")):
+        image = as_rgb8(read_geotiff(sn / f"{name}.tif"))
+        out.append(
+            ("SpaceNet", name, image, np.ones_like(truth), [(cls, cls, truth, "impervious")])
+        )
     return out
 
 
@@ -127,7 +127,7 @@ def run(
     """Measure every case; returns the rows of the table."""
     rows: list[dict[str, object]] = []
     params = PriorParams(window_m=window_m)
-    for dataset, name, raster, _ann, valid, cases in _datasets(root):
+    for dataset, name, raster, valid, cases in _datasets(root):
         labels = LabelSet(
             "bench", tuple(Label(lab) for lab in dict.fromkeys(c[1] for c in cases)), "bench"
         )
@@ -157,6 +157,46 @@ def run(
     return rows
 
 
+def run_demo(seeds: Sequence[int], echo: Callable[[str], None] = print) -> None:
+    """IoU per class and the car lift on the demo towns."""
+    from lmpath.demo import make_town
+    from lmpath.labels import get_labels
+    from lmpath.params import LabelParams
+    from lmpath.vocabulary import SurfaceClass
+
+    names = {
+        SurfaceClass.ROAD: "road", SurfaceClass.PARKING: "parking lot",
+        SurfaceClass.BUILDING: "building", SurfaceClass.GRASS: "grass",
+        SurfaceClass.TREES: "trees", SurfaceClass.WATER: "water", SurfaceClass.BARE: "bare soil",
+    }  # fmt: skip
+    all_labels = LabelSet("bench", tuple(Label(n) for n in names.values()), "bench")
+    car = get_labels("car", LabelParams())
+    echo(f"\ndemo towns, 600 x 400 m at 0.5 m; car labels: {', '.join(car.names)}")
+    echo(
+        f"{'layout':10} {'seed':>4} "
+        + " ".join(f"{n[:8]:>8}" for n in names.values())
+        + f" {'car lift':>8} {'s':>5}"
+    )
+    for layout in ("grid", "suburb", "industrial"):
+        for seed in seeds:
+            town = make_town(seed, layout=layout)
+            t0 = time.perf_counter()
+            prior = build_prior(town.image, all_labels, PriorParams())
+            stack = np.stack([prior.per_label[n].data for n in names.values()])
+            best = np.asarray(list(names))[stack.argmax(axis=0)]
+            best[stack.max(axis=0) < 0.5] = 0
+            ious = [iou(best == c, town.classes.data == c, np.ones_like(best, bool)) for c in names]
+            heat = build_prior(town.image, car, PriorParams()).heatmap.data
+            secs = time.perf_counter() - t0
+            r, c = town.image.xy_to_rowcol(town.cars_xy)
+            lift = float(heat[r, c].mean() / heat.mean())
+            echo(
+                f"{layout:10} {seed:4d} "
+                + " ".join(f"{v:8.3f}" for v in ious)
+                + f" {lift:8.2f} {secs:5.1f}"
+            )
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument(
@@ -165,8 +205,12 @@ def main() -> None:
         default=Path(__file__).resolve().parents[1].parent / "shared" / "data" / "imagery",
     )
     ap.add_argument("--window-m", type=float, default=100.0)
+    ap.add_argument("--demo", action="store_true", help="also measure on the demo towns")
+    ap.add_argument("--seeds", type=int, nargs="+", default=[0])
     args = ap.parse_args()
     run(args.data, args.window_m)
+    if args.demo:
+        run_demo(args.seeds)
 
 
 if __name__ == "__main__":
