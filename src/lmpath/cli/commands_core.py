@@ -239,6 +239,7 @@ def demo_cmd(
         scene["plan"], target, params, imagery=str(scene["image"]), services=_services(params, None)
     )
     paths = write_outputs(outcome, out_dir, input_plan=scene["plan"])
+    paths["report"] = _demo_report(outcome, town, out_dir / "report.html")
     _report_done(outcome, paths)
     click.echo(f"scene (image, classes, cars, plan) in {out_dir / 'scene'}/")
     log.debug("summary: %s", json.dumps(outcome.stage_seconds))
@@ -252,3 +253,37 @@ def _parse_size(text: str) -> tuple[float, float]:
             f"--size must be WIDTHxHEIGHT in metres, e.g. 600x400, got {text!r}"
         ) from None
     return w, h
+
+
+#: Planners the demo compares against its own route (coverage-tsp is the paper's baseline).
+DEMO_COMPARED = ("coverage-tsp", "lawnmower", "threshold")
+
+
+def _demo_report(outcome: Any, town: Any, path: Path) -> Path:
+    """Fly the demo's route and the baselines over the town's cars; write ``report.html``."""
+    from lmpath.planning import plan_route
+    from lmpath.report import write_report
+    from lmpath.simulation.evaluate import evaluate_routes
+    from lmpath.simulation.runner import build_report_context, flight_model, planner_settings
+    from lmpath.simulation.targets import inside_area
+
+    routes = {outcome.route.planner: outcome.route}
+    for name in DEMO_COMPARED:
+        if name not in routes:
+            settings = planner_settings(outcome.params, name, outcome.route.path_length_m)
+            routes[name] = plan_route(outcome.problem, settings.planner)
+    frame = outcome.area.frame
+    cars = frame.to_local(town.frame.to_wgs84(town.cars_xy))
+    cars = cars[inside_area(outcome.area, cars)]
+    evaluation = evaluate_routes(
+        routes,
+        cars,
+        flight_model(outcome),
+        baseline="coverage-tsp",
+        seed=outcome.params.planner.seed,
+    )
+    notes = (
+        f"Targets: the {len(cars)} ground-truth cars of the synthetic town inside the searchable "
+        "area (placement rule in lmpath.demo.cars), each searched for in turn.",
+    )
+    return write_report(path, context=build_report_context(outcome, evaluation, notes))
