@@ -6,12 +6,13 @@ re-plans on the same waypoints and travel model, and all routes are flown over t
 at random (50 as in the paper, and 500): in the synthetic town from its cars (placed by the demo's
 fixed rule), in the Potsdam crop from its 4 cars (one per connected component of class 5).
 
-Every scenario is run twice: with the prior the offline segmenter makes from the image
-(``/segmenter``), and with a ground-truth context prior (``/gt-context``): what a perfect
-segmentation of the labels would give, to tell the prior's errors from the planners'. In the towns
-that is each pixel's largest weight among the offline labels for "car" whose classes hold the
-pixel's ground-truth class (parking 0.9, road 0.8, else 0); in the Potsdam crop, the
-impervious-surface class (the crop's classes are ISPRS ones, not lmpath's).
+Every scenario is run with the prior the offline segmenter makes from the image (``/segmenter``)
+and with a ground-truth context prior (``/gt-context``): what a perfect segmentation of the labels
+would give, to tell the prior's errors from the planners'. In the towns that is each pixel's
+largest weight among the offline labels for "car" whose classes hold the pixel's ground-truth class;
+in the Potsdam crop, the impervious-surface class (the crop's classes are ISPRS ones, not lmpath's).
+The towns also get an oracle prior (``/oracle``) that puts the mass on the cars themselves: the best
+any prior could do on that lattice and camera, an upper bound for reference, not a method.
 
 Usage::
 
@@ -72,6 +73,8 @@ def _runs(args: argparse.Namespace, work: Path) -> list[tuple[str, Scenario, dic
         if s.classes is not None:
             gt_path = write_geotiff(work / s.name / "gt-context.tif", context_prior(s.classes))
             runs.append((f"{s.name}/gt-context", s, {**common, "prior": gt_path}))
+            oracle_path = write_geotiff(work / s.name / "oracle.tif", oracle_prior(s))
+            runs.append((f"{s.name}/oracle", s, {**common, "prior": oracle_path}))
     if args.data is not None:
         s = potsdam_scenario(args.data)
         files = write_scenario(s, work / s.name)
@@ -82,6 +85,24 @@ def _runs(args: argparse.Namespace, work: Path) -> list[tuple[str, Scenario, dic
         runs.append(("potsdam/segmenter", s, {**common, "imagery": str(files.image)}))
         runs.append(("potsdam/gt-context", s, {**common, "prior": gt_path}))
     return runs
+
+
+def oracle_prior(s: Scenario, radius_m: float = 2.5) -> GeoRaster:
+    """The prior that knows where every car is: equal mass on a small disc at each car.
+
+    Not a method: the upper bound of what any prior could give these planners on this lattice.
+    """
+    grid = s.classes if s.classes is not None else s.image
+    heat = np.zeros((grid.height, grid.width), np.float32)
+    rows, cols = grid.xy_to_rowcol(s.candidates_xy)
+    r = int(np.ceil(radius_m / grid.pixel_size[0]))
+    dy, dx = np.mgrid[-r : r + 1, -r : r + 1]
+    disc = (dy**2 + dx**2) <= r * r
+    for row, col in zip(rows, cols, strict=True):
+        rr, cc = row + dy[disc], col + dx[disc]
+        ok = (rr >= 0) & (rr < grid.height) & (cc >= 0) & (cc < grid.width)
+        heat[rr[ok], cc[ok]] = 1.0
+    return grid.with_data(heat)
 
 
 def context_prior(classes: GeoRaster, target: str = "car") -> GeoRaster:
