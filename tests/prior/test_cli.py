@@ -63,7 +63,8 @@ def test_usage_and_user_errors_are_one_line_exit_2(
 
 def test_both_segmenters_are_offered() -> None:
     res = CliRunner().invoke(cli, ["prior", "--help"])
-    assert res.exit_code == 0 and "[default|sam3]" in res.output
+    assert res.exit_code == 0
+    assert "default" in res.output and "sam3" in res.output
 
 
 def test_prior_with_target_uses_the_offline_labels(town_tif: Path, tmp_path: Path) -> None:

@@ -145,7 +145,7 @@ def test_tiny_model_saved_folder_loads_offline(tmp_path: Path) -> None:
     )
     seg = load_sam3(tmp_path, score_threshold=0.2, device="cpu")
     assert seg.score_threshold == 0.2 and seg.image_size == 56
-    assert seg._mean.flatten().tolist() == pytest.approx([0.4, 0.5, 0.6])
+    assert seg.image_mean == pytest.approx((0.4, 0.5, 0.6))
     out = seg.segment(np.zeros((20, 20, 3), np.uint8), ["road"])
     assert out.shape == (1, 20, 20)
     via_registry = segmenters.create(

@@ -73,7 +73,10 @@ def plan_mask(plan_path: Path, image: GeoRaster) -> np.ndarray:
 )
 @click.option("--target", help="Target word; labels come from lmpath.labels (offline by default).")
 @click.option("--segmenter", type=click.Choice(segmenters.names()), help="Segmentation backend.")
-@click.option("--model", help="SAM 3 weights: a local folder or a hub id (facebook/sam3, gated).")
+@click.option(
+    "--model",
+    help="Weights for sam3 or clipseg: a local folder or a hub id (facebook/sam3 is gated).",
+)
 @click.option("--window-m", type=float, help="Window side in ground metres (default 100).")
 @click.option("--overlap", type=float, help="Window overlap in [0, 1) (default 0.75).")
 @click.option("--fusion", type=click.Choice([f.value for f in Fusion]), help="Label fusion rule.")

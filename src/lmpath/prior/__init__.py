@@ -7,6 +7,7 @@ writes it. Segmenters sit behind :class:`Segmenter` and the :data:`segmenters` r
 
 from __future__ import annotations
 
+from lmpath.prior import clipseg_model as _clipseg  # noqa: F401  registers "clipseg" (lazy torch)
 from lmpath.prior import default as _default  # noqa: F401  registers "default"
 from lmpath.prior import sam3_model as _sam3  # noqa: F401  registers "sam3" (imports torch lazily)
 from lmpath.prior.base import Segmenter, segmenters

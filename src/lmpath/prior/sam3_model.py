@@ -24,6 +24,7 @@ import numpy as np
 from lmpath.errors import SegmentationError, require
 from lmpath.params import PriorParams
 from lmpath.prior.base import check_window, segmenters
+from lmpath.prior.preprocess import pixel_batch, resize_probs
 
 log = logging.getLogger("lmpath")
 
@@ -84,8 +85,8 @@ class Sam3Segmenter:
         self.mask_threshold = mask_threshold
         self.batch_size = batch_size
         self.image_size = _input_size(model.config)
-        self._mean = torch.tensor(image_mean, dtype=torch.float32).view(1, 3, 1, 1)
-        self._std = torch.tensor(image_std, dtype=torch.float32).view(1, 3, 1, 1)
+        self.image_mean = tuple(image_mean)
+        self.image_std = tuple(image_std)
         self._text_cache: dict[str, tuple[Any, Any, Any]] = {}
         self.vision_encodings = 0  # windows encoded so far (for tests and benchmarks)
         self.text_encodings = 0
@@ -121,14 +122,7 @@ class Sam3Segmenter:
 
     def pixel_values(self, windows: Sequence[np.ndarray]) -> Any:
         """(B, 3, S, S) normalised model input on the device."""
-        torch = self._torch
-        f = torch.nn.functional
-        size = (self.image_size, self.image_size)
-        batch = []
-        for w in windows:
-            t = torch.from_numpy(np.ascontiguousarray(w)).permute(2, 0, 1)[None].float() / 255.0
-            batch.append(f.interpolate(t, size=size, mode="bilinear", antialias=True))
-        x = (torch.cat(batch) - self._mean) / self._std
+        x = pixel_batch(self._torch, windows, self.image_size, self.image_mean, self.image_std)
         return x.to(device=self.device, dtype=self.dtype)
 
     def _text(self, label: str) -> tuple[Any, Any, Any]:
@@ -165,10 +159,7 @@ class Sam3Segmenter:
         keep = scores > self.score_threshold
         if not bool(keep.any()):
             return np.zeros(shape, np.float32)
-        probs = outputs.pred_masks[row][keep].float().sigmoid()
-        probs = torch.nn.functional.interpolate(
-            probs[None], size=shape, mode="bilinear", align_corners=False
-        )[0]
+        probs = resize_probs(torch, outputs.pred_masks[row][keep].float().sigmoid(), shape)
         union = (probs > self.mask_threshold).any(dim=0)
         return union.cpu().numpy().astype(np.float32)
 
