@@ -25,15 +25,24 @@ from lmpath.progress import tqdm_progress
 
 log = logging.getLogger("lmpath")
 
+DEMO_RESTARTS = 3
 
-def _services(params: Params) -> Any:
+
+def _services(params: Params, imagery: str | None) -> Any:
+    from lmpath.cli.tiles import tile_token_from_env
     from lmpath.pipeline import Services
 
     return Services(
         llm_api_key=env("OPENAI_API_KEY") if params.labels.llm != "offline" else None,
-        tile_token=env("MAPBOX_ACCESS_TOKEN"),
+        tile_token=None if imagery is None else tile_token_from_env(imagery),
         progress=tqdm_progress,
     )
+
+
+def _user_cache(kind: str) -> Path:
+    """``$XDG_CACHE_HOME/lmpath/KIND`` or ``~/.cache/lmpath/KIND``."""
+    root = env("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return Path(root) / "lmpath" / kind
 
 
 @cli.command("plan")
@@ -74,6 +83,30 @@ def _services(params: Params) -> Any:
     type=click.Choice(["photo", "distance"]),
     help="Camera: a photo at each waypoint (default) or a distance trigger.",
 )
+@click.option(
+    "--segmenter-model", default=None, help="Segmenter weights: a local folder or hub id."
+)
+@click.option(
+    "--fusion",
+    default=None,
+    type=click.Choice(["sum", "max", "weighted"]),
+    help="Label fusion: sum (paper), max, or weighted by the label weights.",
+)
+@click.option(
+    "--gsd", "gsd_m", type=float, default=None, help="Web tiles: ground resolution (m/px)."
+)
+@click.option("--zoom", type=int, default=None, help="Web tiles: zoom level (instead of --gsd).")
+@click.option(
+    "--tile-cache",
+    type=click.Path(file_okay=False, path_type=Path),
+    default=None,
+    help="Web tiles: cache folder (default ~/.cache/lmpath/tiles).",
+)
+@click.option("--max-tiles", type=int, default=None, help="Web tiles: refuse mosaics needing more.")
+@click.option("--offline", is_flag=True, default=None, help="Web tiles: use the cache alone.")
+@click.option(
+    "--allow-missing", is_flag=True, default=None, help="Web tiles: leave failures as nodata."
+)
 @planner_options
 @config_option
 def plan_cmd(
@@ -92,6 +125,14 @@ def plan_cmd(
     base_url: str | None,
     segmenter: str | None,
     trigger: str | None,
+    segmenter_model: str | None,
+    fusion: str | None,
+    gsd_m: float | None,
+    zoom: int | None,
+    tile_cache: Path | None,
+    max_tiles: int | None,
+    offline: bool | None,
+    allow_missing: bool | None,
     config_path: Path | None,
     **planner_values: Any,
 ) -> None:
@@ -107,7 +148,22 @@ def plan_cmd(
         model=llm_model,
         base_url=base_url or env("OPENAI_BASE_URL"),
     )
-    params = params.replace("prior", segmenter=segmenter)
+    if params.labels.llm != "offline" and params.labels.cache_dir is None:
+        from lmpath.cli.labels import default_cache_dir
+
+        # LLM answers are cached so that re-planning is offline and reproducible.
+        params = params.replace("labels", cache_dir=str(default_cache_dir()))
+    params = params.replace("prior", segmenter=segmenter, model=segmenter_model, fusion=fusion)
+    if zoom is not None:
+        params = params.replace("imagery", zoom=zoom)
+    params = params.replace(
+        "imagery",
+        gsd_m=gsd_m,
+        max_tiles=max_tiles,
+        offline=offline or None,
+        allow_missing=allow_missing or None,
+        cache_dir=str(tile_cache or params.imagery.cache_dir or _user_cache("tiles")),
+    )
     params = params.replace("mission", trigger=trigger)
     params = apply_planner_options(params, planner_values)
     outcome = run_plan(
@@ -117,7 +173,7 @@ def plan_cmd(
         imagery=imagery,
         prior=prior_path,
         launch_lonlat=parse_lat_lon(launch),
-        services=_services(params),
+        services=_services(params, imagery),
     )
     paths = write_outputs(outcome, out_dir, input_plan=plan_path)
     _report_done(outcome, paths)
@@ -171,14 +227,19 @@ def demo_cmd(
     from lmpath.pipeline import run_plan, write_outputs
 
     params = load_params(config_path)
+    if planner_values.get("restarts") is None and config_path is None:
+        # Three restarts finish on the iteration limit well inside the time limit, so the demo's
+        # mission is the same on every machine (ten gain < 1 % on this scene).
+        params = params.replace("planner", restarts=DEMO_RESTARTS)
     params = apply_planner_options(params, planner_values)
     # --seed seeds both the synthetic town and the planner: same seed, same scene, same mission.
     town = make_town(params.planner.seed, layout=layout, size_m=_parse_size(size_text))
     scene = write_town(town, out_dir / "scene")
     outcome = run_plan(
-        scene["plan"], target, params, imagery=str(scene["image"]), services=_services(params)
+        scene["plan"], target, params, imagery=str(scene["image"]), services=_services(params, None)
     )
     paths = write_outputs(outcome, out_dir, input_plan=scene["plan"])
+    paths["report"] = _demo_report(outcome, town, out_dir / "report.html")
     _report_done(outcome, paths)
     click.echo(f"scene (image, classes, cars, plan) in {out_dir / 'scene'}/")
     log.debug("summary: %s", json.dumps(outcome.stage_seconds))
@@ -192,3 +253,37 @@ def _parse_size(text: str) -> tuple[float, float]:
             f"--size must be WIDTHxHEIGHT in metres, e.g. 600x400, got {text!r}"
         ) from None
     return w, h
+
+
+#: Planners the demo compares against its own route (coverage-tsp is the paper's baseline).
+DEMO_COMPARED = ("coverage-tsp", "lawnmower", "threshold")
+
+
+def _demo_report(outcome: Any, town: Any, path: Path) -> Path:
+    """Fly the demo's route and the baselines over the town's cars; write ``report.html``."""
+    from lmpath.planning import plan_route
+    from lmpath.report import write_report
+    from lmpath.simulation.evaluate import evaluate_routes
+    from lmpath.simulation.runner import build_report_context, flight_model, planner_settings
+    from lmpath.simulation.targets import inside_area
+
+    routes = {outcome.route.planner: outcome.route}
+    for name in DEMO_COMPARED:
+        if name not in routes:
+            settings = planner_settings(outcome.params, name, outcome.route.path_length_m)
+            routes[name] = plan_route(outcome.problem, settings.planner)
+    frame = outcome.area.frame
+    cars = frame.to_local(town.frame.to_wgs84(town.cars_xy))
+    cars = cars[inside_area(outcome.area, cars)]
+    evaluation = evaluate_routes(
+        routes,
+        cars,
+        flight_model(outcome),
+        baseline="coverage-tsp",
+        seed=outcome.params.planner.seed,
+    )
+    notes = (
+        f"Targets: the {len(cars)} ground-truth cars of the synthetic town inside the searchable "
+        "area (placement rule in lmpath.demo.cars), each searched for in turn.",
+    )
+    return write_report(path, context=build_report_context(outcome, evaluation, notes))

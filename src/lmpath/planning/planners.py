@@ -53,6 +53,7 @@ class MinLatencyPlanner:
                 method=self.method,
                 time_limit_s=params.time_limit_s,
                 seed=params.seed,
+                restarts=params.restarts,
             )
         finally:
             bar.close()
@@ -108,6 +109,8 @@ def threshold_selection(p: np.ndarray, rho: float | None, keep_mass: float | Non
     """
     if (rho is None) == (keep_mass is None):
         raise ConfigError("the threshold planner needs exactly one of threshold or keep_mass")
+    if not len(p):
+        return np.empty(0, dtype=np.int64)
     if rho is not None:
         keep = np.flatnonzero(p >= rho)
     else:
@@ -179,6 +182,7 @@ class BudgetPlanner:
             method="gils-rvnd",
             time_limit_s=left,
             seed=params.seed,
+            restarts=params.restarts,
         )
         order = sub[lat.order]
         seq = np.r_[0, order, 0]

@@ -21,11 +21,11 @@ the route, :math:`z^j_{ab} \in [0, 1]`, so the arrival time is
     y_{kj} + y_{jk} = 1.
 
 Commodity :math:`j` passes node :math:`k` exactly when :math:`k` precedes :math:`j`, and of two
-waypoints one precedes the other; these precedence rows are what make the LP strong. On the bench
-instances the LP bound is within a few per cent of the optimum (a single-commodity flow
-:math:`f_{ab} \le W x_{ab}` leaves 25-35 %, the paper's big-M rows leave about 100 %), and HiGHS
-usually closes the rest at the root. The model has :math:`O(m^3)` columns, so it pays from about
-m = 18 upwards, where the subset DP runs out of memory and time.
+waypoints one precedes the other; these precedence rows are what make the LP strong. Measured on
+seeded instances with m = 6-25: the LP bound lies 0-6 % under the optimum (14-41 % without the
+precedence rows, 21-36 % for a single-commodity flow, about 0 for the paper's big-M rows), and HiGHS
+usually closes the rest at the root. The model has :math:`O(m^3)` columns and its LP gets slow past
+m = 20, so :func:`~lmpath.planning.exact.solve_exact` uses it only above the subset DP's range.
 """
 
 from __future__ import annotations
@@ -34,6 +34,19 @@ import numpy as np
 
 from lmpath.planning.exact._highs import MipOutcome, RowBuilder, solve_mip
 from lmpath.planning.exact._instance import Instance
+
+#: HiGHS options for this model, measured on the bench instance at m = 18 (2 loaded cores): 45 s
+#: with the defaults, 29 s without presolve and primal heuristics, 9 s with the root heuristics
+#: (feasibility jump, RINS, RENS, reduced-cost) off too. The warm start already supplies a
+#: near-optimal incumbent; the work that remains is the proof.
+TUNING: dict[str, bool | float | str] = {
+    "presolve": "off",
+    "mip_heuristic_effort": 0.0,
+    "mip_heuristic_run_feasibility_jump": False,
+    "mip_heuristic_run_rins": False,
+    "mip_heuristic_run_rens": False,
+    "mip_heuristic_run_root_reduced_cost": False,
+}
 
 
 class FlowModel:
@@ -135,7 +148,7 @@ class FlowModel:
 
 
 def solve_flow(
-    inst: Instance, *, time_limit_s: float, incumbent: np.ndarray | None = None
+    inst: Instance, *, deadline: float, incumbent: np.ndarray | None = None
 ) -> tuple[np.ndarray | None, MipOutcome]:
     """Solve the flow MILP; returns the order found (None without one) and HiGHS's outcome."""
     model = FlowModel(inst)
@@ -150,8 +163,9 @@ def solve_flow(
         upper,
         integer,
         model.rows(),
-        time_limit_s=time_limit_s,
+        deadline=deadline,
         start_values=start,
+        options=TUNING,
     )
     order = None if out.values is None else model.order_of(out.values)
     return order, out
