@@ -70,3 +70,32 @@ def check_masks(
     if not np.isfinite(m).all() or (m.size and (m.min() < 0.0 or m.max() > 1.0)):
         raise SegmentationError(f"segmenter {who!r} returned mask values outside [0, 1]")
     return m
+
+
+class PromptedBackend:
+    """Shared parts of the learned text-prompted backends (SAM 3, CLIPSeg).
+
+    Subclasses implement ``segment_batch``; the model stays in this process.
+    """
+
+    name = "prompted"
+    single_process = True
+
+    def supports(self, label: str) -> bool:
+        """Any non-empty phrase."""
+        return bool(label.strip())
+
+    def segment(self, window: np.ndarray, labels: Sequence[str]) -> np.ndarray:
+        """One mask per label, (L, h, w) float32 in [0, 1]."""
+        return self.segment_batch([window], labels)[0]
+
+    def segment_batch(
+        self, windows: Sequence[np.ndarray], labels: Sequence[str]
+    ) -> list[np.ndarray]:
+        """Masks for several windows, each window encoded once for all labels."""
+        raise NotImplementedError
+
+
+def blank_masks(windows: Sequence[np.ndarray], labels: Sequence[str]) -> list[np.ndarray]:
+    """Validate ``windows`` and return zero (L, h, w) float32 masks for each, to be filled."""
+    return [np.zeros((len(labels), *check_window(w).shape[:2]), np.float32) for w in windows]

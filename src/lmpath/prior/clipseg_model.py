@@ -17,7 +17,7 @@ import numpy as np
 
 from lmpath.errors import SegmentationError, require
 from lmpath.params import PriorParams
-from lmpath.prior.base import check_window, segmenters
+from lmpath.prior.base import PromptedBackend, blank_masks, segmenters
 from lmpath.prior.preprocess import pixel_batch, resize_probs
 
 log = logging.getLogger("lmpath")
@@ -27,7 +27,7 @@ IMAGENET_MEAN = (0.485, 0.456, 0.406)
 IMAGENET_STD = (0.229, 0.224, 0.225)
 
 
-class ClipSegSegmenter:
+class ClipSegSegmenter(PromptedBackend):
     """Text-prompted CLIPSeg segmentation of windows (soft masks).
 
     Parameters
@@ -41,7 +41,6 @@ class ClipSegSegmenter:
     """
 
     name = "clipseg"
-    single_process = True
 
     def __init__(
         self, model: Any, tokenizer: Any, *, batch_size: int = 8, device: str | None = None
@@ -58,22 +57,12 @@ class ClipSegSegmenter:
         self._text: dict[str, Any] = {}
         self.vision_encodings = 0
 
-    def supports(self, label: str) -> bool:
-        """Any non-empty phrase."""
-        return bool(label.strip())
-
-    def segment(self, window: np.ndarray, labels: Sequence[str]) -> np.ndarray:
-        """One soft mask per label, (L, h, w) float32 in [0, 1]."""
-        return self.segment_batch([window], labels)[0]
-
     def segment_batch(
         self, windows: Sequence[np.ndarray], labels: Sequence[str]
     ) -> list[np.ndarray]:
         """Masks for several windows, each encoded once for all labels."""
         torch = self._torch
-        for w in windows:
-            check_window(w)
-        out = [np.zeros((len(labels), *w.shape[:2]), np.float32) for w in windows]
+        out = blank_masks(windows, labels)
         with torch.inference_mode():
             for start in range(0, len(windows) if labels else 0, self.batch_size):
                 chunk = windows[start : start + self.batch_size]

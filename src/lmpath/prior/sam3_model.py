@@ -23,7 +23,7 @@ import numpy as np
 
 from lmpath.errors import SegmentationError, require
 from lmpath.params import PriorParams
-from lmpath.prior.base import check_window, segmenters
+from lmpath.prior.base import PromptedBackend, blank_masks, segmenters
 from lmpath.prior.preprocess import pixel_batch, resize_probs
 
 log = logging.getLogger("lmpath")
@@ -32,7 +32,7 @@ DEFAULT_MODEL = "facebook/sam3"
 TEXT_LENGTH = 32  # what Sam3Processor pads prompts to
 
 
-class Sam3Segmenter:
+class Sam3Segmenter(PromptedBackend):
     """Text-prompted SAM 3 segmentation of windows.
 
     Parameters
@@ -55,7 +55,6 @@ class Sam3Segmenter:
     """
 
     name = "sam3"
-    single_process = True  # the model stays in this process (and on its GPU)
 
     def __init__(
         self,
@@ -91,22 +90,12 @@ class Sam3Segmenter:
         self.vision_encodings = 0  # windows encoded so far (for tests and benchmarks)
         self.text_encodings = 0
 
-    def supports(self, label: str) -> bool:
-        """Any non-empty phrase."""
-        return bool(label.strip())
-
-    def segment(self, window: np.ndarray, labels: Sequence[str]) -> np.ndarray:
-        """One binary mask per label, (L, h, w) float32."""
-        return self.segment_batch([window], labels)[0]
-
     def segment_batch(
         self, windows: Sequence[np.ndarray], labels: Sequence[str]
     ) -> list[np.ndarray]:
         """Masks for several windows, each encoded once for all labels."""
         torch = self._torch
-        for w in windows:
-            check_window(w)
-        out = [np.zeros((len(labels), *w.shape[:2]), np.float32) for w in windows]
+        out = blank_masks(windows, labels)
         if not windows or not labels:
             return out
         with torch.inference_mode():
