@@ -167,3 +167,14 @@ def test_tiny_model_on_cuda_in_half_precision() -> None:
     assert seg.device == "cuda" and seg.half
     out = seg.segment_batch([np.zeros((30, 40, 3), np.uint8)] * 3, ["road", "grass"])
     assert [m.shape for m in out] == [(2, 30, 40)] * 3
+
+
+def test_workers_are_ignored_for_an_in_process_model(caplog: pytest.LogCaptureFixture) -> None:
+    img = utm_image(30, 30)
+    seg = Sam3Segmenter(FakeSam3(), _fake_tokenizer, device="cpu")
+    with caplog.at_level("WARNING", logger="lmpath"):
+        prior = build_prior(
+            img, labelset("red"), PriorParams(window_m=20.0, workers=2), segmenter=seg
+        )
+    assert "ignoring workers = 2" in caplog.text
+    assert seg.vision_encodings == prior.n_windows  # ran here, not in a pool
