@@ -58,14 +58,15 @@ def test_unknown_planner_lists_the_choices(square_problem: PlanningProblem) -> N
         plan_route(square_problem, PlannerParams(name="nope"))
 
 
-def test_exact_planners_fail_loudly_when_absent(square_problem: PlanningProblem) -> None:
-    try:
-        import lmpath.planning.exact  # noqa: F401
-    except ImportError:
-        with pytest.raises(ConfigError, match="not installed"):
-            planners.create("paper-ilp")
-    else:
-        pytest.skip("the exact solvers are installed")
+def test_exact_planners_fail_loudly_when_absent(
+    square_problem: PlanningProblem, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import sys
+
+    # A None entry makes ``import lmpath.planning.exact`` raise ImportError, as if not installed.
+    monkeypatch.setitem(sys.modules, "lmpath.planning.exact", None)
+    with pytest.raises(ConfigError, match="not installed"):
+        plan_route(square_problem, PlannerParams(name="paper-ilp"))
 
 
 def test_same_seed_same_route(square_area: SearchArea) -> None:
