@@ -5,7 +5,7 @@ import pytest
 
 from lmpath.errors import ConfigError, PlanningError
 from lmpath.params import PlannerParams
-from lmpath.planning import PlanningProblem, check_route, plan_route, planners
+from lmpath.planning import PlanningProblem, check_route, plan_route
 from lmpath.types import SearchArea
 
 from .conftest import problem_for

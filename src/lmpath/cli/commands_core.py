@@ -181,8 +181,10 @@ def plan_cmd(
 
 def _report_done(outcome: Any, paths: dict[str, Path]) -> None:
     r = outcome.route
+    covered = float(outcome.waypoints.p[r.order].sum()) if len(r.order) else 0.0
     click.echo(
-        f"{r.planner}: {len(r.order)} of {len(outcome.waypoints)} waypoints, path {r.path_length_m:.0f} m, "
+        f"{r.planner}: {len(r.order)} of {len(outcome.waypoints)} waypoints "
+        f"({100 * covered:.0f} % of the probability), path {r.path_length_m:.0f} m, "
         f"expected time to find {r.expected_time_s:.0f} s"
         + (f" (gap {100 * r.gap:.2f} %)" if r.gap is not None else "")
     )

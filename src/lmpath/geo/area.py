@@ -69,7 +69,9 @@ def build_search_area(
     incl = plan.inclusion_zones
     if not incl:
         raise PlanFileError(
-            "the geofence has no inclusion polygon or circle: nothing to search", path=source
+            "the geofence has no inclusion polygon or circle: nothing to search "
+            "(draw one in QGroundControl's GeoFence editor)",
+            path=source,
         )
     if frame is None:
         pts = np.vstack([_zone_points(z) for z in incl])

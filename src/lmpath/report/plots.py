@@ -112,7 +112,9 @@ def map_figure(ctx: ReportContext) -> Figure:
     _draw_route(ax, ctx)
     if ctx.waypoints_xy is not None and ctx.waypoints_p is not None and len(ctx.waypoints_p):
         p = np.asarray(ctx.waypoints_p, dtype=float)
-        size = 6 + 300 * p / max(float(p.max()), 1e-12)
+        # Marker area ~ p; the largest shrinks with the lattice so dense lattices stay readable.
+        big = min(300.0, 30000.0 / len(p))
+        size = 4 + big * p / max(float(p.max()), 1e-12)
         ax.scatter(
             ctx.waypoints_xy[:, 0],
             ctx.waypoints_xy[:, 1],
