@@ -62,9 +62,16 @@ def _pieces(region: shapely.Geometry, angle: float, spacing: float) -> list[np.n
 
 
 def _photos(seg: np.ndarray, front: float) -> np.ndarray:
+    """Photo points from end to end of a line, at most ``front`` apart.
+
+    A photo at each end reaches half a footprint beyond the line's ends, where a slanted fence
+    edge leaves ground that photos centred inside the line would miss.
+    """
     length = float(np.hypot(*(seg[1] - seg[0])))
-    k = max(1, int(np.ceil(length / front)))
-    f = (np.arange(k) + 0.5) / k
+    k = int(np.ceil(length / front - 1e-9))
+    if k == 0:
+        return (seg[0] + seg[1])[None] / 2
+    f = np.arange(k + 1) / k
     return seg[0] + f[:, None] * (seg[1] - seg[0])
 
 
@@ -84,6 +91,11 @@ def lawnmower_route(problem: PlanningProblem, *, name: str = "lawnmower") -> Rou
         raise PlanningError("no survey line fits inside the flyable area")
     _, angle, pieces = best
     pts, flags = _fly(problem, pieces, along)
+    # Ground the lines cannot reach (corners by slanted fence edges, rings round no-fly zones) is
+    # photographed afterwards, at the lattice waypoints there, nearest first, as a pilot would.
+    missed = _unseen(problem, pts, flags, angle, across, along)
+    if len(missed):
+        pts, flags = _visit_missed(problem, pts, flags, missed)
     route = Route(
         planner=name,
         order=np.empty(0, np.int64),
@@ -156,3 +168,51 @@ def _coverage_times(
         t = np.where(inside, times[None, :], np.inf)
         visit[s : s + step] = t.min(axis=1)
     return visit
+
+
+def _unseen(
+    problem: PlanningProblem,
+    pts: np.ndarray,
+    flags: np.ndarray,
+    angle: float,
+    across: float,
+    along: float,
+) -> np.ndarray:
+    """Indices of the waypoints no photo of the path covers."""
+    order = np.arange(int(flags.sum()), dtype=float)  # any increasing stamps will do
+    seen = _coverage_times(problem.waypoints.xy, pts[flags], order, angle, across, along)
+    return np.flatnonzero(~np.isfinite(seen))
+
+
+def _visit_missed(
+    problem: PlanningProblem, pts: np.ndarray, flags: np.ndarray, missed: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Insert photos at the ``missed`` waypoints before the return leg, nearest neighbour first."""
+    last = int(np.flatnonzero(flags)[-1]) if flags.any() else 0
+    cur = pts[last]
+    head_pts, head_flags = [pts[: last + 1]], [flags[: last + 1]]
+    wp = problem.waypoints.xy
+    left = list(missed)
+    prev: int | None = None  # node index (waypoint + 1) of the previous clean-up photo
+    while left:
+        if prev is None:
+            d = np.hypot(*(wp[left] - cur).T)
+            k = int(np.argmin(d))
+            length, corners = problem.graph.path(cur, wp[left[k]])
+        else:
+            k = int(np.argmin(problem.dist_m[prev, np.asarray(left) + 1]))
+            length, corners = (
+                float(problem.dist_m[prev, left[k] + 1]),
+                problem.leg_points(prev, left[k] + 1),
+            )
+        i = left.pop(k)
+        if not np.isfinite(length):
+            log.warning("waypoint %d cannot be reached on a clear path; left unseen", i)
+            continue
+        head_pts += [corners, wp[i][None]]
+        head_flags += [np.zeros(len(corners), bool), np.ones(1, bool)]
+        prev, cur = i + 1, wp[i]
+    home = problem.leg_points(prev, 0) if prev is not None else problem.graph.path(cur, pts[-1])[1]
+    head_pts += [home, pts[-1][None]]
+    head_flags += [np.zeros(len(home), bool), np.zeros(1, bool)]
+    return np.vstack(head_pts), np.concatenate(head_flags)
