@@ -102,3 +102,21 @@ def test_potsdam_roofs_beat_the_all_pixels_baseline(shared_dir: Path) -> None:
     truth = (ann == 2) & valid
     pred = (mask > 0.5) & valid
     assert _iou(pred, truth) > truth.sum() / valid.sum()  # "everything is a building"
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known regression: after the demo-town tuning (commit 39f0d4b) the default segmenter "
+    "finds no impervious surface in the Potsdam crop (IoU 0.000; it was 0.44); see issue 6",
+)
+def test_potsdam_street_beats_the_all_pixels_baseline(shared_dir: Path) -> None:
+    from PIL import Image
+
+    base = shared_dir / "imagery" / "mmseg_testdata_isprs_loveda" / "pseudo_potsdam_dataset"
+    img = np.asarray(Image.open(base / "img_dir" / "2_10_0_0_512_512.png").convert("RGB"))
+    ann = np.asarray(Image.open(base / "ann_dir" / "2_10_0_0_512_512.png"))
+    valid = ann != 0
+    mask = DefaultSegmenter(gsd_m=0.05).segment(img, ["impervious surface"])[0]
+    truth = (ann == 1) & valid
+    pred = (mask > 0.5) & valid
+    assert _iou(pred, truth) > truth.sum() / valid.sum()  # "everything is impervious"
