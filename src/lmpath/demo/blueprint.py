@@ -121,6 +121,8 @@ class Blueprint:
         (x, y, radius) of a helipad the demo plan makes a no-fly circle.
     pools
         Garden pools: WATER in the class raster (listed in ``surfaces`` too), turquoise in the image.
+    pads
+        Dark paint under white marks (a helipad's square on a light roof); the class is unchanged.
     """
 
     width_m: float
@@ -135,6 +137,7 @@ class Blueprint:
     no_fly_polygon: Polygon | None = None
     helipad: tuple[float, float, float] | None = None
     pools: list[BaseGeometry] = field(default_factory=list)
+    pads: list[BaseGeometry] = field(default_factory=list)
 
     def bounds(self) -> Polygon:
         """The image extent as a polygon."""
@@ -289,4 +292,5 @@ def rotate_blueprint(bp: Blueprint, angle_deg: float) -> Blueprint:
         no_fly_polygon=extra[0] if extra else None,
         helipad=heli,
         pools=geoms(bp.pools),
+        pads=geoms(bp.pads),
     )

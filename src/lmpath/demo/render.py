@@ -55,6 +55,7 @@ _CAR_COLOURS = np.array(
 _CAR_WEIGHTS = np.array([0.24, 0.16, 0.2, 0.12, 0.09, 0.09, 0.04, 0.04, 0.02])
 _WINDOW = np.array((34, 40, 50), np.float32)
 _PAINT = np.array((228, 228, 222), np.float32)
+_PAD = np.array((78, 84, 80), np.float32)
 
 
 def _mappings(geoms: np.ndarray) -> list[dict[str, object]]:
@@ -282,6 +283,9 @@ def _lane_marks(bp: Blueprint) -> list[BaseGeometry]:
 
 
 def _paint_markings(bp: Blueprint, grid: Grid, img: np.ndarray, classes: np.ndarray) -> None:
+    if bp.pads:
+        pad = grid.burn([(g, 1) for g in bp.pads]) > 0
+        img[pad] = img[pad] * 0.2 + _PAD * 0.8
     shapes = [(g, 1) for g in bp.paint + _lane_marks(bp)]
     paint = grid.burn(shapes, all_touched=True) > 0
     paint &= (classes != _C.TREES) & (classes != _C.WATER)

@@ -89,7 +89,7 @@ def school_block(bp: Blueprint, rng: np.random.Generator, b: Box) -> None:
         Roof(minx + w * 0.2, (miny + maxy) / 2, h * 0.9, w * 0.22, 90.0, colour, "flat", 12.0)
     )
     bp.roofs.append(
-        Roof(minx + w * 0.42, maxy - h * 0.12, w * 0.3, h * 0.2, 0.0, colour, "flat", 12.0)
+        Roof(minx + w * 0.39, maxy - h * 0.12, w * 0.22, h * 0.2, 0.0, colour, "flat", 12.0)
     )
     fx0, fx1 = minx + w * 0.52, maxx - 3.0
     fy0, fy1 = miny + h * 0.3, maxy - 3.0
@@ -115,6 +115,9 @@ def hospital_block(bp: Blueprint, rng: np.random.Generator, b: Box) -> None:
     bp.roofs.append(Roof(cx, cy, bw, bh, 0.0, pick_colour(rng, "white"), "flat", 24.0))
     pad_r = min(bw, bh) * 0.18
     hx, hy = cx, cy
+    bp.pads.append(
+        shapely.box(hx - pad_r * 1.25, hy - pad_r * 1.25, hx + pad_r * 1.25, hy + pad_r * 1.25)
+    )
     bp.paint.append(Point(hx, hy).buffer(pad_r).exterior.buffer(0.4))
     s = pad_r * 0.5
     bp.paint.append(shapely.box(hx - s, hy - s, hx - s * 0.6, hy + s))

@@ -55,9 +55,39 @@ def ground_details(
         discs = shapely.buffer(shapely.points(pick[:, :2]), rng.uniform(0.4, 0.8, len(pick)))
         stain = grid.burn([(g, 1) for g in discs]) > 0
         img[stain] *= 0.86
+    _road_patches(bp, grid, img, classes, rng)
     dry = np.clip((noise(rng, grid.shape, 60) - 0.9) / 0.9, 0.0, 0.6)
     dry[classes != SurfaceClass.GRASS] = 0.0
     img += (_DRY - img) * dry[:, :, None]
+
+
+def _road_patches(
+    bp: Blueprint, grid: Grid, img: np.ndarray, classes: np.ndarray, rng: np.random.Generator
+) -> None:
+    """Repaired asphalt: darker or lighter strips along the streets, one per 60 m or so."""
+    patches: list[tuple[shapely.Geometry, int]] = []
+    for road in bp.roads:
+        line = road.centre
+        k = int(line.length / 60.0)
+        if k == 0:
+            continue
+        d = rng.uniform(0.0, line.length, k)
+        a = shapely.get_coordinates(shapely.line_interpolate_point(line, d))
+        b = shapely.get_coordinates(
+            shapely.line_interpolate_point(line, np.minimum(d + 1.0, line.length))
+        )
+        off = rng.uniform(-0.25, 0.25, k) * road.width
+        for (ax, ay), (bx, by), o, shade in zip(a, b, off, rng.integers(1, 3, k), strict=True):
+            ang = math.atan2(by - ay, bx - ax)
+            cx, cy = ax - math.sin(ang) * o, ay + math.cos(ang) * o
+            size = float(rng.uniform(4.0, 14.0)), float(rng.uniform(0.25, 0.5)) * road.width
+            patches.append((rect(cx, cy, size[0], size[1], math.degrees(ang)), int(shade)))
+    if not patches:
+        return
+    burned = grid.burn(patches)
+    burned[classes != SurfaceClass.ROAD] = 0
+    img[burned == 1] *= 0.84
+    img[burned == 2] *= 1.1
 
 
 def roof_details(bp: Blueprint, grid: Grid, img: np.ndarray, rng: np.random.Generator) -> None:
