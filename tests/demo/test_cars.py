@@ -2,6 +2,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 from lmpath.demo import Town
 from lmpath.demo.cars import SHARES, car_count, kerb_slots, place_cars, quotas
@@ -108,3 +110,12 @@ def test_shortfall_goes_to_other_with_a_warning(caplog: pytest.LogCaptureFixture
         len(cars.xy) == 40
         and (cars.placement == "other").sum() == quotas(40)["other"] + quotas(40)["driveway"]
     )
+
+
+@given(st.integers(min_value=8, max_value=20_000))
+def test_quotas_property(n: int) -> None:
+    q = quotas(n)
+    assert sum(q.values()) == n and min(q.values()) >= 0
+    for kind, share in SHARES[:-1]:
+        assert abs(q[kind] - share * n) <= 0.5
+    assert abs(q["other"] - SHARES[-1][1] * n) <= 1.5
