@@ -136,7 +136,7 @@ def _helipad_plot(bp: Blueprint, rng: np.random.Generator, b: Box) -> None:
             (miny + maxy) / 2,
             w * 0.3,
             h * 0.5,
-            90.0,
+            0.0,
             pick_colour(rng, "grey"),
             "flat",
             18.0,

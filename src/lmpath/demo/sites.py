@@ -89,7 +89,7 @@ def school_block(bp: Blueprint, rng: np.random.Generator, b: Box) -> None:
         Roof(minx + w * 0.2, (miny + maxy) / 2, h * 0.9, w * 0.22, 90.0, colour, "flat", 12.0)
     )
     bp.roofs.append(
-        Roof(minx + w * 0.39, maxy - h * 0.12, w * 0.22, h * 0.2, 0.0, colour, "flat", 12.0)
+        Roof(minx + w * 0.405, maxy - h * 0.12, w * 0.19, h * 0.2, 0.0, colour, "flat", 12.0)
     )
     fx0, fx1 = minx + w * 0.52, maxx - 3.0
     fy0, fy1 = miny + h * 0.3, maxy - 3.0

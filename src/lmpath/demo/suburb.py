@@ -73,12 +73,16 @@ def _segments(w: float, h: float, curves: list[np.ndarray], conns: list[np.ndarr
     """Axis-aligned boxes free of streets between consecutive curves and between connectors."""
     edges = [np.column_stack([curves[0][:, 0], np.full(len(curves[0]), -1e3)])]
     edges += [*curves, np.column_stack([curves[0][:, 0], np.full(len(curves[0]), h + 1000.0)])]
-    cuts = [0.0, *sorted(float(c[:, 0].mean()) for c in conns), w]
+    # x-intervals clear of the connectors (their whole sway, half width and a verge).
+    spans = sorted((float(c[:, 0].min()) - 10.0, float(c[:, 0].max()) + 10.0) for c in conns)
+    starts = [4.0] + [hi for _, hi in spans]
+    ends = [lo for lo, _ in spans] + [w - 4.0]
     out: list[Box] = []
     for lo_c, hi_c in itertools.pairwise(edges):
-        for a, b in itertools.pairwise(cuts):
-            a2, b2 = a + (10.0 if a > 0 else 4.0), b - (10.0 if b < w else 4.0)
+        for a2, b2 in zip(starts, ends, strict=True):
             sel = (lo_c[:, 0] >= a2) & (lo_c[:, 0] <= b2)
+            if not sel.any():
+                continue
             lo = max(float(lo_c[sel, 1].max()) + 7.0, 4.0)
             hi = min(float(hi_c[sel, 1].min()) - 7.0, h - 4.0)
             if hi - lo >= 45.0 and b2 - a2 >= 60.0:
