@@ -195,7 +195,10 @@ def suburb(rng: np.random.Generator, width_m: float, height_m: float) -> Bluepri
     cx, cy = width_m / 2, height_m / 2
     segs.sort(key=lambda b: math.hypot((b[0] + b[2]) / 2 - cx, (b[1] + b[3]) / 2 - cy))
     sites: list[Box] = []
-    for kind, length in (("school", 120.0), ("centre", 150.0), ("park", 90.0), ("bare", 50.0)):
+    kinds = [("school", 120.0), ("centre", 150.0), ("park", 90.0), ("bare", 50.0)]
+    if rng.random() < 0.5:  # which of the two no-fly sites takes the most central segment
+        kinds[0], kinds[1] = kinds[1], kinds[0]
+    for kind, length in kinds:
         for i, b in enumerate(segs):
             if b[2] - b[0] >= min(length, 0.8 * (b[2] - b[0])) and b[2] - b[0] >= 60.0:
                 ln = min(length, b[2] - b[0])
