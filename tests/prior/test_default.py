@@ -104,11 +104,6 @@ def test_potsdam_roofs_beat_the_all_pixels_baseline(shared_dir: Path) -> None:
     assert _iou(pred, truth) > truth.sum() / valid.sum()  # "everything is a building"
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known regression: after the demo-town tuning (commit 39f0d4b) the default segmenter "
-    "finds no impervious surface in the Potsdam crop (IoU 0.000; it was 0.44); see issue 6",
-)
 def test_potsdam_street_beats_the_all_pixels_baseline(shared_dir: Path) -> None:
     from PIL import Image
 
@@ -120,3 +115,15 @@ def test_potsdam_street_beats_the_all_pixels_baseline(shared_dir: Path) -> None:
     truth = (ann == 1) & valid
     pred = (mask > 0.5) & valid
     assert _iou(pred, truth) > truth.sum() / valid.sum()  # "everything is impervious"
+
+
+def test_a_thin_paved_band_crossing_the_window_is_road() -> None:
+    # A 4 m grey band across a 10 m window: too short for the length rule (the window cuts it),
+    # but a street that crosses the whole view is road, not a roof.
+    rng = np.random.default_rng(0)
+    win = np.empty((100, 100, 3), np.uint8)
+    win[:] = (70, 140, 60)
+    win[30:70] = (128, 128, 130)
+    win = np.clip(win + rng.normal(0, 4, win.shape), 0, 255).astype(np.uint8)
+    road, building = DefaultSegmenter(gsd_m=0.1).segment(win, ["road", "building"])
+    assert road[35:65].mean() > 0.5 and building[35:65].mean() < 0.2

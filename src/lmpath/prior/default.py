@@ -6,8 +6,8 @@ pixel features (:mod:`lmpath.prior.features`), then the grey (impervious) surfac
 * vegetation by excess green; trees are the darker or rougher part of it, grass the rest;
 * water is blue-dominant and smooth; bare soil is warm (red over blue) and moderately saturated;
 * impervious is unsaturated and neither dark shadow nor any of the above. Its parts narrower than
-  ``road_width_m`` that are long are roads, and so are small wide parts touching them
-  (junctions); wide parts with many edges (stall lines, cars) are parking;
+  ``road_width_m`` that are long, or that cross the whole window, are roads, and so are small wide
+  parts touching them (junctions); wide parts with many edges (stall lines, cars) are parking;
   wide smooth parts and short compact narrow parts are buildings, as are warm areas beside a
   cast shadow or of terracotta hue (tile roofs).
 
@@ -136,7 +136,16 @@ def _split_impervious(scores: np.ndarray, f: Features, gsd_m: float, road_width_
         )
         objs = ndi.find_objects(labels)
         length = np.array([np.hypot(s[0].stop - s[0].start, s[1].stop - s[1].start) for s in objs])
-        road = _per_component(labels, length > 8.0 * np.maximum(half_w, 1.0))
+        # A thin part that crosses the whole window (opposite edges) is a road whatever its
+        # length: in a small window a street is cut short by the window, not by its end.
+        h, w = thin.shape
+        crosses = np.array(
+            [
+                (s[0].start == 0 and s[0].stop == h) or (s[1].start == 0 and s[1].stop == w)
+                for s in objs
+            ]
+        )
+        road = _per_component(labels, (length > 8.0 * np.maximum(half_w, 1.0)) | crosses)
     wlabels, wn = ndi.label(wide)
     parking = np.zeros(imperv.shape, bool)
     if wn:
