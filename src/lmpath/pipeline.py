@@ -392,8 +392,12 @@ def write_outputs(
             title=f"lmpath: {outcome.target!r}, planner {outcome.route.planner}",
         ),
     }
-    outcome.stage_seconds["outputs"] = round(time.perf_counter() - t0, 3)
     from lmpath.atomic import write_json
 
-    paths["summary"] = write_json(out / "summary.json", summary(outcome))
+    record = summary(outcome)  # the outcome stays as run_plan made it; the record adds the outputs
+    record["stage_seconds"] = {
+        **outcome.stage_seconds,
+        "outputs": round(time.perf_counter() - t0, 3),
+    }
+    paths["summary"] = write_json(out / "summary.json", record)
     return paths

@@ -6,14 +6,12 @@ from pathlib import Path
 import pytest
 
 from lmpath.cli import main
+from tests.cli.runner import run_ok
 
 
 def test_small_demo_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "demo"
-    try:
-        main(["demo", "--size", "300x220", "--time-limit", "2", "--out", str(out)])
-    except SystemExit as exc:  # pragma: no cover - shows the message on failure
-        pytest.fail(f"exit {exc.code}: {capsys.readouterr().err}")
+    run_ok(["demo", "--size", "300x220", "--time-limit", "2", "--out", str(out)], capsys)
     for name in (
         "mission.plan",
         "heatmap.tif",

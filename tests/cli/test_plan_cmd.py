@@ -7,41 +7,32 @@ from pathlib import Path
 
 import pytest
 
-from lmpath.cli import main
+from tests.cli.runner import run_cli, run_ok
 from tests.scenes import field_plan, write_field
-
-
-def _run(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
-    with pytest.raises(SystemExit) as exc:
-        main(args)
-    out = capsys.readouterr()
-    return int(exc.value.code or 0), out.out, out.err
 
 
 def test_plan_with_prior(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     plan, heat = write_field(tmp_path)
-    try:
-        main(
-            [
-                "plan",
-                str(plan),
-                "--target",
-                "car",
-                "--prior",
-                str(heat),
-                "--planner",
-                "greedy",
-                "--altitude",
-                "30",
-                "--out",
-                str(tmp_path / "out"),
-            ]
-        )
-    except SystemExit as exc:  # pragma: no cover - a failure shows the message
-        pytest.fail(f"exit {exc.code}: {capsys.readouterr().err}")
+    out = run_ok(
+        [
+            "plan",
+            str(plan),
+            "--target",
+            "car",
+            "--prior",
+            str(heat),
+            "--planner",
+            "greedy",
+            "--altitude",
+            "30",
+            "--out",
+            str(tmp_path / "out"),
+        ],
+        capsys,
+    )
     s = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert s["planner"] == "greedy" and s["camera"]["altitude_m"] == 30
-    assert "expected time to find" in capsys.readouterr().out
+    assert "expected time to find" in out
 
 
 @pytest.mark.parametrize(
@@ -63,7 +54,7 @@ def test_user_errors_are_one_line_exit_2(
     plan = tmp_path / "bad.plan"
     plan.write_text(content)
     _, heat = write_field(tmp_path)
-    code, _, err = _run(
+    code, _, err = run_cli(
         ["plan", str(plan), "--target", "car", "--prior", str(heat), "--out", str(tmp_path / "o")],
         capsys,
     )
@@ -90,7 +81,7 @@ def test_bad_option_values(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
         (["--camera", "potato"], "camera"),
         (["--launch", "x"], "LAT,LON"),
     ):
-        code, _, err = _run(base + extra, capsys)
+        code, _, err = run_cli(base + extra, capsys)
         assert code == 2 and needle in err and len(err.strip().splitlines()) == 1, err
 
 
@@ -145,10 +136,7 @@ def test_plan_with_web_tiles_from_a_loopback_server(
             "--out",
             str(tmp_path / "out"),
         ]
-        try:
-            main(args)
-        except SystemExit as exc:  # pragma: no cover
-            pytest.fail(f"exit {exc.code}: {capsys.readouterr().err}")
+        run_ok(args, capsys)
         fetched = server.requests()
     assert fetched > 0 and any(cache.iterdir())
     s = json.loads((tmp_path / "out" / "summary.json").read_text())

@@ -7,23 +7,13 @@ import numpy as np
 import pytest
 from affine import Affine
 
-from lmpath.cli import main
 from lmpath.geo.frame import LocalFrame
 from lmpath.raster_io import write_geotiff
 from lmpath.types import GeoRaster
+from tests.cli.runner import run_cli
 from tests.scenes import CRS, ORIGIN, write_field
 
 FAST = ["--altitude", "30", "--time-limit", "0.3"]
-
-
-def _run(args: list[str], capsys: pytest.CaptureFixture[str]) -> tuple[int, str, str]:
-    try:
-        main(args)
-        code = 0
-    except SystemExit as exc:
-        code = int(exc.code or 0)
-    out = capsys.readouterr()
-    return code, out.out, out.err
 
 
 def _classes(tmp: Path) -> Path:
@@ -61,7 +51,7 @@ def test_simulate_with_class_raster_writes_json_and_report(
         str(out),
         *FAST,
     ]
-    code, stdout, err = _run(args, capsys)
+    code, stdout, err = run_cli(args, capsys)
     assert code == 0, err
     rec = json.loads((out / "simulation.json").read_text())
     assert rec["baseline"] == "coverage-tsp"
@@ -129,7 +119,7 @@ def test_simulate_with_points_is_seeded(tmp_path: Path, capsys: pytest.CaptureFi
             str(tmp_path / run),
             *FAST,
         ]
-        code, _, err = _run(args, capsys)
+        code, _, err = run_cli(args, capsys)
         assert code == 0, err
         recs.append(json.loads((tmp_path / run / "simulation.json").read_text()))
     assert recs[0]["targets"]["n_outside_area_left_out"] == 1
@@ -169,7 +159,7 @@ def test_user_errors_are_one_line_exit_2(
     classes = _classes(tmp_path)
     fill = {"{classes}": str(classes), "{missing}": str(tmp_path / "missing.tif")}
     extra = [fill.get(e, e) for e in extra]
-    code, _, err = _run(
+    code, _, err = run_cli(
         ["simulate", str(plan), "--prior", str(heat), "--out", str(tmp_path / "o"), *FAST, *extra],
         capsys,
     )

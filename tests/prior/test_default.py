@@ -91,30 +91,20 @@ def test_registry_factory_uses_the_ground_sample_distance() -> None:
     assert isinstance(seg, DefaultSegmenter) and seg.gsd_m == 0.25
 
 
-def test_potsdam_roofs_beat_the_all_pixels_baseline(shared_dir: Path) -> None:
+@pytest.mark.parametrize(
+    ("label", "cls"), [("building", 2), ("impervious surface", 1)], ids=["roofs", "street"]
+)
+def test_potsdam_beats_the_all_pixels_baseline(shared_dir: Path, label: str, cls: int) -> None:
     from PIL import Image
 
     base = shared_dir / "imagery" / "mmseg_testdata_isprs_loveda" / "pseudo_potsdam_dataset"
     img = np.asarray(Image.open(base / "img_dir" / "2_10_0_0_512_512.png").convert("RGB"))
     ann = np.asarray(Image.open(base / "ann_dir" / "2_10_0_0_512_512.png"))
     valid = ann != 0
-    mask = DefaultSegmenter(gsd_m=0.05).segment(img, ["building"])[0]
-    truth = (ann == 2) & valid
+    mask = DefaultSegmenter(gsd_m=0.05).segment(img, [label])[0]
+    truth = (ann == cls) & valid
     pred = (mask > 0.5) & valid
-    assert _iou(pred, truth) > truth.sum() / valid.sum()  # "everything is a building"
-
-
-def test_potsdam_street_beats_the_all_pixels_baseline(shared_dir: Path) -> None:
-    from PIL import Image
-
-    base = shared_dir / "imagery" / "mmseg_testdata_isprs_loveda" / "pseudo_potsdam_dataset"
-    img = np.asarray(Image.open(base / "img_dir" / "2_10_0_0_512_512.png").convert("RGB"))
-    ann = np.asarray(Image.open(base / "ann_dir" / "2_10_0_0_512_512.png"))
-    valid = ann != 0
-    mask = DefaultSegmenter(gsd_m=0.05).segment(img, ["impervious surface"])[0]
-    truth = (ann == 1) & valid
-    pred = (mask > 0.5) & valid
-    assert _iou(pred, truth) > truth.sum() / valid.sum()  # "everything is impervious"
+    assert _iou(pred, truth) > truth.sum() / valid.sum()  # "everything is the class"
 
 
 def test_a_thin_paved_band_crossing_the_window_is_road() -> None:
