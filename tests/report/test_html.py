@@ -109,6 +109,13 @@ def test_report_loads_in_headless_chromium(report_context: ReportContext, tmp_pa
     driver = webdriver.Chrome(options=opts, service=service)
     try:
         driver.get(out.as_uri())
+        # get() can return before the large inline images finish decoding: wait (bounded) for
+        # the load event rather than racing it.
+        from selenium.webdriver.support.ui import WebDriverWait
+
+        WebDriverWait(driver, 30).until(
+            lambda d: d.execute_script("return document.readyState") == "complete"
+        )
         state = driver.execute_script(
             "return {ready: document.readyState, title: document.title,"
             " widths: Array.from(document.images).map(i => i.complete ? i.naturalWidth : 0)}"
