@@ -11,8 +11,10 @@ and with a ground-truth context prior (``/gt-context``): what a perfect segmenta
 would give, to tell the prior's errors from the planners'. In the towns that is each pixel's
 largest weight among the offline labels for "car" whose classes hold the pixel's ground-truth class;
 in the Potsdam crop, the impervious-surface class (the crop's classes are ISPRS ones, not lmpath's).
-The towns also get an oracle prior (``/oracle``) that puts the mass on the cars themselves: the best
-any prior could do on that lattice and camera, an upper bound for reference, not a method.
+The towns also get two reference priors, upper bounds, not methods: ``/class-density`` gives each
+pixel the measured car density of its ground-truth class, the best any prior made of labels could do
+(perfect segmentation, ideal label weights); ``/oracle`` puts the mass on the cars themselves, the
+best any prior could do on that lattice and camera.
 
 Usage::
 
@@ -73,6 +75,8 @@ def _runs(args: argparse.Namespace, work: Path) -> list[tuple[str, Scenario, dic
         if s.classes is not None:
             gt_path = write_geotiff(work / s.name / "gt-context.tif", context_prior(s.classes))
             runs.append((f"{s.name}/gt-context", s, {**common, "prior": gt_path}))
+            density_path = write_geotiff(work / s.name / "class-density.tif", class_density_prior(s))
+            runs.append((f"{s.name}/class-density", s, {**common, "prior": density_path}))
             oracle_path = write_geotiff(work / s.name / "oracle.tif", oracle_prior(s))
             runs.append((f"{s.name}/oracle", s, {**common, "prior": oracle_path}))
     if args.data is not None:
@@ -103,6 +107,24 @@ def oracle_prior(s: Scenario, radius_m: float = 2.5) -> GeoRaster:
         ok = (rr >= 0) & (rr < grid.height) & (cc >= 0) & (cc < grid.width)
         heat[rr[ok], cc[ok]] = 1.0
     return grid.with_data(heat)
+
+
+def class_density_prior(s: Scenario) -> GeoRaster:
+    """Per pixel, the true car density of its ground-truth class (cars per pixel of that class).
+
+    Not a method: the best any prior built from labels could do, even with a perfect segmentation
+    and label weights equal to the measured density of each class, because the town's rule places
+    cars uniformly within a class (stalls, kerb slots, driveways), so nothing finer than the class
+    is knowable from the image.
+    """
+    assert s.classes is not None
+    c = s.classes.data
+    rows, cols = s.classes.xy_to_rowcol(s.candidates_xy)
+    under = c[rows, cols]
+    heat = np.zeros(c.shape, np.float32)
+    for k in np.unique(c):
+        heat[c == k] = np.count_nonzero(under == k) / np.count_nonzero(c == k)
+    return s.classes.with_data(heat)
 
 
 def context_prior(classes: GeoRaster, target: str = "car") -> GeoRaster:
