@@ -65,6 +65,8 @@ def test_prior_file_run_writes_the_contract(tmp_path: Path) -> None:
     ):
         assert key in s, key
     assert s["planner"] == "greedy" and s["n_waypoints"] == len(ps) and s["labels"] == []
+    assert s["prior_effective_cells"] == pytest.approx(1.0 / np.sum(ps**2), rel=1e-6)
+    assert 1.0 <= s["prior_effective_cells"] < 0.6 * len(ps)  # the mass sits in one corner
     mission = json.loads(paths["mission"].read_text())
     assert mission["fileType"] == "Plan" and mission["mission"]["items"][-1]["command"] == 20
 

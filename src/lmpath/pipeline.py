@@ -31,7 +31,14 @@ from lmpath.params import Params
 from lmpath.progress import ProgressFactory
 from lmpath.raster_io import read_geotiff, write_geotiff
 from lmpath.types import GeoRaster, LabelSet, Route, SearchArea, Waypoints
-from lmpath.waypoints import Footprint, cell_probabilities, footprint, get_camera, waypoint_lattice
+from lmpath.waypoints import (
+    Footprint,
+    cell_probabilities,
+    effective_cells,
+    footprint,
+    get_camera,
+    waypoint_lattice,
+)
 
 if TYPE_CHECKING:
     import httpx
@@ -328,6 +335,7 @@ def summary(outcome: PlanOutcome) -> dict[str, Any]:
         "probability_covered": num(
             float(outcome.waypoints.p[r.order].sum()) if len(r.order) else 0.0
         ),
+        "prior_effective_cells": num(effective_cells(outcome.waypoints.p)),
         "path_length_m": num(r.path_length_m),
         "flight_time_s": num(_flight_time(r, outcome)),
         "objective": num(r.objective),

@@ -6,7 +6,7 @@ from affine import Affine
 
 from lmpath.errors import GeometryError
 from lmpath.types import GeoRaster
-from lmpath.waypoints.voronoi import cell_probabilities
+from lmpath.waypoints.voronoi import cell_probabilities, effective_cells
 
 
 def _raster(data: np.ndarray, px: float = 1.0) -> GeoRaster:
@@ -53,3 +53,13 @@ def test_errors() -> None:
         cell_probabilities(np.array([[1.0, 1.0]]), h, np.zeros((5, 5), bool))
     with pytest.raises(GeometryError, match="weighting"):
         cell_probabilities(np.array([[1.0, 1.0]]), h, np.ones((5, 5), bool), weighting="x")
+
+
+def test_effective_cells_counts_equally_likely_cells() -> None:
+    assert effective_cells(np.full(7, 1 / 7)) == pytest.approx(7.0)
+    assert effective_cells(np.array([0.0, 3.0, 0.0])) == pytest.approx(1.0)
+    # two cells holding the mass equally, whatever the scale and the empty cells
+    assert effective_cells(np.array([5.0, 0.0, 5.0, 0.0])) == pytest.approx(2.0)
+    # concentrating mass lowers it
+    assert effective_cells(np.array([0.7, 0.1, 0.1, 0.1])) < effective_cells(np.full(4, 0.25))
+    assert effective_cells(np.zeros(3)) == 0.0

@@ -132,6 +132,7 @@ def build_report_context(
         "path_length_m": r.path_length_m,
         "n_waypoints": s["n_waypoints"],
         "n_waypoints_visited": len(r.order),
+        "prior_effective_cells": s["prior_effective_cells"],
         "solver_gap": r.gap,
         "solver_seconds": r.solver_seconds,
         "footprint_m": s["camera"]["footprint_m"],

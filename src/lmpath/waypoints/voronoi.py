@@ -88,3 +88,19 @@ def cell_probabilities(
     total = raw.sum()
     p = raw / total if total > 0 else np.where(area > 0, area / area.sum(), 0.0)
     return Waypoints(xy=xy, p=p, crs=heatmap.crs, cell_area_m2=area)
+
+
+def effective_cells(p: np.ndarray) -> float:
+    """How many equally likely cells the waypoint probabilities are worth: 1 / sum p_i^2.
+
+    Equal to the number of cells for a flat prior and to 1 when one cell holds all the mass; a value
+    near the cell count means a prior-guided order has little to gain over a coverage tour.
+
+    Examples
+    --------
+    >>> effective_cells(np.array([0.25, 0.25, 0.25, 0.25])), effective_cells(np.array([2.0, 0.0]))
+    (4.0, 1.0)
+    """
+    q = np.asarray(p, dtype=np.float64)
+    total = float(q.sum())
+    return float(total**2 / np.sum(q**2)) if total > 0 else 0.0
