@@ -75,7 +75,9 @@ def _runs(args: argparse.Namespace, work: Path) -> list[tuple[str, Scenario, dic
         if s.classes is not None:
             gt_path = write_geotiff(work / s.name / "gt-context.tif", context_prior(s.classes))
             runs.append((f"{s.name}/gt-context", s, {**common, "prior": gt_path}))
-            density_path = write_geotiff(work / s.name / "class-density.tif", class_density_prior(s))
+            density_path = write_geotiff(
+                work / s.name / "class-density.tif", class_density_prior(s)
+            )
             runs.append((f"{s.name}/class-density", s, {**common, "prior": density_path}))
             oracle_path = write_geotiff(work / s.name / "oracle.tif", oracle_prior(s))
             runs.append((f"{s.name}/oracle", s, {**common, "prior": oracle_path}))

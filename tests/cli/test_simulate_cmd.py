@@ -77,6 +77,7 @@ def test_simulate_with_class_raster_writes_json_and_report(
     assert rec["planners"]["budget"]["route_path_length_m"] <= budget + 1e-6
     page = (out / "report.html").read_text()
     assert "Planner comparison" in page and "min-time" in page
+    assert "equally likely cells of" in page, "the report says how concentrated the prior is"
     assert "win rate vs coverage-tsp" in stdout
 
 

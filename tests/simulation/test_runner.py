@@ -11,6 +11,7 @@ from lmpath.simulation.runner import (
     DEFAULT_PLANNERS,
     parse_planners,
     planner_settings,
+    spread_note,
 )
 
 
@@ -40,3 +41,9 @@ def test_planner_settings_fill_only_what_is_missing() -> None:
     b = planner_settings(Params(), "budget", 1000.0)
     assert b.planner.budget_m == pytest.approx(DEFAULT_BUDGET_SHARE * 1000.0)
     assert planner_settings(Params(), "min-time", 1000.0).planner.budget_m is None
+
+
+def test_spread_note_tells_broad_from_concentrated_priors() -> None:
+    broad, sharp = spread_note(76.0, 98), spread_note(12.0, 98)
+    assert "76 equally likely cells of 98" in broad and "broad" in broad
+    assert "12 equally likely cells of 98" in sharp and "broad" not in sharp

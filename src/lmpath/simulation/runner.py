@@ -107,6 +107,30 @@ def flight_model(
     )
 
 
+def spread_note(effective: float, m: int) -> str:
+    """One sentence on how concentrated the prior is at the lattice's scale (1 / sum p_i^2 of m).
+
+    Above half the cells the prior is called broad: bench/RESULTS.md shows min-time within about
+    +-20 % of a coverage tour there, whatever the quality of the segmentation.
+
+    Examples
+    --------
+    >>> spread_note(76.0, 98)[:60]
+    'The waypoint probabilities are worth 76 equally likely cells'
+    """
+    text = (
+        f"The waypoint probabilities are worth {effective:.0f} equally likely cells of {m} "
+        "(1 / sum p_i^2)"
+    )
+    if m and effective > 0.5 * m:
+        return (
+            f"{text}: the prior is broad at this lattice's scale, so a prior-guided order has "
+            "little room to beat a coverage tour. Smaller photo cells (a lower altitude or a "
+            "narrower camera) or a target with rarer context let the prior pay off."
+        )
+    return f"{text}: the prior is concentrated enough for the search order to matter."
+
+
 def build_report_context(
     outcome: Any,
     evaluation: Evaluation | None = None,
@@ -164,5 +188,5 @@ def build_report_context(
         key_numbers=key_numbers,
         stage_seconds=dict(outcome.stage_seconds),
         attribution=outcome.attribution,
-        notes=notes,
+        notes=(*notes, spread_note(s["prior_effective_cells"], s["n_waypoints"])),
     )
