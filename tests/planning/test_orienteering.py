@@ -52,3 +52,24 @@ def test_needs_a_budget() -> None:
         solve_orienteering(np.zeros((2, 2)), np.ones(2))
     with pytest.raises(ConfigError, match="duration matrix"):
         solve_orienteering(np.zeros((2, 2)), np.ones(2), max_duration=3.0)
+
+
+def test_same_tour_under_two_generous_time_limits() -> None:
+    # 400 nodes, 300 iterations (~0.1 s per prize scaling) end well inside both caps, where a
+    # search cut by the clock alone (0.5 s or 1.5 s per scaling) differs between them.
+    rng = np.random.default_rng(7)
+    xy = rng.uniform(0, 1000, (400, 2))
+    d = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+    p = rng.gamma(0.7, size=400)
+    runs = [
+        solve_orienteering(d, p, 0, max_distance=3000.0, time_limit_s=t, max_iterations=300)
+        for t in (1.0, 1.0, 3.0)
+    ]
+    assert len(runs[0].order) > 20
+    assert runs[0].order.tolist() == runs[1].order.tolist() == runs[2].order.tolist()
+
+
+def test_needs_a_positive_iteration_limit() -> None:
+    d = np.array([[0, 1], [1, 0]], float)
+    with pytest.raises(ConfigError, match="max_iterations"):
+        solve_orienteering(d, np.array([0, 1.0]), max_distance=4, max_iterations=0)

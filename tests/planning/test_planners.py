@@ -2,13 +2,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from shapely.geometry import box
 
 from lmpath.errors import ConfigError, PlanningError
 from lmpath.params import PlannerParams
 from lmpath.planning import PlanningProblem, check_route, plan_route
 from lmpath.types import SearchArea
 
-from .conftest import problem_for
+from .conftest import make_area, problem_for
 
 HEURISTIC = ("min-time", "greedy", "coverage-tsp")
 
@@ -161,3 +162,27 @@ def test_tiny_missions(square_area: SearchArea, name: str, n: int) -> None:
     check_route(route, problem, budget_m=2000.0 if name == "budget" else None)
     assert len(route.order) == n
     assert np.allclose(route.path_xy[0], square_area.launch_xy)
+
+
+def _determinism_case(name: str) -> tuple[PlanningProblem, dict[str, object], tuple[float, float]]:
+    """A problem, planner settings and two generous time limits for ``name``."""
+    if name == "budget":  # PyVRP ends on its iterations (~1 s here) inside both limits
+        problem = problem_for(make_area(box(0, 0, 360, 360), (), (0.0, 0.0)), step=30.0)
+        return problem, {"budget_m": 1500.0}, (12.0, 24.0)
+    # ~300 waypoints: LKH ends on its trials in well under 1 s; a clock-cut search would differ
+    area = make_area(box(0, 0, 720, 720), (box(300, 300, 420, 420),), (0.0, 0.0))
+    extra: dict[str, object] = {"keep_mass": 0.8} if name == "threshold" else {}
+    return problem_for(area, step=40.0), extra, (1.0, 3.0)
+
+
+@pytest.mark.parametrize("name", ["coverage-tsp", "threshold", "budget"])
+def test_same_problem_same_route_under_generous_time_limits(name: str) -> None:
+    pytest.importorskip("elkai", reason="deterministic TSP tours need elkai")
+    problem, extra, (short, long) = _determinism_case(name)
+    routes = [
+        plan_route(problem, PlannerParams(name=name, time_limit_s=t, **extra))  # type: ignore[arg-type]
+        for t in (short, short, long)
+    ]
+    assert len(routes[0].order) > 20
+    assert routes[0].order.tolist() == routes[1].order.tolist() == routes[2].order.tolist()
+    assert routes[0].expected_time_s == routes[2].expected_time_s

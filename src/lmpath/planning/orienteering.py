@@ -7,6 +7,9 @@ apart from a unit cost on the budgeted resource, with the prizes together worth 
 (``_PRIZE_FACTORS``; each gets a share of the time and the better tour is kept): the travel cost
 guides PyVRP's search (without it, it found 5-25 % less prize on OPLib in the same time). Any
 budget PyVRP leaves unused is then filled by cheapest insertion of the remaining waypoints.
+
+Each PyVRP run stops after ``max_iterations`` iterations, or at its share of ``time_limit_s`` if
+that comes first: the same input and seed give the same tour unless the time cap is hit.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ from lmpath.errors import ConfigError, PlanningError
 
 _UNITS = 1000.0  # integer units per metre (or second)
 _PRIZE_FACTORS = (3.0, 20.0)
+_MAX_ITERATIONS = 5000  # per prize scaling; ~0.3-0.5 s at 100 nodes
 
 
 @dataclass(frozen=True, eq=False)
@@ -62,6 +66,7 @@ def solve_orienteering(
     max_duration: float | None = None,
     time_limit_s: float = 10.0,
     seed: int = 0,
+    max_iterations: int = _MAX_ITERATIONS,
 ) -> OrienteeringResult:
     """Maximise the prize of a closed tour from ``start`` within the budget(s).
 
@@ -74,7 +79,9 @@ def solve_orienteering(
     max_distance, max_duration
         The budgets (at least one); ``max_duration`` needs ``durations``.
     time_limit_s, seed
-        PyVRP's run time and seed.
+        PyVRP's time cap (shared by the prize scalings) and seed.
+    max_iterations
+        PyVRP iterations per prize scaling: the work limit that normally ends each run.
 
     Examples
     --------
@@ -90,6 +97,8 @@ def solve_orienteering(
         raise ConfigError("the orienteering planner needs a distance or a duration budget")
     if max_duration is not None and durations is None:
         raise ConfigError("a duration budget needs a duration matrix")
+    if max_iterations < 1:
+        raise ConfigError(f"max_iterations must be at least 1, got {max_iterations}")
     p = np.asarray(prizes, dtype=float)
     top = float(np.max(np.delete(p, start))) if n > 1 else 0.0
     if n == 1 or top <= 0:
@@ -113,7 +122,14 @@ def solve_orienteering(
     for k, factor in enumerate(_PRIZE_FACTORS):
         share = time_limit_s / len(_PRIZE_FACTORS)
         got = _pyvrp_run(
-            d, dur, p[others], lim_d, lim_t, max_distance is not None, factor, share, seed + k
+            d,
+            dur,
+            p[others],
+            (lim_d, lim_t),
+            max_distance is not None,
+            factor,
+            (max_iterations, share),
+            seed + k,
         )
         if got is None:
             continue
@@ -138,16 +154,20 @@ def _pyvrp_run(
     d: np.ndarray,
     dur: np.ndarray,
     prizes: np.ndarray,
-    lim_d: int,
-    lim_t: int,
+    limits: tuple[int, int],
     by_distance: bool,
     factor: float,
-    seconds: float,
+    stop: tuple[int, float],
     seed: int,
 ) -> np.ndarray | None:
-    """Visited rows of ``d`` (1-based: row 0 is the depot), or None if no feasible tour."""
+    """Visited rows of ``d`` (1-based: row 0 is the depot), or None if no feasible tour.
+
+    ``limits`` is (distance, duration); ``stop`` is (iterations, seconds), whichever comes first.
+    """
     import pyvrp
-    from pyvrp.stop import MaxRuntime
+    from pyvrp.stop import MaxIterations, MaxRuntime, MultipleCriteria
+
+    lim_d, lim_t = limits
 
     scale = factor * (lim_d if by_distance else lim_t) / max(float(prizes.sum()), 1e-300)
     ip = np.rint(prizes * scale).astype(np.int64)
@@ -168,7 +188,8 @@ def _pyvrp_run(
         distance_matrices=[d],  # type: ignore[list-item]
         duration_matrices=[dur],  # type: ignore[list-item]
     )
-    res = pyvrp.solve(data, MaxRuntime(seconds), seed=seed, display=False, collect_stats=False)
+    criteria = MultipleCriteria([MaxIterations(stop[0]), MaxRuntime(stop[1])])
+    res = pyvrp.solve(data, criteria, seed=seed, display=False, collect_stats=False)
     sol = res.best
     if not sol.is_feasible():
         return None

@@ -81,10 +81,11 @@ class TourPlanner:
     def plan(
         self, problem: PlanningProblem, params: PlannerParams, *, progress: ProgressFactory | None
     ) -> Route:
-        """TSP over the selection (fast-tsp), the direction chosen by expected time."""
+        """TSP over the selection (LKH if installed, see :func:`tsp_tour`), flown the faster way."""
         t0 = time.perf_counter()
         keep = self.select(problem, params)
-        order = tsp_tour(problem.dist_m, keep + 1, time_limit_s=min(params.time_limit_s, 10.0)) - 1
+        cap = min(params.time_limit_s, 10.0)
+        order = tsp_tour(problem.dist_m, keep + 1, time_limit_s=cap, seed=params.seed) - 1
         order = best_direction(problem, order)
         return route_from_order(problem, order, self.name, solver_seconds=time.perf_counter() - t0)
 

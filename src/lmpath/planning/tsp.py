@@ -1,16 +1,36 @@
-"""A closed TSP tour through chosen nodes with fast-tsp (integer, symmetric matrix)."""
+"""A closed TSP tour through chosen nodes: LKH-3 (via elkai) when installed, else fast-tsp.
+
+LKH stops after a fixed number of trials from a fixed seed, so the same matrix gives the same
+tour on any machine. fast-tsp seeds its random search from the clock and is cut by the wall
+clock; its tours differ run to run. Either way the tour is rotated to ``start`` and oriented so
+that its first node has the lower id of the two neighbours of ``start``.
+"""
 
 from __future__ import annotations
 
+import importlib.util
+import logging
+from typing import Literal
+
 import numpy as np
 
-from lmpath.errors import PlanningError
+from lmpath.errors import PlanningError, require
 
-_MAX_INT = 65535  # fast-tsp accepts integer distances up to 65535
+_MAX_INT = 65535  # fast-tsp accepts integer distances up to 65535; LKH gets the same integers
+_MAX_TRIALS = 1000  # LKH trials cap (default n): past ~1000 nodes more cost seconds, gain little
+
+TspSolver = Literal["auto", "lkh", "fast-tsp"]
+log = logging.getLogger("lmpath")
 
 
 def tsp_tour(
-    dist: np.ndarray, nodes: np.ndarray, *, time_limit_s: float, start: int = 0
+    dist: np.ndarray,
+    nodes: np.ndarray,
+    *,
+    time_limit_s: float,
+    start: int = 0,
+    solver: TspSolver = "auto",
+    seed: int = 0,
 ) -> np.ndarray:
     """Order of ``nodes`` (excluding ``start``) on a short closed tour start -> ... -> start.
 
@@ -21,29 +41,86 @@ def tsp_tour(
     nodes
         The nodes to visit besides ``start``.
     time_limit_s
-        fast-tsp's budget; it returns early once converged.
+        Safety cap. LKH (``"lkh"``) runs ``min(n, 1000)`` trials from ``seed`` and gives the same
+        tour for the same input unless this cap ends its trials first (then the tour depends on
+        machine speed; the candidate-set preprocessing, seconds at 2000 nodes, comes on top).
+        fast-tsp (``"fast-tsp"``) returns early once converged, else at the cap; its tours
+        differ run to run.
+    solver
+        ``"auto"``: LKH when ``elkai`` is installed (``pip install 'lmpath[lkh]'``), else fast-tsp.
+    seed
+        LKH's seed (mapped to 1 ... 2**31 - 1: LKH's 0 would mean the clock).
 
     Examples
     --------
     >>> d = np.array([[0, 1, 2, 1], [1, 0, 1, 2], [2, 1, 0, 1], [1, 2, 1, 0]], float)
-    >>> tsp_tour(d, np.array([1, 2, 3]), time_limit_s=1).tolist() in ([1, 2, 3], [3, 2, 1])
-    True
+    >>> tsp_tour(d, np.array([1, 2, 3]), time_limit_s=1).tolist()
+    [1, 2, 3]
     """
-    import fast_tsp
-
     nodes = np.asarray(nodes, dtype=np.int64)
     if len(nodes) <= 2:
-        return nodes.copy()
+        return np.sort(nodes)
     sub = np.r_[start, nodes]
     d = dist[np.ix_(sub, sub)]
     if not np.isfinite(d).all():
         raise PlanningError("some chosen waypoints cannot reach each other on a clear path")
     d = (d + d.T) / 2
     scale = _MAX_INT / max(float(d.max()), 1e-9)
-    tour = fast_tsp.find_tour(
-        np.rint(d * scale).astype(int).tolist(), float(time_limit_s), stop_when_converged=True
+    di = np.rint(d * scale).astype(np.int64)
+    np.fill_diagonal(di, 0)
+    if _use_lkh(solver):
+        cyc = _lkh(di, time_limit_s, seed)
+    else:
+        import fast_tsp
+
+        cyc = np.asarray(
+            fast_tsp.find_tour(di.tolist(), float(time_limit_s), stop_when_converged=True),
+            dtype=np.int64,
+        )
+    return sub[_canonical(cyc)]
+
+
+def _use_lkh(solver: TspSolver) -> bool:
+    if solver == "lkh":
+        require("elkai", extra="lkh")
+        return True
+    if solver == "fast-tsp":
+        return False
+    if solver != "auto":
+        raise PlanningError(f"unknown TSP solver {solver!r}: choose auto, lkh or fast-tsp")
+    if importlib.util.find_spec("elkai") is not None:
+        return True
+    log.warning("elkai is not installed: TSP tours (fast-tsp) differ run to run")
+    return False
+
+
+def _lkh(di: np.ndarray, time_limit_s: float, seed: int) -> np.ndarray:
+    """LKH-3 tour (0-based cycle) on an integer symmetric matrix."""
+    from elkai import _elkai
+
+    n = len(di)
+    params = (
+        f"RUNS = 1\nMAX_TRIALS = {min(n, _MAX_TRIALS)}\nSEED = {int(seed) % (2**31 - 1) + 1}\n"
+        f"TIME_LIMIT = {max(float(time_limit_s), 0.01)}\nTRACE_LEVEL = 0\nPROBLEM_FILE = :stdin:\n"
     )
-    cyc = np.asarray(tour, dtype=np.int64)
+    problem = (
+        f"TYPE : TSP\nDIMENSION : {n}\nEDGE_WEIGHT_TYPE : EXPLICIT\n"
+        "EDGE_WEIGHT_FORMAT : FULL_MATRIX\nEDGE_WEIGHT_SECTION\n"
+        + " ".join(map(str, di.ravel().tolist()))
+        + "\nEOF\n"
+    )
+    cyc = np.asarray(_elkai.solve_problem(params, problem), dtype=np.int64) - 1
+    if len(cyc) != n or not np.array_equal(np.sort(cyc), np.arange(n)):
+        raise PlanningError(f"LKH returned an invalid tour over {n} nodes")
+    return cyc
+
+
+def _canonical(cyc: np.ndarray) -> np.ndarray:
+    """The cycle rotated to 0 (dropped), its first node the lower of 0's two neighbours.
+
+    >>> _canonical(np.array([2, 0, 3, 1])).tolist()
+    [2, 1, 3]
+    """
     k = int(np.flatnonzero(cyc == 0)[0])
-    cyc = np.r_[cyc[k:], cyc[:k]]
-    return sub[cyc[1:]]
+    rest = np.r_[cyc[k + 1 :], cyc[:k]]
+    return rest if rest[0] < rest[-1] else rest[::-1].copy()

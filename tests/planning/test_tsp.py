@@ -1,0 +1,68 @@
+from __future__ import annotations
+
+import sys
+
+import numpy as np
+import pytest
+
+from lmpath.errors import MissingDependencyError, PlanningError
+from lmpath.planning.tsp import tsp_tour
+
+pytest.importorskip("elkai", reason="the deterministic TSP needs elkai (pip install 'lmpath[lkh]')")
+
+
+def _points(n: int, seed: int) -> np.ndarray:
+    xy = np.random.default_rng(seed).uniform(0, 1000, (n, 2))
+    return np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+
+
+def _length(d: np.ndarray, order: np.ndarray) -> float:
+    seq = np.r_[0, order, 0]
+    return float(d[seq[:-1], seq[1:]].sum())
+
+
+def test_same_tour_under_two_generous_time_limits() -> None:
+    # 300 nodes: LKH ends on its trials well inside 2 s; fast-tsp's clock-cut search does not.
+    d = _points(301, 0)
+    nodes = np.arange(1, 301)
+    a = tsp_tour(d, nodes, time_limit_s=2.0)
+    b = tsp_tour(d, nodes, time_limit_s=2.0)
+    c = tsp_tour(d, nodes, time_limit_s=6.0)
+    assert a.tolist() == b.tolist() == c.tolist()
+
+
+def test_tour_visits_each_node_once_in_canonical_orientation() -> None:
+    d = _points(60, 1)
+    nodes = np.arange(5, 60, 2)
+    got = tsp_tour(d, nodes, time_limit_s=2.0, start=3)
+    assert sorted(got.tolist()) == nodes.tolist()
+    assert got[0] < got[-1]
+
+
+def test_lkh_is_no_longer_than_fast_tsp() -> None:
+    d = _points(151, 2)
+    nodes = np.arange(1, 151)
+    lkh = _length(d, tsp_tour(d, nodes, time_limit_s=5.0, solver="lkh"))
+    fast = _length(d, tsp_tour(d, nodes, time_limit_s=1.0, solver="fast-tsp"))
+    assert lkh <= fast * (1 + 1e-9)
+
+
+def test_fast_tsp_still_gives_a_tour() -> None:
+    d = _points(40, 3)
+    got = tsp_tour(d, np.arange(1, 40), time_limit_s=0.2, solver="fast-tsp")
+    assert sorted(got.tolist()) == list(range(1, 40))
+
+
+def test_lkh_without_elkai_names_the_install(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(sys.modules, "elkai", None)
+    with pytest.raises(MissingDependencyError, match="lkh"):
+        tsp_tour(_points(10, 4), np.arange(1, 10), time_limit_s=1.0, solver="lkh")
+
+
+def test_unknown_solver_and_unreachable_nodes_fail() -> None:
+    d = _points(10, 5)
+    with pytest.raises(PlanningError, match="unknown TSP solver 'concorde'"):
+        tsp_tour(d, np.arange(1, 10), time_limit_s=1.0, solver="concorde")  # type: ignore[arg-type]
+    d[2, 7] = d[7, 2] = np.inf
+    with pytest.raises(PlanningError, match="cannot reach"):
+        tsp_tour(d, np.arange(1, 10), time_limit_s=1.0)
