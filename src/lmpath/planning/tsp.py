@@ -17,7 +17,8 @@ import numpy as np
 from lmpath.errors import PlanningError, require
 
 _MAX_INT = 65535  # fast-tsp accepts integer distances up to 65535; LKH gets the same integers
-_MAX_TRIALS = 1000  # LKH trials cap (default n): past ~1000 nodes more cost seconds, gain little
+_MAX_TRIALS = 500  # LKH's trials (its default is n): ~5 s at 1000 nodes, ~8 s at 2000
+_ASCENT_PERIOD = 100  # LKH's INITIAL_PERIOD (default n / 2): 1.8 s instead of 4 s at 2000 nodes
 
 TspSolver = Literal["auto", "lkh", "fast-tsp"]
 log = logging.getLogger("lmpath")
@@ -41,9 +42,9 @@ def tsp_tour(
     nodes
         The nodes to visit besides ``start``.
     time_limit_s
-        Safety cap. LKH (``"lkh"``) runs ``min(n, 1000)`` trials from ``seed`` and gives the same
+        Safety cap. LKH (``"lkh"``) runs ``min(n, 500)`` trials from ``seed`` and gives the same
         tour for the same input unless this cap ends its trials first (then the tour depends on
-        machine speed; the candidate-set preprocessing, seconds at 2000 nodes, comes on top).
+        machine speed; the candidate-set preprocessing, ~2 s at 2000 nodes, comes on top).
         fast-tsp (``"fast-tsp"``) returns early once converged, else at the cap; its tours
         differ run to run.
     solver
@@ -100,7 +101,8 @@ def _lkh(di: np.ndarray, time_limit_s: float, seed: int) -> np.ndarray:
 
     n = len(di)
     params = (
-        f"RUNS = 1\nMAX_TRIALS = {min(n, _MAX_TRIALS)}\nSEED = {int(seed) % (2**31 - 1) + 1}\n"
+        f"RUNS = 1\nMAX_TRIALS = {min(n, _MAX_TRIALS)}\nINITIAL_PERIOD = {_ASCENT_PERIOD}\n"
+        f"SEED = {int(seed) % (2**31 - 1) + 1}\n"
         f"TIME_LIMIT = {max(float(time_limit_s), 0.01)}\nTRACE_LEVEL = 0\nPROBLEM_FILE = :stdin:\n"
     )
     problem = (
