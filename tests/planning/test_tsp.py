@@ -1,5 +1,7 @@
 from __future__ import annotations
 
+import importlib.util
+import logging
 import sys
 
 import numpy as np
@@ -8,7 +10,10 @@ import pytest
 from lmpath.errors import MissingDependencyError, PlanningError
 from lmpath.planning.tsp import tsp_tour
 
-pytest.importorskip("elkai", reason="the deterministic TSP needs elkai (pip install 'lmpath[lkh]')")
+needs_elkai = pytest.mark.skipif(
+    importlib.util.find_spec("elkai") is None,
+    reason="the deterministic TSP needs elkai (pip install 'lmpath[lkh]')",
+)
 
 
 def _points(n: int, seed: int) -> np.ndarray:
@@ -21,6 +26,7 @@ def _length(d: np.ndarray, order: np.ndarray) -> float:
     return float(d[seq[:-1], seq[1:]].sum())
 
 
+@needs_elkai
 def test_same_tour_under_two_generous_time_limits() -> None:
     # 300 nodes: LKH ends on its trials well inside 2 s; fast-tsp's clock-cut search does not.
     d = _points(301, 0)
@@ -31,6 +37,7 @@ def test_same_tour_under_two_generous_time_limits() -> None:
     assert a.tolist() == b.tolist() == c.tolist()
 
 
+@needs_elkai
 def test_tour_visits_each_node_once_in_canonical_orientation() -> None:
     d = _points(60, 1)
     nodes = np.arange(5, 60, 2)
@@ -39,6 +46,7 @@ def test_tour_visits_each_node_once_in_canonical_orientation() -> None:
     assert got[0] < got[-1]
 
 
+@needs_elkai
 def test_lkh_is_no_longer_than_fast_tsp() -> None:
     d = _points(151, 2)
     nodes = np.arange(1, 151)
@@ -66,3 +74,13 @@ def test_unknown_solver_and_unreachable_nodes_fail() -> None:
     d[2, 7] = d[7, 2] = np.inf
     with pytest.raises(PlanningError, match="cannot reach"):
         tsp_tour(d, np.arange(1, 10), time_limit_s=1.0)
+
+
+def test_auto_falls_back_to_fast_tsp_with_a_warning(
+    monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
+) -> None:
+    monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None)
+    with caplog.at_level(logging.WARNING, logger="lmpath"):
+        got = tsp_tour(_points(30, 6), np.arange(1, 30), time_limit_s=0.2)
+    assert sorted(got.tolist()) == list(range(1, 30))
+    assert "differ run to run" in caplog.text
