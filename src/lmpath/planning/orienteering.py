@@ -24,7 +24,7 @@ from lmpath.errors import ConfigError, PlanningError
 
 _UNITS = 1000.0  # integer units per metre (or second)
 _PRIZE_FACTORS = (3.0, 20.0)
-_MAX_ITERATIONS = 5000  # per prize scaling; ~0.3-0.5 s at 100 nodes
+_MAX_ITERATIONS = 5000  # per prize scaling: ~1.5 s at 100 nodes, 2-4 s at 200-1000 (2 cores)
 
 
 @dataclass(frozen=True, eq=False)
