@@ -155,6 +155,8 @@ def _params(s: Scenario, args: argparse.Namespace) -> Params:
     p = p.replace("survey", **s.survey) if s.survey else p
     if args.altitude is not None and s.name.startswith("town"):
         p = p.replace("survey", altitude_m=args.altitude)
+    if args.cell_weighting is not None:
+        p = p.replace("survey", cell_weighting=args.cell_weighting)
     return p
 
 
@@ -225,6 +227,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument(
         "--altitude", type=float, default=None, help="town flight altitude (m; default: lmpath's)"
+    )
+    ap.add_argument(
+        "--cell-weighting",
+        choices=["paper", "mass"],
+        default=None,
+        help="waypoint probabilities: the paper's mean cell density or the cell mass (default: lmpath's)",
     )
     ap.add_argument("--mode", choices=["waypoint", "sweep"], default="waypoint")
     ap.add_argument("--yaw", default="fixed,heading", help="camera yaw models: fixed, heading")

@@ -76,11 +76,15 @@ def test_unknown_solver_and_unreachable_nodes_fail() -> None:
         tsp_tour(d, np.arange(1, 10), time_limit_s=1.0)
 
 
-def test_auto_falls_back_to_fast_tsp_with_a_warning(
+def test_auto_falls_back_to_fast_tsp_and_says_so_once(
     monkeypatch: pytest.MonkeyPatch, caplog: pytest.LogCaptureFixture
 ) -> None:
+    from lmpath.planning import tsp
+
     monkeypatch.setattr(importlib.util, "find_spec", lambda name, *a: None)
-    with caplog.at_level(logging.WARNING, logger="lmpath"):
+    monkeypatch.setattr(tsp, "_told", [])
+    with caplog.at_level(logging.INFO, logger="lmpath"):
         got = tsp_tour(_points(30, 6), np.arange(1, 30), time_limit_s=0.2)
+        tsp_tour(_points(30, 6), np.arange(1, 30), time_limit_s=0.2)
     assert sorted(got.tolist()) == list(range(1, 30))
-    assert "differ run to run" in caplog.text
+    assert caplog.text.count("differ run to run") == 1

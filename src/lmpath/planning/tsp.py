@@ -22,6 +22,7 @@ _ASCENT_PERIOD = 100  # LKH's INITIAL_PERIOD (default n / 2): 1.8 s instead of 4
 
 TspSolver = Literal["auto", "lkh", "fast-tsp"]
 log = logging.getLogger("lmpath")
+_told: list[bool] = []  # the fast-tsp fallback is logged once per process, not at every tour
 
 
 def tsp_tour(
@@ -91,7 +92,9 @@ def _use_lkh(solver: TspSolver) -> bool:
         raise PlanningError(f"unknown TSP solver {solver!r}: choose auto, lkh or fast-tsp")
     if importlib.util.find_spec("elkai") is not None:
         return True
-    log.warning("elkai is not installed: TSP tours (fast-tsp) differ run to run")
+    if not _told:
+        _told.append(True)
+        log.info("elkai is not installed: TSP tours come from fast-tsp and differ run to run")
     return False
 
 
