@@ -110,8 +110,9 @@ def flight_model(
 def spread_note(effective: float, m: int) -> str:
     """One sentence on how concentrated the prior is at the lattice's scale (1 / sum p_i^2 of m).
 
-    Above half the cells the prior is called broad: bench/RESULTS.md shows min-time within about
-    +-20 % of a coverage tour there, whatever the quality of the segmentation.
+    Above half the cells the prior is called broad (a judgement): on the demo towns at 40 m, with
+    60-76 effective cells of 96-98, min-time's mean time-to-find was 0.76-1.09 of coverage-tsp's
+    whatever the quality of the segmentation (bench/RESULTS.md).
 
     Examples
     --------
