@@ -165,9 +165,17 @@ class PlannerParams:
     dwell_s: float = 0.0
     turn_penalty_s: float = 0.0
     safety_margin_m: float = 5.0
+    # TSP tours of coverage-tsp/threshold: "auto" (LKH when the `lkh` extra is installed, else
+    # fast-tsp), "lkh" (reproducible; non-commercial licence) or "fast-tsp" (differs run to run)
+    tsp_solver: str = "auto"
 
     def __post_init__(self) -> None:
         _check(self.time_limit_s > 0, "planner", "time_limit_s must be positive")
+        _check(
+            self.tsp_solver in ("auto", "lkh", "fast-tsp"),
+            "planner",
+            f"tsp_solver must be auto, lkh or fast-tsp, got {self.tsp_solver!r}",
+        )
         _check(self.dwell_s >= 0, "planner", "dwell_s must be >= 0")
         _check(self.restarts >= 1, "planner", f"restarts must be >= 1, got {self.restarts}")
         _check(self.turn_penalty_s >= 0, "planner", "turn_penalty_s must be >= 0")

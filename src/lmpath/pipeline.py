@@ -343,6 +343,7 @@ def summary(outcome: PlanOutcome) -> dict[str, Any]:
         "gap": num(r.gap),
         "solver_seconds": num(r.solver_seconds),
         "seed": p.planner.seed,
+        "tsp_solver": p.planner.tsp_solver,
         "time_limit_s": p.planner.time_limit_s,
         "camera": {
             "name": p.survey.camera,

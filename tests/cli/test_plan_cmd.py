@@ -35,6 +35,16 @@ def test_plan_with_prior(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
     assert "expected time to find" in out
 
 
+def test_plan_with_a_chosen_tsp_solver(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    plan, heat = write_field(tmp_path)
+    args = ["plan", str(plan), "--target", "car", "--prior", str(heat), "--altitude", "30"]
+    args += ["--planner", "coverage-tsp", "--tsp-solver", "fast-tsp", "--out", str(tmp_path / "o")]
+    run_ok(args, capsys)
+    s = json.loads((tmp_path / "o" / "summary.json").read_text())
+    assert s["planner"] == "coverage-tsp" and s["n_waypoints_visited"] == s["n_waypoints"]
+    assert s["tsp_solver"] == "fast-tsp"
+
+
 @pytest.mark.parametrize(
     ("content", "needle"),
     [
@@ -80,6 +90,7 @@ def test_bad_option_values(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
         (["--altitude", "-5"], "altitude"),
         (["--camera", "potato"], "camera"),
         (["--launch", "x"], "LAT,LON"),
+        (["--tsp-solver", "concorde"], "tsp-solver"),
     ):
         code, _, err = run_cli(base + extra, capsys)
         assert code == 2 and needle in err and len(err.strip().splitlines()) == 1, err

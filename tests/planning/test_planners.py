@@ -186,3 +186,30 @@ def test_same_problem_same_route_under_generous_time_limits(name: str) -> None:
     assert len(routes[0].order) > 20
     assert routes[0].order.tolist() == routes[1].order.tolist() == routes[2].order.tolist()
     assert routes[0].expected_time_s == routes[2].expected_time_s
+
+
+@pytest.mark.parametrize("solver", ["lkh", "fast-tsp"])
+def test_tsp_solver_setting_is_honoured(solver: str, monkeypatch: pytest.MonkeyPatch) -> None:
+    if solver == "lkh":
+        pytest.importorskip("elkai", reason="the lkh solver needs elkai")
+    import importlib
+
+    mod = importlib.import_module("lmpath.planning.planners")  # the package re-exports a registry
+
+    seen: list[str] = []
+    real = mod.tsp_tour
+
+    def spy(*args: object, **kw: object) -> np.ndarray:
+        seen.append(str(kw["solver"]))
+        return real(*args, **kw)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(mod, "tsp_tour", spy)
+    problem, _, _ = _determinism_case("coverage-tsp")
+    route = plan_route(problem, PlannerParams(name="coverage-tsp", tsp_solver=solver))
+    check_route(route, problem)
+    assert seen == [solver] and sorted(route.order.tolist()) == list(range(problem.m))
+
+
+def test_tsp_solver_must_be_known() -> None:
+    with pytest.raises(ConfigError, match="tsp_solver must be auto, lkh or fast-tsp"):
+        PlannerParams(tsp_solver="concorde")

@@ -65,6 +65,13 @@ def planner_options(f: F) -> F:
         click.option(
             "--dwell-s", type=float, default=None, help="Hover time at each search waypoint (s)."
         ),
+        click.option(
+            "--tsp-solver",
+            type=click.Choice(["auto", "lkh", "fast-tsp"]),
+            default=None,
+            help="coverage-tsp/threshold tours: lkh (reproducible, non-commercial licence), "
+            "fast-tsp, or auto (lkh when installed).",
+        ),
     ]
     for opt in reversed(opts):
         f = opt(f)
@@ -88,6 +95,7 @@ def apply_planner_options(params: Params, values: dict[str, Any]) -> Params:
         "budget_m",
         "budget_s",
         "dwell_s",
+        "tsp_solver",
     )
     changes = {("name" if k == "planner" else k): values.get(k) for k in keys}
     return params.replace("planner", **changes)

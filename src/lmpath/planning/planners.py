@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import time
-from typing import Protocol
+from typing import Protocol, cast
 
 import numpy as np
 
@@ -14,7 +14,7 @@ from lmpath.planning.orienteering import solve_orienteering
 from lmpath.planning.problem import PlanningProblem
 from lmpath.planning.route import best_direction, route_from_order
 from lmpath.planning.solve import exact_module, solve_min_latency
-from lmpath.planning.tsp import tsp_tour
+from lmpath.planning.tsp import TspSolver, tsp_tour
 from lmpath.progress import ProgressFactory, get_progress
 from lmpath.registry import Registry
 from lmpath.types import Route
@@ -85,7 +85,11 @@ class TourPlanner:
         t0 = time.perf_counter()
         keep = self.select(problem, params)
         cap = min(params.time_limit_s, 10.0)
-        order = tsp_tour(problem.dist_m, keep + 1, time_limit_s=cap, seed=params.seed) - 1
+        solver = cast(TspSolver, params.tsp_solver)
+        order = tsp_tour(
+            problem.dist_m, keep + 1, time_limit_s=cap, seed=params.seed, solver=solver
+        )
+        order = order - 1
         order = best_direction(problem, order)
         return route_from_order(problem, order, self.name, solver_seconds=time.perf_counter() - t0)
 
