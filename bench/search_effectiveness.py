@@ -155,6 +155,8 @@ def _params(s: Scenario, args: argparse.Namespace) -> Params:
     p = p.replace("survey", **s.survey) if s.survey else p
     if args.altitude is not None and s.name.startswith("town"):
         p = p.replace("survey", altitude_m=args.altitude)
+    if args.uniform_share:
+        p = p.replace("prior", uniform_share=args.uniform_share)
     if args.cell_weighting is not None:
         p = p.replace("survey", cell_weighting=args.cell_weighting)
     return p
@@ -233,6 +235,12 @@ def main(argv: list[str] | None = None) -> int:
         choices=["paper", "mass"],
         default=None,
         help="waypoint probabilities: the paper's mean cell density or the cell mass (default: lmpath's)",
+    )
+    ap.add_argument(
+        "--uniform-share",
+        type=float,
+        default=0.0,
+        help="share of the prior spread uniformly over the area ([prior] uniform_share)",
     )
     ap.add_argument("--mode", choices=["waypoint", "sweep"], default="waypoint")
     ap.add_argument("--yaw", default="fixed,heading", help="camera yaw models: fixed, heading")

@@ -34,6 +34,7 @@ def test_full_toml_roundtrip(tmp_path: Path) -> None:
         ("[planner]\nnam = 'x'\n", "unknown key"),
         ("[survey]\naltitude_m = -1\n", "altitude_m"),
         ("[prior]\noverlap = 1.0\n", "overlap"),
+        ("[prior]\nuniform_share = 1.0\n", "uniform_share"),
         ("[planner\n", "not valid TOML"),
     ],
 )

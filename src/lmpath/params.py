@@ -139,9 +139,17 @@ class PriorParams:
     workers: int = 1
     batch_size: int = 4  # windows per model forward pass (learned segmenters)
     device: str | None = None  # "cuda", "cpu", ...; None: CUDA when present
+    # share of the probability spread uniformly over the searchable area, for a prior that is not
+    # fully trusted (SAR's "rest of area"); 0 uses the prior as it is
+    uniform_share: float = 0.0
 
     def __post_init__(self) -> None:
         _check(self.window_m > 0, "prior", "window_m must be positive")
+        _check(
+            0 <= self.uniform_share < 1,
+            "prior",
+            f"uniform_share must be in [0, 1), got {self.uniform_share}",
+        )
         for name in ("score_threshold", "mask_threshold"):
             v = getattr(self, name)
             _check(0 <= v <= 1, "prior", f"{name} must be in [0, 1], got {v}")

@@ -254,6 +254,14 @@ def run_plan(
     else:
         assert imagery is not None
         extra = _image_prior(imagery, target, area, params, services, timer)
+    if params.prior.uniform_share > 0:
+        from lmpath.prior.fusion import mix_uniform
+
+        data = mix_uniform(
+            np.asarray(extra["heatmap"].data), extra["mask"], params.prior.uniform_share
+        )
+        extra["heatmap"] = extra["heatmap"].with_data(data)
+        extra["prior_info"] = {**extra["prior_info"], "uniform_share": params.prior.uniform_share}
     with timer.stage("waypoints"):
         fp = footprint(
             get_camera(params.survey.camera),

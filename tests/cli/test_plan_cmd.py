@@ -35,6 +35,23 @@ def test_plan_with_prior(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> 
     assert "expected time to find" in out
 
 
+def test_plan_with_a_hedged_prior(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    plan, heat = write_field(tmp_path)
+    base = ["plan", str(plan), "--target", "car", "--prior", str(heat), "--altitude", "30"]
+    sharp = run_ok([*base, "--planner", "greedy", "--out", str(tmp_path / "a")], capsys)
+    run_ok(
+        [*base, "--planner", "greedy", "--uniform-share", "0.5", "--out", str(tmp_path / "b")],
+        capsys,
+    )
+    a, b = (json.loads((tmp_path / d / "summary.json").read_text()) for d in "ab")
+    assert "expected time to find" in sharp
+    assert b["prior"]["uniform_share"] == 0.5 and "uniform_share" not in a["prior"]
+    # spreading half the mass evenly makes the waypoint probabilities flatter
+    assert b["prior_effective_cells"] > a["prior_effective_cells"]
+    code, _, err = run_cli([*base, "--uniform-share", "1.5", "--out", str(tmp_path / "c")], capsys)
+    assert code == 2 and "uniform_share" in err
+
+
 def test_plan_with_a_chosen_tsp_solver(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     plan, heat = write_field(tmp_path)
     args = ["plan", str(plan), "--target", "car", "--prior", str(heat), "--altitude", "30"]

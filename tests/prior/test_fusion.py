@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from lmpath.errors import ConfigError, SegmentationError
-from lmpath.prior.fusion import Fusion, MaskAccumulator, fuse, normalise
+from lmpath.prior.fusion import Fusion, MaskAccumulator, fuse, mix_uniform, normalise
 from lmpath.prior.windows import window_grid
 
 
@@ -70,3 +70,16 @@ def test_normalise_empty_falls_back_to_uniform_and_empty_mask_is_an_error() -> N
     assert np.allclose(h[mask], 0.25) and h[~mask].sum() == 0
     with pytest.raises(SegmentationError, match="no pixel"):
         normalise(np.ones((3, 3), np.float32), np.zeros((3, 3), bool))
+
+
+def test_mix_uniform_hedges_the_prior_and_keeps_its_total() -> None:
+    rng = np.random.default_rng(3)
+    mask = rng.random((20, 30)) > 0.2
+    heat, _ = normalise(rng.random((20, 30)).astype(np.float32) ** 8, mask)
+    mixed = mix_uniform(heat, mask, 0.25)
+    assert float(mixed.sum(dtype=np.float64)) == pytest.approx(1.0, abs=1e-5)
+    assert (mixed[~mask] == 0).all() and mixed[mask].min() >= 0.25 / mask.sum() - 1e-9
+    np.testing.assert_allclose(mixed[mask], 0.75 * heat[mask] + 0.25 / mask.sum(), rtol=1e-5)
+    assert mix_uniform(heat, mask, 0.0) is heat
+    with pytest.raises(ConfigError, match="uniform share"):
+        mix_uniform(heat, mask, 1.0)

@@ -93,6 +93,13 @@ def _user_cache(kind: str) -> Path:
     help="Label fusion: sum (paper), max, or weighted by the label weights.",
 )
 @click.option(
+    "--uniform-share",
+    type=float,
+    default=None,
+    help="Share of the probability spread evenly over the area, for a prior you do not fully "
+    "trust (default 0).",
+)
+@click.option(
     "--gsd", "gsd_m", type=float, default=None, help="Web tiles: ground resolution (m/px)."
 )
 @click.option("--zoom", type=int, default=None, help="Web tiles: zoom level (instead of --gsd).")
@@ -127,6 +134,7 @@ def plan_cmd(
     trigger: str | None,
     segmenter_model: str | None,
     fusion: str | None,
+    uniform_share: float | None,
     gsd_m: float | None,
     zoom: int | None,
     tile_cache: Path | None,
@@ -153,7 +161,13 @@ def plan_cmd(
 
         # LLM answers are cached so that re-planning is offline and reproducible.
         params = params.replace("labels", cache_dir=str(default_cache_dir()))
-    params = params.replace("prior", segmenter=segmenter, model=segmenter_model, fusion=fusion)
+    params = params.replace(
+        "prior",
+        segmenter=segmenter,
+        model=segmenter_model,
+        fusion=fusion,
+        uniform_share=uniform_share,
+    )
     if zoom is not None:
         params = params.replace("imagery", zoom=zoom)
     params = params.replace(

@@ -106,3 +106,23 @@ def normalise(score: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray, bool]:
         return np.where(mask, np.float32(1.0 / n), np.float32(0.0)).astype(np.float32), True
     score *= np.float32(1.0 / total)
     return score, False
+
+
+def mix_uniform(heat: np.ndarray, mask: np.ndarray, share: float) -> np.ndarray:
+    """``(1 - share) * heat + share * uniform`` over ``mask``: a prior hedged against its errors.
+
+    ``heat`` sums to 1 over ``mask``; so does the result, and no searchable pixel is left at 0.
+
+    Examples
+    --------
+    >>> h = np.array([[1.0, 0.0, 0.0, 0.0]], np.float32)
+    >>> mix_uniform(h, np.array([[True, True, True, False]]), 0.3).astype(float).round(3).tolist()
+    [[0.8, 0.1, 0.1, 0.0]]
+    """
+    if not 0 <= share < 1:
+        raise ConfigError(f"uniform share must be in [0, 1), got {share}")
+    n = int(mask.sum())
+    if share == 0 or n == 0:
+        return heat
+    out = np.where(mask, (1 - share) * heat + np.float32(share / n), np.float32(0.0))
+    return out.astype(np.float32)
