@@ -158,6 +158,10 @@ class PriorParams:
         _check(self.workers >= 1, "prior", "workers must be >= 1")
 
 
+#: The TSP solvers of ``[planner] tsp_solver`` (see :func:`lmpath.planning.tsp.tsp_tour`).
+TSP_SOLVERS = ("auto", "lkh", "fast-tsp")
+
+
 @dataclass(frozen=True)
 class PlannerParams:
     """Which planner, and the travel model every planner shares."""
@@ -180,7 +184,7 @@ class PlannerParams:
     def __post_init__(self) -> None:
         _check(self.time_limit_s > 0, "planner", "time_limit_s must be positive")
         _check(
-            self.tsp_solver in ("auto", "lkh", "fast-tsp"),
+            self.tsp_solver in TSP_SOLVERS,
             "planner",
             f"tsp_solver must be auto, lkh or fast-tsp, got {self.tsp_solver!r}",
         )

@@ -10,7 +10,7 @@ from typing import Any, TypeVar
 import click
 
 from lmpath.errors import ConfigError
-from lmpath.params import Params
+from lmpath.params import TSP_SOLVERS, Params
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -67,7 +67,7 @@ def planner_options(f: F) -> F:
         ),
         click.option(
             "--tsp-solver",
-            type=click.Choice(["auto", "lkh", "fast-tsp"]),
+            type=click.Choice(TSP_SOLVERS),
             default=None,
             help="coverage-tsp/threshold tours: lkh (reproducible, non-commercial licence), "
             "fast-tsp, or auto (lkh when installed).",
