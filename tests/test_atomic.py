@@ -2,11 +2,21 @@ from __future__ import annotations
 
 import os
 import stat
+import threading
 from pathlib import Path
 
 import pytest
 
-from lmpath.atomic import atomic_path, write_json, write_text
+from lmpath.atomic import (
+    MANIFEST,
+    atomic_path,
+    check_output_dir,
+    check_output_file,
+    output_set,
+    write_json,
+    write_text,
+)
+from lmpath.errors import OutputError
 
 
 def test_write_is_atomic_and_keeps_old_on_error(tmp_path: Path) -> None:
@@ -30,3 +40,98 @@ def test_nan_is_refused(tmp_path: Path) -> None:
     with pytest.raises(ValueError):
         write_json(tmp_path / "n.json", {"a": float("nan")})
     assert not (tmp_path / "n.json").exists()
+
+
+# --- output locations and output sets (issue 17 items 1 and 3) ---------------------------------
+
+needs_proc = pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs Linux /proc")
+
+
+@needs_proc
+def test_an_unwritable_output_folder_is_refused(tmp_path: Path) -> None:
+    with pytest.raises(OutputError, match="cannot write in /proc"):
+        check_output_dir("/proc/x")
+    with pytest.raises(OutputError, match="cannot write in /proc"):
+        check_output_file("/proc/x/y.tif")
+
+
+def test_an_output_under_a_file_is_refused(tmp_path: Path) -> None:
+    f = write_text(tmp_path / "afile", "")
+    with pytest.raises(OutputError, match="is a file, not a folder"):
+        check_output_dir(f / "sub")
+    with pytest.raises(OutputError, match="must be a folder"):
+        check_output_dir(f)
+    with pytest.raises(OutputError, match="must be a file"):
+        check_output_file(tmp_path)
+    # a writable location passes and nothing is left behind
+    assert check_output_dir(tmp_path / "a" / "b") == tmp_path / "a" / "b"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["afile"]
+
+
+def _write_set(folder: Path, run: str, names: tuple[str, ...]) -> None:
+    for name in names:
+        (folder / name).write_text(run)
+
+
+def test_a_rerun_replaces_the_whole_set_and_keeps_other_files(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    with output_set(out) as d:
+        _write_set(d, "one", ("mission.plan", "summary.json", "report.html"))
+    (out / "notes.txt").write_text("mine")
+    with output_set(out) as d:
+        _write_set(d, "two", ("mission.plan", "summary.json"))
+    # the old report.html belonged to the old set: it goes with it; the user's file stays
+    assert sorted(p.name for p in out.iterdir()) == [
+        MANIFEST,
+        "mission.plan",
+        "notes.txt",
+        "summary.json",
+    ]
+    assert {(out / n).read_text() for n in ("mission.plan", "summary.json")} == {"two"}
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]  # no staging or old folder left
+
+
+def test_an_interrupted_set_leaves_the_old_one(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    with output_set(out) as d:
+        _write_set(d, "one", ("mission.plan", "summary.json"))
+    with pytest.raises(KeyboardInterrupt), output_set(out) as d:
+        (d / "mission.plan").write_text("two")
+        raise KeyboardInterrupt
+    assert {(out / n).read_text() for n in ("mission.plan", "summary.json")} == {"one"}
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+def test_concurrent_sets_never_mix(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    names = (*(f"f{i}.json" for i in range(6)), "summary.json")
+    barrier = threading.Barrier(4)
+
+    def run(tag: str) -> None:
+        with output_set(out) as d:
+            barrier.wait()
+            _write_set(d, tag, names)
+
+    for _ in range(5):
+        threads = [threading.Thread(target=run, args=(f"run{k}",)) for k in range(4)]
+        for t in threads:
+            t.start()
+        for t in threads:
+            t.join()
+        assert len({(out / n).read_text() for n in names}) == 1
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+def test_a_set_into_the_working_folder_is_replaced_in_place(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    with output_set(Path(".")) as d:
+        _write_set(d, "one", ("summary.json", "report.html"))
+    with output_set(Path(".")) as d:
+        _write_set(d, "two", ("summary.json",))
+    assert Path.cwd() == tmp_path and sorted(p.name for p in tmp_path.iterdir()) == [
+        MANIFEST,
+        "summary.json",
+    ]
+    assert (tmp_path / "summary.json").read_text() == "two"

@@ -1,14 +1,20 @@
-"""Atomic file output: write to a temporary file beside the target, then rename over it."""
+"""Atomic output: a file is written beside its target and renamed over it; a set of outputs is
+staged in a folder beside ``--out`` and swapped in (:func:`output_set`). Output locations are
+checked before any work (:func:`check_output_dir`, :func:`check_output_file`).
+"""
 
 from __future__ import annotations
 
 import contextlib
 import json
 import os
+import shutil
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
+
+from lmpath.errors import OutputError
 
 
 @contextlib.contextmanager
@@ -54,3 +60,158 @@ def write_bytes(target: str | Path, data: bytes) -> Path:
 def write_json(target: str | Path, obj: Any, *, indent: int = 2) -> Path:
     """Write ``obj`` as JSON to ``target`` atomically (NaN is refused: it is not JSON)."""
     return write_text(target, json.dumps(obj, indent=indent, allow_nan=False) + "\n")
+
+
+# --- output locations, checked before any work -------------------------------------------------
+
+
+def _nearest_existing(path: Path, option: str, target: Path) -> Path:
+    """The first existing folder at or above ``path``; a file on the way is an error."""
+    for p in (path, *path.parents):
+        if p.exists():
+            if not p.is_dir():
+                raise OutputError(f"{option}: {p} is a file, not a folder", path=target)
+            return p
+    return Path(path.anchor)  # pragma: no cover - the root always exists
+
+
+def _probe(folder: Path, option: str, target: Path) -> None:
+    """Create and remove a folder in ``folder``: the only honest test of write access (root
+    passes ``os.access`` on read-only mounts and pseudo file systems)."""
+    try:
+        probe = tempfile.mkdtemp(prefix=".lmpath-probe-", dir=folder)
+        os.rmdir(probe)
+    except OSError as exc:
+        raise OutputError(
+            f"{option}: cannot write in {folder}: {exc.strerror or exc}", path=target
+        ) from None
+
+
+def check_output_dir(target: str | Path, *, option: str = "--out") -> Path:
+    """Raise :class:`~lmpath.errors.OutputError` unless ``target`` is, or can be made, a
+    writable folder (nothing is left behind).
+
+    >>> import tempfile
+    >>> check_output_dir(Path(tempfile.gettempdir()) / "lmpath-doc" / "out").name
+    'out'
+    """
+    target = Path(target)
+    if target.exists() and not target.is_dir():
+        raise OutputError(f"{option} must be a folder, but it is a file", path=target)
+    # the set is staged beside the target, so its parent folder must take new entries
+    _probe(_nearest_existing(target.absolute().parent, option, target), option, target)
+    if target.is_dir():
+        _probe(target, option, target)
+    return target
+
+
+def check_output_file(target: str | Path, *, option: str = "--out") -> Path:
+    """Raise :class:`~lmpath.errors.OutputError` unless ``target`` can be written as a file."""
+    target = Path(target)
+    if target.is_dir():
+        raise OutputError(f"{option} must be a file, but it is a folder", path=target)
+    _probe(_nearest_existing(target.absolute().parent, option, target), option, target)
+    return target
+
+
+# --- a set of outputs that appears all at once -------------------------------------------------
+
+#: The file naming the entries of an output set, so that a rerun removes the old set's files.
+MANIFEST = ".lmpath-outputs"
+#: Output names of sets written before the manifest existed (dropped on a rerun as well).
+LEGACY_OUTPUTS = frozenset(
+    {
+        "mission.plan",
+        "heatmap.tif",
+        "waypoints.geojson",
+        "route.geojson",
+        "overview.png",
+        "summary.json",
+        "report.html",
+        "simulation.json",
+    }
+)
+
+
+@contextlib.contextmanager
+def output_set(target: str | Path) -> Iterator[Path]:
+    """Yield an empty staging folder beside ``target``; on success it becomes ``target``.
+
+    The old set in ``target`` (the entries its manifest names) is replaced as a whole, so a
+    reader never sees one run's files beside another's; other entries (the user's own files, the
+    demo's scene) are kept. Concurrent swaps into one parent folder are serialised by a lock.
+    On an exception the staging folder is removed and ``target`` is left as it was.
+    """
+    target = Path(target)
+    parent = target.absolute().parent
+    parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".partial", dir=parent))
+    os.chmod(staging, 0o777 & ~_umask())
+    try:
+        yield staging
+        names = sorted(p.name for p in staging.iterdir())
+        (staging / MANIFEST).write_text("".join(f"{n}\n" for n in names), encoding="utf-8")
+        with _locked(parent):
+            _swap_in(staging, target.absolute(), set(names))
+    finally:
+        if staging.exists():
+            shutil.rmtree(staging, ignore_errors=True)
+
+
+def _old_set(folder: Path) -> set[str]:
+    try:
+        text = (folder / MANIFEST).read_text(encoding="utf-8")
+    except OSError:
+        text = ""
+    return {line for line in text.splitlines() if line} | set(LEGACY_OUTPUTS) | {MANIFEST}
+
+
+def _swap_in(staging: Path, target: Path, names: set[str]) -> None:
+    if not target.exists():
+        os.rename(staging, target)
+        return
+    old = _old_set(target)
+    if Path.cwd().resolve().is_relative_to(target.resolve()):
+        # renaming the working folder away would strand the shell in a deleted folder:
+        # replace entry by entry instead (still under the lock, old set removed first)
+        for name in old - names:
+            _remove(target / name)
+        for name in sorted(names, key=lambda n: n == "summary.json"):  # the record last
+            os.replace(staging / name, target / name)
+        os.replace(staging / MANIFEST, target / MANIFEST)
+        return
+    aside = Path(tempfile.mkdtemp(prefix=f".{target.name}.", suffix=".old", dir=target.parent))
+    os.rmdir(aside)
+    os.rename(target, aside)
+    try:
+        os.rename(staging, target)
+    except BaseException:
+        os.rename(aside, target)
+        raise
+    for entry in aside.iterdir():  # carry the entries that are not part of the old set
+        if entry.name not in old and entry.name not in names:
+            os.rename(entry, target / entry.name)
+    shutil.rmtree(aside, ignore_errors=True)
+
+
+def _remove(path: Path) -> None:
+    if path.is_dir() and not path.is_symlink():
+        shutil.rmtree(path)
+    else:
+        path.unlink(missing_ok=True)
+
+
+@contextlib.contextmanager
+def _locked(folder: Path) -> Iterator[None]:
+    """An exclusive ``flock`` on ``folder`` (POSIX; elsewhere no lock)."""
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - Windows
+        yield
+        return
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        fcntl.flock(fd, fcntl.LOCK_EX)
+        yield
+    finally:
+        os.close(fd)

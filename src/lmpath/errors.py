@@ -35,6 +35,12 @@ class ConfigError(LmpathError):
     stage = "config"
 
 
+class OutputError(LmpathError):
+    """An output location that cannot be written (checked before any work is done)."""
+
+    stage = "outputs"
+
+
 class PlanFileError(LmpathError):
     """A QGroundControl ``.plan`` file that cannot be read or does not describe a searchable area."""
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -382,39 +382,75 @@ def _flight_time(route: Route, outcome: PlanOutcome) -> float:
 
 
 def write_outputs(
-    outcome: PlanOutcome, out_dir: str | Path, *, input_plan: str | Path | None = None
+    outcome: PlanOutcome,
+    out_dir: str | Path,
+    *,
+    input_plan: str | Path | None = None,
+    extra: Callable[[Path], dict[str, Path]] | None = None,
 ) -> dict[str, Path]:
-    """Write the mission and its layers into ``out_dir``; returns name -> path."""
+    """Write the mission and its layers into ``out_dir`` as one set; returns name -> path.
+
+    The set is staged beside ``out_dir`` and swapped in whole (:func:`lmpath.atomic.output_set`):
+    an interrupted run leaves the old set, a rerun never mixes old and new files. ``extra(folder)``
+    writes more outputs (the demo's report) into the staging folder before the swap.
+    """
+    from lmpath.atomic import output_set
     from lmpath.outputs import route_geojson, waypoints_geojson, write_geojson
     from lmpath.report import write_overview
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    final = Path(out_dir)
+    check_outputs(final, input_plan=input_plan)
     t0 = time.perf_counter()
     frame = outcome.area.frame
-    paths = {
-        "mission": write_plan(out / "mission.plan", outcome.mission, input_path=input_plan),
-        "heatmap": write_geotiff(out / "heatmap.tif", outcome.heatmap),
-        "waypoints": write_geojson(
-            out / "waypoints.geojson", waypoints_geojson(outcome.waypoints, frame, outcome.route)
-        ),
-        "route": write_geojson(out / "route.geojson", route_geojson(outcome.route, frame)),
-        "overview": write_overview(
-            out / "overview.png",
-            area=outcome.area,
-            heatmap=outcome.heatmap,
-            image=outcome.image,
-            waypoints=outcome.waypoints,
-            route=outcome.route,
-            title=f"lmpath: {outcome.target!r}, planner {outcome.route.planner}",
-        ),
-    }
-    from lmpath.atomic import write_json
+    with output_set(final) as out:
+        paths = {
+            "mission": write_plan(out / "mission.plan", outcome.mission),
+            "heatmap": write_geotiff(out / "heatmap.tif", outcome.heatmap),
+            "waypoints": write_geojson(
+                out / "waypoints.geojson",
+                waypoints_geojson(outcome.waypoints, frame, outcome.route),
+            ),
+            "route": write_geojson(out / "route.geojson", route_geojson(outcome.route, frame)),
+            "overview": write_overview(
+                out / "overview.png",
+                area=outcome.area,
+                heatmap=outcome.heatmap,
+                image=outcome.image,
+                waypoints=outcome.waypoints,
+                route=outcome.route,
+                title=f"lmpath: {outcome.target!r}, planner {outcome.route.planner}",
+            ),
+        }
+        from lmpath.atomic import write_json
 
-    record = summary(outcome)  # the outcome stays as run_plan made it; the record adds the outputs
-    record["stage_seconds"] = {
-        **outcome.stage_seconds,
-        "outputs": round(time.perf_counter() - t0, 3),
-    }
-    paths["summary"] = write_json(out / "summary.json", record)
-    return paths
+        record = summary(outcome)  # the outcome stays as run_plan made it; the record adds outputs
+        record["stage_seconds"] = {
+            **outcome.stage_seconds,
+            "outputs": round(time.perf_counter() - t0, 3),
+        }
+        paths["summary"] = write_json(out / "summary.json", record)
+        if extra is not None:
+            paths.update(extra(out))
+    return {name: final / p.relative_to(out) for name, p in paths.items()}
+
+
+def check_outputs(out_dir: str | Path, *, input_plan: str | Path | None = None) -> None:
+    """Refuse, before any work, an ``--out`` that cannot be written or would replace the input.
+
+    Raises
+    ------
+    OutputError
+        ``out_dir`` is a file, or a folder lmpath cannot write in.
+    PlanFileError
+        ``out_dir/mission.plan`` is the input plan.
+    """
+    from lmpath.atomic import check_output_dir
+    from lmpath.errors import PlanFileError
+    from lmpath.mission.writer import same_file
+
+    out = check_output_dir(out_dir)
+    if input_plan is not None and same_file(out / "mission.plan", Path(input_plan)):
+        raise PlanFileError(
+            f"refusing to overwrite the input plan {input_plan}; choose another --out",
+            path=out / "mission.plan",
+        )

@@ -170,3 +170,62 @@ def test_plan_with_web_tiles_from_a_loopback_server(
     s = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert s["imagery"]["source"].startswith("http://127.0.0.1") and s["labels"]
     assert s["stage_seconds"]["imagery"] >= 0 and s["n_waypoints"] > 5
+
+
+@pytest.mark.skipif(not Path("/proc/self").is_dir(), reason="needs Linux /proc")
+def test_unwritable_outputs_are_refused_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plan, heat = write_field(tmp_path)
+    (tmp_path / "afile").write_text("")
+    # the prior does not exist: an output check made first is what reports the error
+    base = ["plan", str(plan), "--target", "car", "--prior", str(tmp_path / "none.tif")]
+    for out in ("/proc/x", str(tmp_path / "afile" / "sub")):
+        code, _, err = run_cli([*base, "--out", out], capsys)
+        assert code == 2 and "--out" in err and "Traceback" not in err, err
+        assert len(err.strip().splitlines()) == 1
+    code, _, err = run_cli(
+        [
+            "tiles",
+            str(plan),
+            "--url",
+            "http://127.0.0.1:9/{z}/{x}/{y}.png",
+            "--out",
+            "/proc/x/y.tif",
+        ],
+        capsys,
+    )
+    assert code == 2 and "cannot write in /proc" in err
+    code, _, err = run_cli(
+        ["prior", str(heat), "--labels", "road", "--out", "/proc/x/h.tif"], capsys
+    )
+    assert code == 2 and "cannot write in /proc" in err
+
+
+def test_input_plan_is_refused_as_output_before_the_solve(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plan, _ = write_field(tmp_path)
+    plan = plan.rename(tmp_path / "mission.plan")
+    before = plan.read_bytes()
+    args = ["plan", str(plan), "--target", "car", "--prior", str(tmp_path / "none.tif")]
+    code, _, err = run_cli([*args, "--out", str(tmp_path)], capsys)
+    assert code == 2 and "refusing to overwrite the input plan" in err
+    assert plan.read_bytes() == before
+
+
+def test_a_rerun_leaves_no_file_of_the_old_set(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plan, heat = write_field(tmp_path)
+    out = tmp_path / "out"
+    out.mkdir()
+    # an old run's files: one the new run rewrites, one it does not write at all
+    (out / "summary.json").write_text('{"old": true}')
+    (out / "report.html").write_text("old")
+    (out / "mine.txt").write_text("kept")
+    args = ["plan", str(plan), "--target", "car", "--prior", str(heat), "--planner", "greedy"]
+    run_ok([*args, "--out", str(out)], capsys)
+    assert "old" not in json.loads((out / "summary.json").read_text())
+    assert not (out / "report.html").exists() and (out / "mine.txt").read_text() == "kept"
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["out", plan.name, heat.name])

@@ -145,8 +145,9 @@ def plan_cmd(
     **planner_values: Any,
 ) -> None:
     """Plan a search mission for TARGET over the geofence of PLAN."""
-    from lmpath.pipeline import run_plan, write_outputs
+    from lmpath.pipeline import check_outputs, run_plan, write_outputs
 
+    check_outputs(out_dir, input_plan=plan_path)  # before any work
     params = load_params(config_path)
     params = params.replace("survey", altitude_m=altitude_m, speed_m_s=speed_m_s, camera=camera)
     params = params.replace(
@@ -240,8 +241,9 @@ def demo_cmd(
 ) -> None:
     """Plan a search over the embedded synthetic town (no network, no downloads)."""
     from lmpath.demo import make_town, write_town
-    from lmpath.pipeline import run_plan, write_outputs
+    from lmpath.pipeline import check_outputs, run_plan, write_outputs
 
+    check_outputs(out_dir)  # before any work
     params = load_params(config_path)
     if planner_values.get("restarts") is None and config_path is None:
         # Three restarts finish on the iteration limit well inside the time limit, so the demo's
@@ -254,8 +256,12 @@ def demo_cmd(
     outcome = run_plan(
         scene["plan"], target, params, imagery=str(scene["image"]), services=_services(params, None)
     )
-    paths = write_outputs(outcome, out_dir, input_plan=scene["plan"])
-    paths["report"] = _demo_report(outcome, town, out_dir / "report.html")
+    paths = write_outputs(
+        outcome,
+        out_dir,
+        input_plan=scene["plan"],
+        extra=lambda folder: {"report": _demo_report(outcome, town, folder / "report.html")},
+    )
     _report_done(outcome, paths)
     click.echo(f"scene (image, classes, cars, plan) in {out_dir / 'scene'}/")
     log.debug("summary: %s", json.dumps(outcome.stage_seconds))

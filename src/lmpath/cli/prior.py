@@ -7,6 +7,7 @@ from pathlib import Path
 import click
 import numpy as np
 
+from lmpath.atomic import check_output_dir, check_output_file
 from lmpath.cli.app import cli
 from lmpath.errors import ConfigError
 from lmpath.params import Params
@@ -110,6 +111,12 @@ def prior_command(
     """Build the exploration heatmap of IMAGE for --labels or a --target word."""
     if (labels_text is None) == (target is None):
         raise click.UsageError("give exactly one of --labels or --target")
+    # every output location is checked before the (long) segmentation
+    check_output_file(out_path)
+    if overlay_path is not None:
+        check_output_file(overlay_path, option="--overlay")
+    if per_label_dir is not None:
+        check_output_dir(per_label_dir, option="--per-label-dir")
     params = Params.from_toml(config_path) if config_path else Params()
     params = params.replace(
         "prior", segmenter=segmenter, model=model, window_m=window_m, overlap=overlap,

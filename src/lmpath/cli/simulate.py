@@ -191,13 +191,14 @@ def simulate_cmd(
     **planner_values: Any,
 ) -> None:
     """Compare planners on PLAN by flying them over ground-truth targets."""
-    from lmpath.atomic import write_json
+    from lmpath.atomic import check_output_dir, output_set, write_json
     from lmpath.geo.area import build_search_area
     from lmpath.mission import read_plan
     from lmpath.progress import tqdm_progress
     from lmpath.report import write_report
     from lmpath.simulation.evaluate import evaluate_routes
 
+    check_output_dir(out_dir)  # before any work
     if n_targets is not None and n_targets < 1:
         raise ConfigError(f"--n-targets must be >= 1, got {n_targets}")
     if not 0 < p_detect <= 1:
@@ -239,8 +240,9 @@ def simulate_cmd(
     )
     show = names[1] if len(names) > 1 else None
     ctx = build_report_context(planned.outcome, ev, notes, show=show)
-    write_json(out_dir / "simulation.json", record)
-    write_report(out_dir / "report.html", context=ctx)
+    with output_set(out_dir) as staging:  # both files appear together, or neither
+        write_json(staging / "simulation.json", record)
+        write_report(staging / "report.html", context=ctx)
     for name, rec in record["planners"].items():
         click.echo(
             f"{name:>14}: mean {_s(rec['mean_time_s'])}, found {rec['found_fraction']:.0%}, "

@@ -7,6 +7,7 @@ from urllib.parse import urlsplit
 
 import click
 
+from lmpath.atomic import check_output_file
 from lmpath.cli.app import cli
 from lmpath.cli.options import config_option, env, load_params
 from lmpath.progress import tqdm_progress
@@ -76,6 +77,7 @@ def tiles_cmd(
     if gsd_m is not None and zoom is not None:
         raise click.UsageError("give --gsd or --zoom, not both")
     source = provider if provider is not None else str(template)
+    check_output_file(out_path)  # before any tile is fetched
     params = load_params(config_path).replace(
         "imagery",
         source=source,

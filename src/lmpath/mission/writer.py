@@ -239,7 +239,7 @@ def write_plan(
         ``path`` is the input plan, ``mission`` is not a valid plan, or the file cannot be written.
     """
     target = Path(path)
-    if input_path is not None and _same_file(target, Path(input_path)):
+    if input_path is not None and same_file(target, Path(input_path)):
         raise PlanFileError(
             f"refusing to overwrite the input plan {input_path}; choose another output path",
             path=target,
@@ -378,7 +378,7 @@ def _home(plan: PlanFile, launch: np.ndarray) -> list[float]:
     return [lat, lon, float(plan.home_alt_m)]
 
 
-def _same_file(a: Path, b: Path) -> bool:
+def same_file(a: Path, b: Path) -> bool:
     """True when ``a`` and ``b`` name one file: same resolved path, or the same inode."""
     if a.resolve() == b.resolve():
         return True
