@@ -51,3 +51,31 @@ def test_missing_file_names_it(tmp_path: Path) -> None:
 def test_replace_ignores_none() -> None:
     p = Params().replace("survey", altitude_m=None, speed_m_s=5.0)
     assert p.survey.speed_m_s == 5.0 and p.survey.altitude_m == Params().survey.altitude_m
+
+
+@pytest.mark.parametrize(
+    ("text", "needle"),
+    [
+        ("[planner]\nseed = 1.5\n", "[planner] seed must be an integer, got 1.5"),
+        ("[survey]\naltitude_m = 'high'\n", "[survey] altitude_m must be a number, got 'high'"),
+        ("[survey]\naltitude_m = true\n", "[survey] altitude_m must be a number, got True"),
+        ("[labels]\noverride = 'parking lot'\n", "[labels] override must be a list of strings"),
+        ("[labels]\noverride = ['road', 3]\n", "[labels] override must be a list of strings"),
+        ("[imagery]\noffline = 1\n", "[imagery] offline must be true or false"),
+        ("[imagery]\nzoom = 17.0\n", "[imagery] zoom must be an integer"),
+        ("[planner]\nbudget_m = '100'\n", "[planner] budget_m must be a number"),
+        ("[planner]\nname = 3\n", "[planner] name must be a string"),
+    ],
+)
+def test_config_types_are_checked_at_load(tmp_path: Path, text: str, needle: str) -> None:
+    f = tmp_path / "p.toml"
+    f.write_text(text)
+    with pytest.raises(ConfigError) as info:
+        Params.from_toml(f)
+    assert str(info.value).startswith(f"{f}: {needle}")
+
+
+def test_integers_are_numbers_and_replace_checks_types() -> None:
+    assert Params.from_toml_text("[survey]\naltitude_m = 50\n").survey.altitude_m == 50
+    with pytest.raises(ConfigError, match=r"\[planner\] seed must be an integer"):
+        Params().replace("planner", seed=1.5)
