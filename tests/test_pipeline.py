@@ -11,6 +11,7 @@ import shapely
 from lmpath.errors import ConfigError, PlanFileError
 from lmpath.params import Params
 from lmpath.pipeline import run_plan, write_outputs
+from lmpath.raster_io import read_geotiff, write_geotiff
 from tests.scenes import write_field
 
 
@@ -94,3 +95,26 @@ def test_never_overwrites_input(tmp_path: Path) -> None:
     plan.rename(tmp_path / "mission.plan")
     with pytest.raises(PlanFileError):
         write_outputs(outcome, tmp_path, input_plan=tmp_path / "mission.plan")
+
+
+@pytest.mark.parametrize(("value", "word"), [(np.inf, "infinite"), (-0.5, "negative")])
+def test_a_prior_with_bad_values_is_refused(tmp_path: Path, value: float, word: str) -> None:
+    plan, heat = write_field(tmp_path)
+    raster = read_geotiff(heat)
+    data = raster.data.copy()
+    data[100:103, 100:104] = value  # 12 pixels inside the fence
+    bad = write_geotiff(tmp_path / "bad.tif", raster.with_data(data))
+    with pytest.raises(ConfigError, match=f"bad.tif: the prior holds 12 {word} pixel"):
+        run_plan(plan, "car", Params().replace("planner", name="greedy"), prior=bad)
+
+
+def test_nan_prior_pixels_are_no_probability_with_a_warning(tmp_path: Path) -> None:
+    plan, heat = write_field(tmp_path)
+    raster = read_geotiff(heat)
+    data = raster.data.copy()
+    data[:100, :] = np.nan  # the north half
+    nan = write_geotiff(tmp_path / "nan.tif", raster.with_data(data))
+    outcome = run_plan(plan, "car", Params().replace("planner", name="greedy"), prior=nan)
+    assert any("30000 of 60000 prior pixels (50 %) are NaN" in w for w in outcome.warnings)
+    heat_out = np.asarray(outcome.heatmap.data)
+    assert np.isfinite(heat_out).all() and abs(float(heat_out.sum()) - 1) < 1e-4

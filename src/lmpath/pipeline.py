@@ -133,15 +133,39 @@ def normalise_heatmap(heat: GeoRaster, mask: np.ndarray) -> tuple[GeoRaster, lis
     return heat.with_data((data / total).astype(np.float32)), warnings
 
 
+def check_prior_values(data: np.ndarray, valid: np.ndarray | None, path: Path) -> list[str]:
+    """Refuse infinite or negative probabilities; NaN reads as no probability, with a warning.
+
+    >>> check_prior_values(np.array([[0.0, np.nan], [1.0, 2.0]]), None, Path("h.tif"))
+    ['1 of 4 prior pixels (25 %) are NaN: read as no probability (h.tif)']
+    """
+    data = data if valid is None else data[valid]
+    n_inf = int(np.isinf(data).sum())
+    n_neg = int((data < 0).sum()) - int(np.isneginf(data).sum())
+    if n_inf or n_neg:
+        what = [f"{n} {word}" for n, word in ((n_inf, "infinite"), (n_neg, "negative")) if n]
+        raise ConfigError(
+            f"the prior holds {' and '.join(what)} pixel value(s) of {data.size}; a probability "
+            "raster needs finite values >= 0 (NaN or nodata for no data)",
+            path=path,
+        )
+    n_nan = int(np.isnan(data).sum())
+    if n_nan:
+        share = 100 * n_nan / data.size
+        return [f"{n_nan} of {data.size} prior pixels ({share:.2g} %) are NaN: read as no "
+                f"probability ({path})"]  # fmt: skip
+    return []
+
+
 def _prior_from_file(path: Path, area: SearchArea) -> tuple[GeoRaster, np.ndarray, list[str]]:
     raw = read_geotiff(path)
     if raw.data.ndim != 2:
         raise ConfigError(
             f"a prior heatmap must have one band, found {raw.data.shape[2]}", path=path
         )
+    warnings = check_prior_values(np.asarray(raw.data, dtype=np.float64), raw.valid, path)
     heat = to_local_grid(raw.with_data(raw.data.astype(np.float32)), area)
     mask = area_mask(heat, area.area)
-    warnings = []
     if heat.valid is not None:
         mask &= heat.valid
     covered = mask.sum() * heat.pixel_area / area.area.area
