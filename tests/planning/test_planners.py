@@ -213,3 +213,19 @@ def test_tsp_solver_setting_is_honoured(solver: str, monkeypatch: pytest.MonkeyP
 def test_tsp_solver_must_be_known() -> None:
     with pytest.raises(ConfigError, match="tsp_solver must be auto, lkh or fast-tsp"):
         PlannerParams(tsp_solver="concorde")
+
+
+@pytest.mark.parametrize("key", ["budget_m", "budget_s"])
+def test_budget_planner_refuses_a_budget_below_the_shortest_round_trip(
+    square_problem: PlanningProblem, key: str
+) -> None:
+    matrix = square_problem.dist_m if key == "budget_m" else square_problem.time_s
+    shortest = float((matrix[0, 1:] + matrix[1:, 0]).min())
+    params = PlannerParams(name="budget", time_limit_s=2, **{key: shortest * 0.9})
+    with pytest.raises(
+        PlanningError, match=f"shortest round trip from the launch point is {shortest:.0f}"
+    ):
+        plan_route(square_problem, params)
+    # just enough for that trip: one waypoint is visited
+    params = PlannerParams(name="budget", time_limit_s=2, **{key: shortest * 1.001})
+    assert len(plan_route(square_problem, params).order) >= 1

@@ -7,7 +7,7 @@ from typing import Protocol, cast
 
 import numpy as np
 
-from lmpath.errors import ConfigError
+from lmpath.errors import ConfigError, PlanningError
 from lmpath.params import PlannerParams
 from lmpath.planning.lawnmower import lawnmower_route
 from lmpath.planning.orienteering import solve_orienteering
@@ -147,6 +147,7 @@ class BudgetPlanner:
             raise ConfigError(
                 "the budget planner needs budget_m (--budget-m) or budget_s (--budget-s)"
             )
+        self._check_budget(problem, params)
         t0 = time.perf_counter()
         bar = get_progress(progress)(None, "planning (budget)")
         try:
@@ -170,6 +171,24 @@ class BudgetPlanner:
             objective=float(problem.weights[order].sum()),
             solver_seconds=time.perf_counter() - t0,
         )
+
+    @staticmethod
+    def _check_budget(problem: PlanningProblem, params: PlannerParams) -> None:
+        """Refuse a budget below the shortest round trip (launch, one waypoint, back)."""
+        for budget, matrix, option, unit in (
+            (params.budget_m, problem.dist_m, "--budget-m", "m"),
+            (params.budget_s, problem.time_s, "--budget-s", "s"),
+        ):
+            if budget is None or matrix.shape[0] < 2:
+                continue
+            trips = matrix[0, 1:] + matrix[1:, 0]
+            trips = trips[np.isfinite(trips)]
+            shortest = float(trips.min()) if len(trips) else float("inf")
+            if budget < shortest:
+                raise PlanningError(
+                    f"{option} {budget:g} {unit} cannot reach any waypoint: the shortest round "
+                    f"trip from the launch point is {shortest:.0f} {unit}"
+                )
 
     @staticmethod
     def _reorder(
