@@ -118,3 +118,17 @@ def test_nan_prior_pixels_are_no_probability_with_a_warning(tmp_path: Path) -> N
     assert any("30000 of 60000 prior pixels (50 %) are NaN" in w for w in outcome.warnings)
     heat_out = np.asarray(outcome.heatmap.data)
     assert np.isfinite(heat_out).all() and abs(float(heat_out.sum()) - 1) < 1e-4
+
+
+def test_options_the_planner_ignores_are_warned_about(tmp_path: Path) -> None:
+    plan, heat = write_field(tmp_path)
+    params = Params().replace("planner", name="greedy", budget_m=100.0, tsp_solver="fast-tsp")
+    outcome = run_plan(plan, "car", params, prior=heat)
+    assert outcome.warnings[:2] == (
+        "--budget-m ([planner] budget_m) is ignored by the greedy planner",
+        "--tsp-solver ([planner] tsp_solver) is ignored by the greedy planner",
+    )
+    used = run_plan(
+        plan, "car", params.replace("planner", name="budget", tsp_solver="auto"), prior=heat
+    )
+    assert not any("ignored" in w for w in used.warnings)

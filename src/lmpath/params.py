@@ -164,6 +164,21 @@ class PriorParams:
 TSP_SOLVERS = ("auto", "lkh", "fast-tsp")
 
 
+#: The planner-specific ``[planner]`` keys and the planners that read them; another planner given
+#: one of them set gets a warning (see :meth:`PlannerParams.ignored`).
+PLANNER_OPTIONS: dict[str, tuple[str, ...]] = {
+    "restarts": ("min-time", "budget"),
+    "threshold": ("threshold",),
+    "keep_mass": ("threshold",),
+    "budget_m": ("budget",),
+    "budget_s": ("budget",),
+    "tsp_solver": ("coverage-tsp", "threshold"),
+}
+#: Planners whose use of :data:`PLANNER_OPTIONS` is known (others are never warned about).
+PLANNERS_KNOWN = ("min-time", "greedy", "coverage-tsp", "threshold", "budget", "lawnmower",
+                  "paper-ilp", "exact")  # fmt: skip
+
+
 @dataclass(frozen=True)
 class PlannerParams:
     """Which planner, and the travel model every planner shares."""
@@ -202,6 +217,23 @@ class PlannerParams:
         _check(self.threshold is None or self.threshold >= 0, "planner", "threshold must be >= 0")
         _check(self.budget_m is None or self.budget_m > 0, "planner", "budget_m must be positive")
         _check(self.budget_s is None or self.budget_s > 0, "planner", "budget_s must be positive")
+
+    def ignored(self) -> list[str]:
+        """The planner-specific keys set away from their default that planner ``name`` ignores.
+
+        >>> PlannerParams(budget_m=100).ignored()
+        ['budget_m']
+        >>> PlannerParams(name="budget", budget_m=100).ignored()
+        []
+        """
+        if self.name not in PLANNERS_KNOWN:
+            return []
+        default = PlannerParams()
+        return [
+            key
+            for key, users in PLANNER_OPTIONS.items()
+            if self.name not in users and getattr(self, key) != getattr(default, key)
+        ]
 
 
 @dataclass(frozen=True)

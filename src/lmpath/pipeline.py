@@ -259,6 +259,13 @@ def run_plan(
         raise ConfigError(
             "give exactly one of --imagery (a raster, provider or URL) or --prior HEATMAP.tif"
         )
+    ignored = [
+        f"--{key.replace('_', '-')} ([planner] {key}) is ignored by the {params.planner.name} "
+        f"planner"
+        for key in params.planner.ignored()
+    ]
+    for w in ignored:
+        log.info("%s", w)  # the CLI prints the run's warnings with its result
     timer = _Timer()
     with timer.stage("plan"):
         plan_file = plan if isinstance(plan, PlanFile) else read_plan(plan)
@@ -337,7 +344,7 @@ def run_plan(
         attribution=extra.get("attribution"),
         imagery_source=extra.get("imagery_source"),
         prior_info=extra.get("prior_info", {}),
-        warnings=tuple(extra["warnings"]),
+        warnings=(*ignored, *extra["warnings"]),
         stage_seconds=timer.seconds,
     )
 

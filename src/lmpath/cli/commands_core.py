@@ -245,7 +245,11 @@ def demo_cmd(
 
     check_outputs(out_dir)  # before any work
     params = load_params(config_path)
-    if planner_values.get("restarts") is None and config_path is None:
+    if (
+        planner_values.get("restarts") is None
+        and config_path is None
+        and planner_values.get("planner") in (None, "min-time", "budget")
+    ):
         # Three restarts finish on the iteration limit well inside the time limit, so the demo's
         # mission is the same on every machine (ten gain < 1 % on this scene).
         params = params.replace("planner", restarts=DEMO_RESTARTS)
