@@ -132,3 +132,18 @@ def test_options_the_planner_ignores_are_warned_about(tmp_path: Path) -> None:
         plan, "car", params.replace("planner", name="budget", tsp_solver="auto"), prior=heat
     )
     assert not any("ignored" in w for w in used.warnings)
+
+
+def test_a_weak_target_match_reaches_summary_json(tmp_path: Path) -> None:
+    from lmpath.demo import make_town, write_town
+    from lmpath.errors import LabelError
+    from lmpath.pipeline import summary
+
+    scene = write_town(make_town(0, size_m=(300.0, 300.0)), tmp_path / "scene")
+    params = Params().replace("planner", name="greedy").replace("labels", similarity="string")
+    outcome = run_plan(scene["plan"], "qwertyuiop", params, imagery=str(scene["image"]))
+    assert any(
+        "no close match for the target 'qwertyuiop'" in w for w in summary(outcome)["warnings"]
+    )
+    with pytest.raises(LabelError, match="nothing in the offline label table matches"):
+        run_plan(scene["plan"], "qqqq", params, imagery=str(scene["image"]))

@@ -218,7 +218,7 @@ def _image_prior(
         "labels": labels,
         "heatmap": heat,
         "mask": mask,
-        "warnings": [*prior.warnings, *warn],
+        "warnings": [*labels.warnings, *prior.warnings, *warn],
         "attribution": imagery.attribution,
         "imagery_source": imagery.source,
         "prior_info": info,

@@ -195,6 +195,7 @@ class LabelSet:
     target: str
     labels: tuple[Label, ...]
     source: str
+    warnings: tuple[str, ...] = ()  # e.g. a weak match in the offline table
 
     def __post_init__(self) -> None:
         if not self.labels:

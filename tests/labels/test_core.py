@@ -74,3 +74,11 @@ def test_params_validation_and_toml() -> None:
     for bad in ({"similarity": "fuzzy"}, {"retries": -1}, {"timeout_s": 0}, {"backoff_s": -1}):
         with pytest.raises(ConfigError):
             dataclasses.replace(LabelParams(), **bad)
+
+
+def test_given_labels_need_no_match_in_the_table() -> None:
+    from lmpath.labels import get_labels
+    from lmpath.params import LabelParams
+
+    got = get_labels("qqqq", LabelParams(override=("road",), similarity="string"))
+    assert got.names == ("road",) and got.warnings == ()

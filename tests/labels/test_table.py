@@ -126,11 +126,20 @@ def test_string_fallback_finds_a_kayak_by_spelling() -> None:
     assert _overlap(got.names, "kayak") >= 3
 
 
-def test_weak_match_is_logged_as_a_warning(caplog: pytest.LogCaptureFixture) -> None:
-    with caplog.at_level(logging.WARNING, logger="lmpath"):
-        got = OfflineSource(StringMatcher()).labels("qqqq", 3)
+def test_weak_match_is_a_warning_of_the_label_set(caplog: pytest.LogCaptureFixture) -> None:
+    with caplog.at_level(logging.INFO, logger="lmpath"):
+        got = OfflineSource(StringMatcher()).labels("qwertyuiop", 3)
     assert len(got.labels) == 3
-    assert "no close match" in caplog.text and "--labels" in caplog.text
+    (warning,) = got.warnings  # carried to summary.json and the report, not only to the log
+    assert "no close match for the target 'qwertyuiop'" in warning and "--labels" in warning
+    assert warning in caplog.text
+    assert OfflineSource(StringMatcher()).labels("car", 3).warnings == ()
+
+
+@pytest.mark.parametrize("target", ["qqqq", "x" * 80, "1234"])
+def test_a_target_nothing_matches_is_an_error(target: str) -> None:
+    with pytest.raises(LabelError, match="nothing in the offline label table matches"):
+        OfflineSource(StringMatcher()).labels(target, 3)
 
 
 def test_blended_weights_stay_in_range_and_sorted() -> None:

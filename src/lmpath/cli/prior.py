@@ -127,6 +127,8 @@ def prior_command(
         if labels_text is not None
         else _target_labels(str(target), params)
     )
+    for w in labels.warnings:
+        click.echo(f"warning: {w}", err=True)
     raster = as_rgb8(read_geotiff(image))
     mask = plan_mask(plan_path, raster) if plan_path is not None else None
     prior = build_prior(raster, labels, params.prior, mask=mask, progress=tqdm_progress)

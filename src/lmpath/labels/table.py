@@ -26,6 +26,9 @@ log = logging.getLogger("lmpath")
 _ARTICLES = ("a ", "an ", "the ")
 #: Below this similarity the nearest entry is a poor guess, and the user is told so.
 WEAK_MATCH = 0.5
+#: Below this similarity nothing in the table matches (string similarity 0 shares no letters in
+#: order; sentence embeddings put unrelated words at 0.3-0.5): an error unless --labels is given.
+NO_MATCH = 0.2
 #: Neighbours within this similarity of the best one are blended into the answer.
 BLEND_MARGIN = 0.08
 
@@ -166,20 +169,25 @@ class OfflineSource:
         key = normalise_label(target)
         neighbours = self.matcher.nearest(key, self.table.index)
         best = neighbours[0]
-        if best.score < WEAK_MATCH:
-            log.warning(
-                "no close match for %r in the offline label table (nearest %r, similarity %.2f); "
-                "the labels may not fit: pass --labels or use --llm openai",
-                target,
-                best.target,
-                best.score,
+        warnings: tuple[str, ...] = ()
+        nearest = f"nearest {best.target!r}, similarity {best.score:.2f}"
+        if best.score < NO_MATCH:
+            raise LabelError(
+                f"nothing in the offline label table matches the target {target!r} ({nearest}): "
+                "give the context labels with --labels, or use --llm openai"
             )
+        if best.score < WEAK_MATCH:
+            warnings = (
+                f"no close match for the target {target!r} in the offline label table "
+                f"({nearest}); the labels may not fit: pass --labels or use --llm openai",
+            )
+            log.info("%s", warnings[0])
         close = [nb for nb in neighbours if nb.score >= best.score - BLEND_MARGIN][:3]
         names = ",".join(nb.target for nb in close)
         log.info(
             "offline labels for %r from nearest entries %s (%s)", target, names, self.matcher.name
         )
-        return LabelSet(target, blend(self.table, close, n), f"offline:nearest={names}")
+        return LabelSet(target, blend(self.table, close, n), f"offline:nearest={names}", warnings)
 
 
 @label_sources.register("offline")

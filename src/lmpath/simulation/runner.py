@@ -189,5 +189,9 @@ def build_report_context(
         key_numbers=key_numbers,
         stage_seconds=dict(outcome.stage_seconds),
         attribution=outcome.attribution,
-        notes=(*notes, spread_note(s["prior_effective_cells"], s["n_waypoints"])),
+        notes=(
+            *(f"Warning: {w}" for w in outcome.warnings),
+            *notes,
+            spread_note(s["prior_effective_cells"], s["n_waypoints"]),
+        ),
     )
