@@ -7,11 +7,13 @@ import numpy as np
 import pytest
 import rasterio
 import shapely
+from affine import Affine
 
 from lmpath.errors import ConfigError, PlanFileError
 from lmpath.params import Params
 from lmpath.pipeline import run_plan, write_outputs
 from lmpath.raster_io import read_geotiff, write_geotiff
+from lmpath.types import GeoRaster
 from tests.scenes import write_field
 
 
@@ -147,3 +149,12 @@ def test_a_weak_target_match_reaches_summary_json(tmp_path: Path) -> None:
     )
     with pytest.raises(LabelError, match="nothing in the offline label table matches"):
         run_plan(scene["plan"], "qqqq", params, imagery=str(scene["image"]))
+
+
+def test_a_prior_away_from_the_fence_names_the_file(tmp_path: Path) -> None:
+    plan, heat = write_field(tmp_path)
+    raster = read_geotiff(heat)
+    far = Affine.translation(50_000, 0) @ raster.transform  # 50 km east
+    away = write_geotiff(tmp_path / "away.tif", GeoRaster(raster.data, far, raster.crs))
+    with pytest.raises(ConfigError, match=r"away\.tif: the prior raster holds no valid pixel"):
+        run_plan(plan, "car", Params().replace("planner", name="greedy"), prior=away)

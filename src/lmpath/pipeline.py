@@ -168,6 +168,12 @@ def _prior_from_file(path: Path, area: SearchArea) -> tuple[GeoRaster, np.ndarra
     mask = area_mask(heat, area.area)
     if heat.valid is not None:
         mask &= heat.valid
+    if not mask.any():
+        raise ConfigError(
+            "the prior raster holds no valid pixel inside the searchable area: it does not "
+            "overlap the plan's fence",
+            path=path,
+        )
     covered = mask.sum() * heat.pixel_area / area.area.area
     if covered < 0.99:
         warnings.append(
@@ -202,6 +208,12 @@ def _image_prior(
         mask = area_mask(image, area.area)
         if image.valid is not None:
             mask &= image.valid
+        if not mask.any():
+            from lmpath.errors import ImageryError
+
+            raise ImageryError(
+                "the imagery holds no valid pixel inside the searchable area", path=source
+            )
         prior = build_prior(image, labels, params.prior, mask=mask, progress=services.progress)
         heat, warn = normalise_heatmap(prior.heatmap, mask)
     info = {

@@ -6,7 +6,7 @@ from pathlib import Path
 import pytest
 
 from lmpath.cli import main
-from tests.cli.runner import run_ok
+from tests.cli.runner import run_cli, run_ok
 
 
 def test_small_demo_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -38,3 +38,11 @@ def test_bad_size_is_user_error(tmp_path: Path, capsys: pytest.CaptureFixture[st
     with pytest.raises(SystemExit) as exc:
         main(["demo", "--size", "big", "--out", str(tmp_path)])
     assert exc.value.code == 2 and "--size" in capsys.readouterr().err
+
+
+def test_a_demo_size_over_the_pixel_cap_names_the_limit(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, _, err = run_cli(["demo", "--size", "4000x4000", "--out", str(tmp_path / "d")], capsys)
+    assert code == 2 and "--size 4000x4000 is too large" in err and "10 km^2" in err
+    assert "gsd_m" not in err  # the demo has no such option

@@ -6,7 +6,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from lmpath.errors import PlanFileError
+from lmpath.errors import ConfigError, PlanFileError
 from lmpath.geo.area import build_search_area, zone_geometry
 from lmpath.geo.frame import LocalFrame
 from lmpath.mission import PlanFile, Zone, read_plan
@@ -113,8 +113,28 @@ def test_launch_override() -> None:
     p = plan(FIELD, rect(0, 0, 50, 50, inclusion=False), home=(10, 10))  # home in the no-fly zone
     area = build_search_area(p, launch_lonlat=ll(200, 100), frame=FRAME)
     np.testing.assert_allclose(area.launch_xy, ORIGIN + np.array([200, 100]), atol=1e-6)
-    with pytest.raises(PlanFileError, match="outside the inclusion fence"):
+    # the user's --launch is at fault, not the plan
+    with pytest.raises(ConfigError, match=r"^--launch point .* outside the inclusion fence of"):
         build_search_area(p, launch_lonlat=ll(400, 100), frame=FRAME)
+    with pytest.raises(ConfigError, match=r"^--launch point .* inside no-fly zone 1"):
+        build_search_area(p, launch_lonlat=ll(20, 20), frame=FRAME)
+    with pytest.raises(PlanFileError, match="inside no-fly zone 1"):
+        build_search_area(p, frame=FRAME)
+
+
+def test_a_polygon_of_identical_vertices_says_so() -> None:
+    same = Zone(True, polygon_lonlat=np.repeat(ll(0, 0)[None, :], 4, axis=0))
+    with pytest.raises(PlanFileError, match="1 distinct vertex") as info:
+        build_search_area(plan(same, home=(0, 0)), frame=FRAME)
+    assert "vertex order" not in str(info.value)
+
+
+def test_a_bow_tie_is_located_in_lat_lon() -> None:
+    corners = np.array([[0, 0], [300, 200], [300, 0], [0, 200]], dtype=float)  # crossing at centre
+    bow = Zone(True, polygon_lonlat=FRAME.to_wgs84(ORIGIN + corners))
+    lon, lat = ll(150, 100)
+    with pytest.raises(PlanFileError, match=rf"Self-intersection at lat {lat:.7f}, lon {lon:.7f}"):
+        build_search_area(plan(bow), frame=FRAME)
 
 
 @pytest.mark.parametrize(

@@ -63,8 +63,11 @@ def test_window_partly_outside_is_padded_invalid(tmp_path: Path) -> None:
 
 def test_no_overlap_and_bad_files(tmp_path: Path) -> None:
     path = _utm_rgb(tmp_path)
-    with pytest.raises(ImageryError, match="does not cover the fence"):
-        load_imagery(str(path), (20.0, 10.0, 20.01, 10.01), ImageryParams())
+    with pytest.raises(ImageryError, match="does not cover the fence") as info:
+        load_imagery(str(path), (20.0, 10.0, 20.01, 10.01), ImageryParams(margin_m=0))
+    # the raster's own bounds (near 15 E 52.3 N) and the fence's are told apart
+    assert "the raster spans lon 15.0" in str(info.value)
+    assert "the fence (with its margin) lon 20.00000..20.01000, lat 10.00000" in str(info.value)
     with pytest.raises(ImageryError, match="no such raster"):
         read_geotiff_window(tmp_path / "none.tif", (15.0, 52.0, 15.01, 52.01))
     bad = tmp_path / "bad.tif"

@@ -52,7 +52,9 @@ def test_unreachable_waypoint_is_a_planning_error() -> None:
     ring = Point(150, 150).buffer(60).difference(Point(150, 150).buffer(40))
     area = make_area(fence, (ring,), (0.0, 0.0))
     wp = Waypoints(np.array([[20.0, 20.0], [150.0, 150.0]]), np.array([0.5, 0.5]), FRAME.crs)
-    with pytest.raises(PlanningError, match="waypoint 1"):
+    lon, lat = area.frame.to_wgs84(np.array([[150.0, 150.0]]))[0]
+    # located in lat/lon, as the operator sees the map, not in the local frame's metres
+    with pytest.raises(PlanningError, match=f"waypoint 1 at lat {lat:.7f}, lon {lon:.7f}"):
         _build(area, wp)
 
 

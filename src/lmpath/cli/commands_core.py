@@ -26,6 +26,7 @@ from lmpath.progress import tqdm_progress
 log = logging.getLogger("lmpath")
 
 DEMO_RESTARTS = 3
+DEMO_GSD_M = 0.5  # make_town's default resolution, which the demo uses
 
 
 def _services(params: Params, imagery: str | None) -> Any:
@@ -227,7 +228,7 @@ def _report_done(outcome: Any, paths: dict[str, Path]) -> None:
     "size_text",
     default="600x400",
     show_default=True,
-    help="Town size WIDTHxHEIGHT in metres.",
+    help="Town size WIDTHxHEIGHT in metres: each side 200-4000 m, at most 10 km^2 in all.",
 )
 @planner_options
 @config_option
@@ -278,6 +279,16 @@ def _parse_size(text: str) -> tuple[float, float]:
         raise ConfigError(
             f"--size must be WIDTHxHEIGHT in metres, e.g. 600x400, got {text!r}"
         ) from None
+    from lmpath.demo.scene import MAX_PIXELS
+
+    # the demo has no resolution option, so the pixel cap is a cap on the town's area
+    max_m2 = MAX_PIXELS * DEMO_GSD_M**2
+    if w * h > max_m2:
+        raise ConfigError(
+            f"--size {text} is too large: the demo town is drawn at {DEMO_GSD_M:g} m/px and holds "
+            f"at most {MAX_PIXELS:,} pixels, so WIDTH x HEIGHT must stay within "
+            f"{max_m2 / 1e6:g} km^2 (e.g. 4000x2500)"
+        )
     return w, h
 
 

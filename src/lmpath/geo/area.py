@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import re
+
 import numpy as np
 import shapely
 from shapely.geometry import Point, Polygon
 from shapely.geometry.base import BaseGeometry
 from shapely.validation import explain_validity
 
-from lmpath.errors import PlanFileError
+from lmpath.errors import ConfigError, LmpathError, PlanFileError
 from lmpath.geo.frame import LocalFrame
 from lmpath.mission.model import PlanFile, Zone
 from lmpath.types import SearchArea
@@ -24,15 +26,41 @@ def zone_geometry(zone: Zone, frame: LocalFrame, *, source: str = "plan") -> Bas
         c = frame.to_local(zone.center_lonlat.reshape(1, 2))[0]
         return Point(c).buffer(zone.radius_m, quad_segs=_CIRCLE_SEGMENTS)
     assert zone.polygon_lonlat is not None
+    kind = "inclusion" if zone.inclusion else "exclusion"
+    distinct = len(np.unique(np.round(zone.polygon_lonlat, 9), axis=0))
+    if distinct < 3:
+        raise PlanFileError(
+            f"{kind} polygon has {distinct} distinct vertex(es); a polygon needs at least 3",
+            path=source,
+        )
     poly = Polygon(frame.to_local(zone.polygon_lonlat))
     if not poly.is_valid:
-        kind = "inclusion" if zone.inclusion else "exclusion"
         raise PlanFileError(
-            f"{kind} polygon is invalid ({explain_validity(poly)}); "
+            f"{kind} polygon is invalid ({_lonlat_reason(explain_validity(poly), frame)}); "
             "fix its vertex order so its edges do not cross",
             path=source,
         )
     return poly
+
+
+def _lonlat_reason(reason: str, frame: LocalFrame) -> str:
+    """GEOS's ``Self-intersection[x y]`` with the local point given as lat/lon instead."""
+    m = re.search(r"\[(\S+) (\S+)\]", reason)
+    if m is None:
+        return reason
+    try:
+        xy = np.array([[float(m.group(1)), float(m.group(2))]])
+    except ValueError:
+        return reason
+    lon, lat = frame.to_wgs84(xy)[0]
+    return f"{reason[: m.start()]} at lat {lat:.7f}, lon {lon:.7f}"
+
+
+def _launch_error(message: str, source: str, override: np.ndarray | None) -> LmpathError:
+    """A bad plan home is the plan's fault; a bad ``--launch`` is the option's (named with it)."""
+    if override is None:
+        return PlanFileError(message, path=source)
+    return ConfigError(f"{message} of {source}")
 
 
 def _zone_points(zone: Zone) -> np.ndarray:
@@ -89,16 +117,20 @@ def build_search_area(
     launch = frame.to_local(launch_ll.reshape(1, 2))[0]
     lp = Point(launch)
     where = f"launch point (lat {launch_ll[1]:.7f}, lon {launch_ll[0]:.7f})"
+    if launch_lonlat is not None:  # the user's --launch is at fault, not the plan
+        where = f"--launch point (lat {launch_ll[1]:.7f}, lon {launch_ll[0]:.7f})"
     if fence.distance(lp) > _EDGE_TOLERANCE_M:
-        raise PlanFileError(
-            f"{where} is {fence.distance(lp):.1f} m outside the inclusion fence", path=source
+        raise _launch_error(
+            f"{where} is {fence.distance(lp):.1f} m outside the inclusion fence",
+            source,
+            launch_lonlat,
         )
     for i, nf in enumerate(no_fly):
         # On the edge of a no-fly zone is allowed (QGC plans put home on a shared edge); which
         # side of the edge projection rounding puts it on must not decide.
         if nf.contains(lp) and nf.boundary.distance(lp) > _EDGE_TOLERANCE_M:
             depth = nf.boundary.distance(lp)
-            raise PlanFileError(
-                f"{where} lies {depth:.1f} m inside no-fly zone {i + 1}", path=source
+            raise _launch_error(
+                f"{where} lies {depth:.1f} m inside no-fly zone {i + 1}", source, launch_lonlat
             )
     return SearchArea(frame=frame, fence=fence, no_fly=no_fly, area=area, launch_xy=launch)

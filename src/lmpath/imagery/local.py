@@ -106,6 +106,11 @@ def read_geotiff_window(
     return Imagery(raster, attribution, str(p), None, missing_fraction(raster.valid))
 
 
+def _fmt_bounds(b: tuple[float, ...]) -> str:
+    """``(w, s, e, n)`` as ``lon 9.16..9.17, lat 49.75..49.76``."""
+    return f"lon {b[0]:.5f}..{b[2]:.5f}, lat {b[1]:.5f}..{b[3]:.5f}"
+
+
 def _read_window(
     ds: DatasetReader | WarpedVRT, p: Path, bounds_lonlat: tuple[float, float, float, float]
 ) -> GeoRaster:
@@ -117,8 +122,11 @@ def _read_window(
     c0, r0 = max(col0, 0), max(row0, 0)
     c1, r1 = min(col0 + w, ds.width), min(row0 + h, ds.height)
     if c1 <= c0 or r1 <= r0:
+        own = transform_bounds(ds.crs, "EPSG:4326", *ds.bounds)
         raise ImageryError(
-            f"raster does not cover the fence (bounds {bounds_lonlat} lon/lat)", path=p
+            f"raster does not cover the fence: the raster spans {_fmt_bounds(own)}, "
+            f"the fence (with its margin) {_fmt_bounds(bounds_lonlat)}",
+            path=p,
         )
     inner = Window(c0, r0, c1 - c0, r1 - r0)
     bands = ds.read(window=inner)

@@ -114,11 +114,11 @@ def build_problem(
     bad = np.flatnonzero(~np.isfinite(dist[0]))
     if len(bad):
         i = int(bad[0])
-        x, y = nodes[i]
+        lon, lat = area.frame.to_wgs84(nodes[i : i + 1])[0]
         raise PlanningError(
             f"{len(bad)} waypoint(s) cannot be reached from the launch point without entering a "
             f"no-fly zone or leaving the fence (safety margin {params.safety_margin_m} m), "
-            f"first: waypoint {i - 1} at local ({x:.1f}, {y:.1f})"
+            f"first: waypoint {i - 1} at lat {lat:.7f}, lon {lon:.7f}"
         )
     leave = np.full(len(nodes), params.dwell_s + params.turn_penalty_s)
     leave[0] = 0.0
