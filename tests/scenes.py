@@ -67,3 +67,20 @@ def write_field(tmp: Path) -> tuple[Path, Path]:
     raster = GeoRaster(h, Affine(1, 0, ORIGIN[0], 0, -1, ORIGIN[1] + 200), CRS)
     heat = write_geotiff(tmp / "prior.tif", raster)
     return plan, heat
+
+
+def write_antimeridian_plan(tmp: Path) -> Path:
+    """A 400 m x 350 m fence (0.14 km^2) from 179.998 E to 179.998 W near Taveuni, Fiji."""
+    import math
+
+    lat0, dlat = -16.8, 350 / 111_320
+    dlon = 400 / (111_320 * math.cos(math.radians(16.8)))
+    west, east = 180 - dlon / 2, -180 + dlon / 2
+    plan = field_plan()
+    ring = [[lat0, west], [lat0, east], [lat0 + dlat, east], [lat0 + dlat, west]]
+    plan["geoFence"]["polygons"] = [{"inclusion": True, "polygon": ring, "version": 1}]
+    plan["geoFence"]["circles"] = []
+    plan["mission"]["plannedHomePosition"] = [lat0 + dlat / 2, 179.9999, 0]
+    p = tmp / "antimeridian.plan"
+    p.write_text(json.dumps(plan))
+    return p

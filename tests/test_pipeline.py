@@ -14,7 +14,7 @@ from lmpath.params import Params
 from lmpath.pipeline import run_plan, write_outputs
 from lmpath.raster_io import read_geotiff, write_geotiff
 from lmpath.types import GeoRaster
-from tests.scenes import write_field
+from tests.scenes import write_antimeridian_plan, write_field
 
 
 def test_prior_file_run_writes_the_contract(tmp_path: Path) -> None:
@@ -158,3 +158,25 @@ def test_a_prior_away_from_the_fence_names_the_file(tmp_path: Path) -> None:
     away = write_geotiff(tmp_path / "away.tif", GeoRaster(raster.data, far, raster.crs))
     with pytest.raises(ConfigError, match=r"away\.tif: the prior raster holds no valid pixel"):
         run_plan(plan, "car", Params().replace("planner", name="greedy"), prior=away)
+
+
+def test_a_web_mosaic_across_the_antimeridian_warps_whole(tmp_path: Path) -> None:
+    from lmpath.geo.area import build_search_area
+    from lmpath.geo.rasterize import area_mask
+    from lmpath.imagery.mercator import ORIGIN_M, lonlat_to_mercator
+    from lmpath.mission import read_plan
+    from lmpath.pipeline import fence_bounds_lonlat, to_local_grid
+
+    area = build_search_area(read_plan(write_antimeridian_plan(tmp_path)))
+    assert area.frame.crs == "EPSG:32760"  # UTM 60 S, not the zone of the mean longitude 0
+    west, _, east, north = fence_bounds_lonlat(area)
+    assert 179.99 < west < 180 < east < 180.01
+    # a 1 m EPSG:3857 mosaic from 300 m west of 180 to 300 m east of it, as `web_tiles` makes
+    y_top = lonlat_to_mercator(180.0, north)[1] + 100
+    t = Affine(1, 0, ORIGIN_M - 300, 0, -1, y_top)
+    mosaic = GeoRaster(np.ones((800, 600), np.float32), t, "EPSG:3857")
+    local = to_local_grid(mosaic, area)
+    mask = area_mask(local, area.area)
+    assert mask.sum() > 0.9 * area.area.area / local.pixel_area
+    valid = np.ones_like(mask) if local.valid is None else local.valid
+    assert valid[mask].all()  # east of 180 too, not only the west half

@@ -98,9 +98,12 @@ class _Timer:
 
 
 def fence_bounds_lonlat(area: SearchArea) -> tuple[float, float, float, float]:
-    """(min lon, min lat, max lon, max lat) of the fence."""
+    """(min lon, min lat, max lon, max lat) of the fence; across the antimeridian max lon runs past
+    180 (see :func:`lmpath.imagery.mercator.check_bounds_lonlat`)."""
     ring = np.asarray(shapely.get_coordinates(area.fence))
     ll = area.frame.to_wgs84(ring)
+    if np.ptp(ll[:, 0]) > 180:  # a fence a few km wide spans 360 degrees only across 180
+        ll[:, 0] = np.where(ll[:, 0] < 0, ll[:, 0] + 360, ll[:, 0])
     return (
         float(ll[:, 0].min()),
         float(ll[:, 1].min()),
@@ -114,6 +117,12 @@ def to_local_grid(raster: GeoRaster, area: SearchArea) -> GeoRaster:
     if raster.crs == area.frame.crs:
         return raster
     from lmpath.imagery import reproject_raster
+    from lmpath.imagery.mercator import MERCATOR_180, across_antimeridian
+
+    if raster.crs == "EPSG:3857":
+        shifted = across_antimeridian(raster.transform, raster.width)
+        if shifted is not None:  # a web mosaic across 180 degrees: warp it from a seamless CRS
+            raster = GeoRaster(raster.data, shifted, MERCATOR_180, raster.valid)
 
     return reproject_raster(raster, area.frame.crs)
 

@@ -8,7 +8,7 @@ import rasterio
 
 from lmpath.cli import main
 from lmpath.cli.tiles import tile_token_from_env
-from tests.scenes import field_plan
+from tests.scenes import field_plan, write_antimeridian_plan
 
 from .conftest import TileServer
 
@@ -119,3 +119,18 @@ def test_token_choice(monkeypatch: pytest.MonkeyPatch) -> None:
     assert tile_token_from_env("https://api.mapbox.com/{z}/{x}/{y}?access_token={token}") == "pk.m"
     assert tile_token_from_env("https://h/{z}/{x}/{y}?k={token}") == "t.o"
     assert tile_token_from_env("esri") is None
+
+
+def test_tiles_across_the_antimeridian_fetch_a_few_tiles(
+    tile_server: TileServer, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plan, out = write_antimeridian_plan(tmp_path), tmp_path / "am.tif"
+    args = ["tiles", str(plan), "--url", tile_server.template, "--zoom", "17", "--out", str(out)]
+    code, _, err = _run(args, capsys)
+    assert code == 0, err
+    xs = {x for (_, x, _) in tile_server.hits}
+    # the last column west of 180 and the first east of it, nothing of the rest of the world
+    assert xs == {(1 << 17) - 1, 0} and tile_server.requests() <= 12, sorted(tile_server.hits)
+    with rasterio.open(out) as ds:
+        # 440 m (the fence plus 20 m each side) at ~1.15 m/px; it runs past Mercator's east edge
+        assert ds.width < 600 and ds.bounds.right > 20_037_508

@@ -63,6 +63,16 @@ def _launch_error(message: str, source: str, override: np.ndarray | None) -> Lmp
     return ConfigError(f"{message} of {source}")
 
 
+def _mean_lon(lon: np.ndarray) -> float:
+    """The mean longitude on the circle: 180 for points at 179.9 E and 179.9 W, not 0.
+
+    >>> round(_mean_lon(np.array([179.9, -179.9])), 6) in (180.0, -180.0)
+    True
+    """
+    a = np.radians(lon)
+    return float(np.degrees(np.arctan2(np.sin(a).mean(), np.cos(a).mean())))
+
+
 def _zone_points(zone: Zone) -> np.ndarray:
     if zone.polygon_lonlat is not None:
         return zone.polygon_lonlat
@@ -103,7 +113,7 @@ def build_search_area(
         )
     if frame is None:
         pts = np.vstack([_zone_points(z) for z in incl])
-        frame = LocalFrame.for_lonlat(float(pts[:, 0].mean()), float(pts[:, 1].mean()))
+        frame = LocalFrame.for_lonlat(_mean_lon(pts[:, 0]), float(pts[:, 1].mean()))
     fence = shapely.union_all([zone_geometry(z, frame, source=source) for z in incl])
     no_fly = tuple(zone_geometry(z, frame, source=source) for z in plan.exclusion_zones)
     area = fence.difference(shapely.union_all(no_fly)) if no_fly else fence

@@ -133,6 +133,7 @@ def pad_bounds_lonlat(
     True
     """
     lon0, lat0, lon1, lat1 = check_bounds_lonlat(bounds)
+    east = 180.0 if lon1 <= 180 else 540.0  # bounds across the antimeridian run past 180
     if margin_m < 0:
         raise ConfigError(f"margin_m must be >= 0, got {margin_m}")
     dlat = math.degrees(margin_m / _EARTH_R)
@@ -141,7 +142,7 @@ def pad_bounds_lonlat(
     return (
         max(-180.0, lon0 - dlon),
         max(-MAX_LAT, lat0 - dlat),
-        min(180.0, lon1 + dlon),
+        min(east, lon1 + dlon),
         min(MAX_LAT, lat1 + dlat),
     )
 
@@ -149,13 +150,20 @@ def pad_bounds_lonlat(
 def check_bounds_lonlat(
     bounds: tuple[float, float, float, float],
 ) -> tuple[float, float, float, float]:
-    """Validate (min lon, min lat, max lon, max lat); raise :class:`GeometryError` naming the value."""
+    """Validate (min lon, min lat, max lon, max lat); raise :class:`GeometryError` naming the value.
+
+    Bounds across the antimeridian are unwrapped: max lon runs past 180 (179.9 .. 180.1 for a
+    fence from 179.9 E to 179.9 W), less than 360 degrees east of min lon.
+
+    >>> check_bounds_lonlat((179.9, -16.8, 180.1, -16.7))
+    (179.9, -16.8, 180.1, -16.7)
+    """
     if len(bounds) != 4 or not all(math.isfinite(v) for v in bounds):
         raise GeometryError(
             f"bounds must be 4 finite numbers (min lon, min lat, max lon, max lat): {bounds}"
         )
     lon0, lat0, lon1, lat1 = (float(v) for v in bounds)
-    if not (-180 <= lon0 < lon1 <= 180 and -90 <= lat0 < lat1 <= 90):
+    if not (-180 <= lon0 <= 180 and lon0 < lon1 <= lon0 + 360 and -90 <= lat0 < lat1 <= 90):
         raise GeometryError(
             f"bounds out of order or range (min lon, min lat, max lon, max lat): {bounds}"
         )
@@ -194,7 +202,7 @@ class PixelGrid:
         x1, y1 = lonlat_to_mercator(lon1, lat1)
         world = tile_size << z
         c0 = max(0, math.floor((x0 + ORIGIN_M) / res))
-        c1 = min(world, math.ceil((x1 + ORIGIN_M) / res))
+        c1 = min(2 * world, math.ceil((x1 + ORIGIN_M) / res))  # past 1 world: across 180
         r0 = max(0, math.floor((ORIGIN_M - y1) / res))
         r1 = min(world, math.ceil((ORIGIN_M - y0) / res))
         return cls(z, tile_size, c0, r0, max(1, c1 - c0), max(1, r1 - r0))
@@ -224,11 +232,43 @@ class PixelGrid:
             self.row0 // self.tile_size, (self.row0 + self.height - 1) // self.tile_size + 1
         )
 
+    def tile(self, col: int, row: int) -> Tile:
+        """The tile at grid tile column ``col`` (wrapped past the antimeridian) and ``row``.
+
+        >>> PixelGrid(1, 256, 256, 0, 512, 256).tile(2, 0)
+        Tile(z=1, x=0, y=0)
+        """
+        return Tile(self.z, col % (1 << self.z), row)
+
     def tiles(self) -> list[Tile]:
         """Every tile the window touches, row by row from the north."""
-        return [Tile(self.z, x, y) for y in self.tile_rows for x in self.tile_cols]
+        return [self.tile(x, y) for y in self.tile_rows for x in self.tile_cols]
 
     @property
     def n_tiles(self) -> int:
         """How many tiles the window touches."""
         return len(self.tile_cols) * len(self.tile_rows)
+
+
+#: Web Mercator centred on the antimeridian (x = 0 at 180 degrees): a mosaic that runs past the
+#: east edge of EPSG:3857 is continuous in it.
+MERCATOR_180 = (
+    "+proj=merc +a=6378137 +b=6378137 +lat_ts=0 +lon_0=180 +x_0=0 +y_0=0 +k=1 +units=m "
+    "+nadgrids=@null +no_defs"
+)
+
+
+def across_antimeridian(transform: Affine, width: int) -> Affine | None:
+    """For an EPSG:3857 grid that runs past 180 E, the same grid in :data:`MERCATOR_180`; else None.
+
+    Warping from EPSG:3857 maps every point west of 180 W back to the world's west edge, so the
+    part of such a mosaic east of the antimeridian would be lost.
+
+    >>> across_antimeridian(Affine(1, 0, ORIGIN_M - 10, 0, -1, 0), 30).c
+    -10.0
+    >>> across_antimeridian(Affine(1, 0, 0, 0, -1, 0), 30) is None
+    True
+    """
+    if transform.c + transform.a * width <= ORIGIN_M:
+        return None
+    return Affine.translation(-ORIGIN_M, 0) @ transform

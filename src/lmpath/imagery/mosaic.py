@@ -166,7 +166,7 @@ def _tile_row(
     rgb = np.zeros((ts, grid.width, 3), np.uint8)
     valid = np.zeros((ts, grid.width), bool)
     for tx in grid.tile_cols:
-        tile = Tile(grid.z, tx, ty)
+        tile = grid.tile(tx, ty)
         x0 = tx * ts - grid.col0  # tile's left edge in crop columns (may be negative)
         a, b = max(x0, 0), min(x0 + ts, grid.width)
         data = get(tile)
