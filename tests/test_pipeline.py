@@ -180,3 +180,12 @@ def test_a_web_mosaic_across_the_antimeridian_warps_whole(tmp_path: Path) -> Non
     assert mask.sum() > 0.9 * area.area.area / local.pixel_area
     valid = np.ones_like(mask) if local.valid is None else local.valid
     assert valid[mask].all()  # east of 180 too, not only the west half
+
+
+def test_a_target_in_emoji_writes_outputs_without_warnings(tmp_path: Path) -> None:
+    plan, heat = write_field(tmp_path)
+    outcome = run_plan(
+        plan, "car \N{AUTOMOBILE}", Params().replace("planner", name="greedy"), prior=heat
+    )
+    paths = write_outputs(outcome, tmp_path / "out", input_plan=plan)  # warnings are errors here
+    assert paths["overview"].stat().st_size > 0

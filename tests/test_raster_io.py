@@ -38,3 +38,13 @@ def test_missing_and_garbage(tmp_path: Path) -> None:
     bad.write_text("not a tiff")
     with pytest.raises(ImageryError, match="not a readable raster"):
         read_geotiff(bad)
+
+
+def test_a_plain_jpeg_is_our_error_without_a_library_warning(tmp_path: Path) -> None:
+    from PIL import Image
+
+    jpg = tmp_path / "photo.jpg"
+    Image.fromarray(np.zeros((20, 20, 3), np.uint8)).save(jpg)
+    # warnings are errors in the tests: rasterio's NotGeoreferencedWarning would fail this
+    with pytest.raises(ImageryError, match=r"photo\.jpg: raster has no CRS"):
+        read_geotiff(jpg)

@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import warnings
 from pathlib import Path
 
 import numpy as np
 import rasterio
-from rasterio.errors import RasterioError
+from rasterio.errors import NotGeoreferencedWarning, RasterioError
 
 from lmpath.atomic import atomic_path
 from lmpath.errors import ImageryError
@@ -25,7 +26,10 @@ def read_geotiff(path: str | Path) -> GeoRaster:
     if not p.is_file():
         raise ImageryError("no such raster file", path=p)
     try:
-        with rasterio.open(p) as ds:
+        with warnings.catch_warnings():  # a file without georeference gets our error instead
+            warnings.simplefilter("ignore", NotGeoreferencedWarning)
+            ds = rasterio.open(p)
+        with ds:
             if ds.crs is None:
                 raise ImageryError("raster has no CRS (georeference it first)", path=p)
             data = ds.read()

@@ -5,7 +5,10 @@ User errors (:class:`~lmpath.errors.LmpathError`, bad options) print one line on
 
 from __future__ import annotations
 
+import logging
 import sys
+import warnings
+from typing import TextIO
 
 import click
 
@@ -20,10 +23,25 @@ from lmpath.cli import prior  # noqa: F401  isort: skip
 from lmpath.cli import labels  # noqa: F401  isort: skip
 
 
+def _log_warning(
+    message: Warning | str,
+    category: type[Warning],
+    filename: str,
+    lineno: int,
+    file: TextIO | None = None,
+    line: str | None = None,
+) -> None:
+    """``warnings.showwarning`` for the CLI: one log line, no source file or code line."""
+    logging.getLogger("lmpath").warning("%s: %s", category.__name__, message)
+
+
 def main(argv: list[str] | None = None) -> None:
     """Console-script entry point."""
     try:
-        cli.main(args=argv, standalone_mode=False, prog_name="lmpath")
+        # a library's warning that lmpath does not handle itself is one "lmpath: WARNING:" line
+        with warnings.catch_warnings():
+            warnings.showwarning = _log_warning
+            cli.main(args=argv, standalone_mode=False, prog_name="lmpath")
     except LmpathError as exc:
         click.echo(f"lmpath: error: {exc}", err=True)
         sys.exit(2)

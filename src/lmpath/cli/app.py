@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import sys
 
 import click
 
@@ -21,6 +22,17 @@ def cli(verbose: int, quiet: bool) -> None:
     logger = logging.getLogger("lmpath")
     logger.setLevel(level)
     if not logger.handlers:
-        handler = logging.StreamHandler()
+        handler = _StderrHandler()
         handler.setFormatter(logging.Formatter("lmpath: %(levelname)s: %(message)s"))
         logger.addHandler(handler)
+
+
+class _StderrHandler(logging.Handler):
+    """Log lines to whatever ``sys.stderr`` is when they are emitted (in-process runs and tests
+    swap it; a handler holding the first stream would write into a closed one)."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        try:
+            sys.stderr.write(self.format(record) + "\n")
+        except Exception:  # pragma: no cover - logging must never raise
+            self.handleError(record)

@@ -8,7 +8,7 @@ from matplotlib.figure import Figure
 
 from lmpath.atomic import atomic_path
 from lmpath.report.context import ReportContext
-from lmpath.report.plots import map_figure
+from lmpath.report.plots import map_figure, missing_glyphs_ignored
 from lmpath.types import GeoRaster, Route, SearchArea, Waypoints
 
 
@@ -56,6 +56,6 @@ def write_overview(
     fig = overview_figure(
         area=area, heatmap=heatmap, image=image, waypoints=waypoints, route=route, title=title
     )
-    with atomic_path(path) as tmp:
+    with atomic_path(path) as tmp, missing_glyphs_ignored():
         fig.savefig(tmp, format="png", dpi=110)
     return Path(path)

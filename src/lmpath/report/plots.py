@@ -5,8 +5,10 @@ matplotlib's object API with the Agg canvas (no pyplot, no global state, no disp
 
 from __future__ import annotations
 
+import contextlib
 import io
-from collections.abc import Mapping
+import warnings
+from collections.abc import Iterator, Mapping
 from typing import Any
 
 import numpy as np
@@ -28,8 +30,18 @@ def figure_png(fig: Figure, *, dpi: int = 110) -> bytes:
     """PNG bytes of a figure, rendered on the Agg canvas."""
     FigureCanvasAgg(fig)
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
+    with missing_glyphs_ignored():
+        fig.savefig(buf, format="png", dpi=dpi)
     return buf.getvalue()
+
+
+@contextlib.contextmanager
+def missing_glyphs_ignored() -> Iterator[None]:
+    """Silence matplotlib's warning for characters its font lacks (a target typed in emoji or
+    CJK): the figure shows a box there, and the text itself is in the report and summary."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message=r"Glyph \d+ .*missing from", category=UserWarning)
+        yield
 
 
 def _extent(r: GeoRaster) -> tuple[float, float, float, float]:
