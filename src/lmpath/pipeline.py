@@ -28,7 +28,7 @@ from lmpath.geo.rasterize import area_mask
 from lmpath.mission import build_mission, read_plan, write_plan
 from lmpath.mission.model import PlanFile
 from lmpath.params import Params
-from lmpath.progress import ProgressFactory
+from lmpath.progress import ProgressFactory, progress_log
 from lmpath.raster_io import read_geotiff, write_geotiff
 from lmpath.types import GeoRaster, LabelSet, Route, SearchArea, Waypoints
 from lmpath.waypoints import (
@@ -90,7 +90,7 @@ class _Timer:
     @contextmanager
     def stage(self, name: str) -> Iterator[None]:
         t0 = time.perf_counter()
-        log.info("stage %s ...", name)
+        progress_log.info("stage %s ...", name)
         try:
             yield
         finally:

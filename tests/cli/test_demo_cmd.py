@@ -46,3 +46,20 @@ def test_a_demo_size_over_the_pixel_cap_names_the_limit(
     code, _, err = run_cli(["demo", "--size", "4000x4000", "--out", str(tmp_path / "d")], capsys)
     assert code == 2 and "--size 4000x4000 is too large" in err and "10 km^2" in err
     assert "gsd_m" not in err  # the demo has no such option
+
+
+def test_off_a_terminal_the_demo_logs_its_stages_and_progress(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, _, err = run_cli(
+        ["demo", "--size", "300x220", "--time-limit", "2", "--out", str(tmp_path / "d")], capsys
+    )
+    assert code == 0, err
+    for stage in ("plan", "imagery", "labels", "prior", "waypoints", "route", "mission"):
+        assert f"stage {stage} ..." in err
+    assert "windows: 100 %" in err and "windows: 50 %" in err
+    code, _, err = run_cli(
+        ["-q", "demo", "--size", "300x220", "--time-limit", "2", "--out", str(tmp_path / "d")],
+        capsys,
+    )
+    assert code == 0 and "stage" not in err

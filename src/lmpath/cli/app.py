@@ -21,6 +21,11 @@ def cli(verbose: int, quiet: bool) -> None:
     )
     logger = logging.getLogger("lmpath")
     logger.setLevel(level)
+    # off a terminal the progress bars become log lines (lmpath.progress), shown unless -q
+    off_tty = not sys.stderr.isatty()
+    logging.getLogger("lmpath.progress").setLevel(
+        logging.ERROR if quiet else (logging.INFO if off_tty else logging.NOTSET)
+    )
     if not logger.handlers:
         handler = _StderrHandler()
         handler.setFormatter(logging.Formatter("lmpath: %(levelname)s: %(message)s"))
