@@ -162,3 +162,8 @@ def test_label_params_precedence(env: dict[str, str], monkeypatch: pytest.Monkey
     assert label_params(base).base_url == "http://config/v1"
     assert label_params(base, no_cache=True).cache_dir is None
     assert label_params(LabelParams()).cache_dir == str(default_cache_dir())
+
+
+def test_a_weak_match_is_warned_on_stderr(env: dict[str, str]) -> None:
+    code, _, err = run(["labels", "qwertyuiop", "--similarity", "string"], env)
+    assert code == 0 and "warning: no close match for the target 'qwertyuiop'" in err

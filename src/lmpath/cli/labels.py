@@ -113,6 +113,8 @@ def labels_command(
         no_cache=no_cache,
     )
     result = get_labels(word, params, api_key=env("OPENAI_API_KEY"))
+    for w in result.warnings:
+        click.echo(f"warning: {w}", err=True)
     if as_json:
         rows = [
             {"label": x.label, "weight": x.weight, "rationale": x.rationale} for x in result.labels
