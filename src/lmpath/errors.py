@@ -81,6 +81,12 @@ class SimulationError(LmpathError):
     stage = "simulation"
 
 
+class ExportError(LmpathError):
+    """A mission that cannot be written in the asked format (unknown format or drone, limits)."""
+
+    stage = "export"
+
+
 class MissingDependencyError(LmpathError):
     """An optional dependency is not installed; the message gives the exact install command."""
 
