@@ -218,6 +218,28 @@ class MissionParams:
         )
 
 
+EXPORT_FORMATS = ("kmz", "waypoints", "kml", "geojson")
+RC_LOST_ACTIONS = ("goBack", "hover", "landing")
+
+
+@dataclass(frozen=True)
+class ExportParams:
+    """Extra mission files for other ground stations (``lmpath plan --export``, ``lmpath export``)."""
+
+    formats: tuple[str, ...] = ()  # written beside mission.plan: kmz, waypoints, kml, geojson
+    drone: str = "mavic-3e"  # DJI preset for kmz (lmpath.export.drones)
+    rc_lost_action: str = "goBack"  # DJI action when the remote-control link is lost
+
+    def __post_init__(self) -> None:
+        bad = [f for f in self.formats if f not in EXPORT_FORMATS]
+        _check(not bad, "export", f"unknown format(s) {bad}; choose from {list(EXPORT_FORMATS)}")
+        _check(
+            self.rc_lost_action in RC_LOST_ACTIONS,
+            "export",
+            f"rc_lost_action must be one of {list(RC_LOST_ACTIONS)}",
+        )
+
+
 @dataclass(frozen=True)
 class Params:
     """All settings of one run."""
@@ -228,6 +250,7 @@ class Params:
     prior: PriorParams = field(default_factory=PriorParams)
     planner: PlannerParams = field(default_factory=PlannerParams)
     mission: MissionParams = field(default_factory=MissionParams)
+    export: ExportParams = field(default_factory=ExportParams)
 
     @classmethod
     def from_toml_text(cls, text: str, *, source: str = "<toml>") -> Params:

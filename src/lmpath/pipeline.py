@@ -392,6 +392,7 @@ def write_outputs(
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     frame = outcome.area.frame
+    exports = _render_exports(outcome, out)  # before writing anything: a refused format stops here
     paths = {
         "mission": write_plan(out / "mission.plan", outcome.mission, input_path=input_plan),
         "heatmap": write_geotiff(out / "heatmap.tif", outcome.heatmap),
@@ -410,7 +411,10 @@ def write_outputs(
         ),
     }
     from lmpath.atomic import write_json
+    from lmpath.export import write_rendered
 
+    for path in write_rendered(exports):
+        paths[f"export_{path.suffix.lstrip('.')}"] = path
     record = summary(outcome)  # the outcome stays as run_plan made it; the record adds the outputs
     record["stage_seconds"] = {
         **outcome.stage_seconds,
@@ -418,3 +422,17 @@ def write_outputs(
     }
     paths["summary"] = write_json(out / "summary.json", record)
     return paths
+
+
+def _render_exports(outcome: PlanOutcome, out: Path) -> list[tuple[Path, bytes]]:
+    """``[export] formats`` of the run's mission, rendered (``mission.kmz``, ... beside the plan)."""
+    ex = outcome.params.export
+    if not ex.formats:
+        return []
+    from lmpath.export import ExportOptions, mission_from_objects, render_exports
+    from lmpath.outputs import waypoints_geojson
+
+    layer = waypoints_geojson(outcome.waypoints, outcome.area.frame, outcome.route)
+    mission = mission_from_objects(outcome.mission, layer, name="mission")
+    options = ExportOptions(drone=ex.drone, rc_lost_action=ex.rc_lost_action)
+    return render_exports([mission], out, ex.formats, options)

@@ -10,6 +10,7 @@ from typing import Any
 import click
 
 from lmpath.cli.app import cli
+from lmpath.cli.export import drone_option, split_formats
 from lmpath.cli.options import (
     apply_planner_options,
     config_option,
@@ -114,6 +115,14 @@ def _user_cache(kind: str) -> Path:
 @click.option(
     "--allow-missing", is_flag=True, default=None, help="Web tiles: leave failures as nodata."
 )
+@click.option(
+    "--export",
+    "export_formats",
+    default=None,
+    help="Also write the mission as these formats beside mission.plan, e.g. kmz,waypoints,kml "
+    "(kmz: DJI WPML, waypoints: Mission Planner, kml: Google Earth, geojson).",
+)
+@drone_option
 @planner_options
 @config_option
 def plan_cmd(
@@ -141,6 +150,8 @@ def plan_cmd(
     max_tiles: int | None,
     offline: bool | None,
     allow_missing: bool | None,
+    export_formats: str | None,
+    drone: str | None,
     config_path: Path | None,
     **planner_values: Any,
 ) -> None:
@@ -180,6 +191,11 @@ def plan_cmd(
     )
     params = params.replace("mission", trigger=trigger)
     params = apply_planner_options(params, planner_values)
+    params = params.replace("export", formats=split_formats(export_formats), drone=drone)
+    if "kmz" in params.export.formats:
+        from lmpath.export import get_drone
+
+        get_drone(params.export.drone)  # an unknown drone fails before minutes of planning
     outcome = run_plan(
         plan_path,
         target,

@@ -15,9 +15,12 @@ from lmpath.export.io import (
     export_file,
     format_for,
     load_mission,
+    mission_from_objects,
     read_waypoint_info,
     render,
+    render_exports,
     write_exports,
+    write_rendered,
 )
 from lmpath.export.model import FlightMission, WaypointInfo, flight_mission
 
@@ -34,7 +37,10 @@ __all__ = [
     "format_for",
     "get_drone",
     "load_mission",
+    "mission_from_objects",
     "read_waypoint_info",
     "render",
+    "render_exports",
     "write_exports",
+    "write_rendered",
 ]

@@ -10,13 +10,14 @@ import json
 import logging
 from collections.abc import Sequence
 from pathlib import Path
+from typing import Any
 
 from lmpath.atomic import write_bytes
 from lmpath.errors import ExportError
 from lmpath.export.base import EXPORTERS, ExportOptions
 from lmpath.export.model import FlightMission, WaypointInfo, flight_mission
-from lmpath.mission.items import read_mission_items
-from lmpath.mission.reader import read_plan
+from lmpath.mission.items import parse_mission_items, read_mission_items
+from lmpath.mission.reader import parse_plan, read_plan
 
 log = logging.getLogger("lmpath")
 
@@ -100,19 +101,18 @@ def export_file(
     return _write(Path(path), data)
 
 
-def write_exports(
+def render_exports(
     missions: Sequence[FlightMission],
     out_dir: str | Path,
     formats: Sequence[str],
     options: ExportOptions | None = None,
     *,
     stem: str = "mission",
-) -> list[Path]:
-    """Write every mission in every format into ``out_dir``.
+) -> list[tuple[Path, bytes]]:
+    """(path, bytes) of every mission in every format, rendered but not written.
 
     One mission gives ``STEM.kmz``, ``STEM.waypoints``...; several (drones, sorties) give
-    ``STEM-1.kmz``, ``STEM-2.kmz``... in the order given. Nothing is written unless every file
-    renders.
+    ``STEM-1.kmz``, ``STEM-2.kmz``... in the order given.
     """
     if not missions:
         raise ExportError("no mission to export")
@@ -124,7 +124,34 @@ def write_exports(
             exporter = EXPORTERS.create(fmt)
             data = exporter.render(mission, options or ExportOptions())
             pending.append((out / f"{name}{exporter.suffix}", data))
+    return pending
+
+
+def write_rendered(pending: Sequence[tuple[Path, bytes]]) -> list[Path]:
+    """Write what :func:`render_exports` returned, each file atomically."""
     return [_write(path, data) for path, data in pending]
+
+
+def write_exports(
+    missions: Sequence[FlightMission],
+    out_dir: str | Path,
+    formats: Sequence[str],
+    options: ExportOptions | None = None,
+    *,
+    stem: str = "mission",
+) -> list[Path]:
+    """Render every mission in every format, then write them all (none when one fails)."""
+    return write_rendered(render_exports(missions, out_dir, formats, options, stem=stem))
+
+
+def mission_from_objects(
+    plan_obj: dict[str, Any], waypoints_obj: dict[str, Any] | None, *, name: str = "mission"
+) -> FlightMission:
+    """The mission of an in-memory ``.plan`` object and ``waypoints.geojson`` object (a run's)."""
+    plan = parse_plan(plan_obj, source=name)
+    items = parse_mission_items(plan_obj, source=name)
+    info = None if waypoints_obj is None else WaypointInfo.from_geojson(waypoints_obj)
+    return flight_mission(plan, items, name=name, waypoints=info)
 
 
 def _write(path: Path, data: bytes) -> Path:

@@ -35,10 +35,10 @@ from lmpath.errors import ExportError
 from lmpath.export.base import EXPORTERS, ExportOptions
 from lmpath.export.drones import SPEC_TAKEOFF_HEIGHT_RANGE_M, DronePreset, get_drone
 from lmpath.export.model import FlightMission
+from lmpath.params import RC_LOST_ACTIONS  # waylines.wpml: executeRCLostAction
 
 KML_NS = "http://www.opengis.net/kml/2.2"
 WPML_NS = "http://www.dji.com/wpmz/1.0.2"
-RC_LOST_ACTIONS = ("goBack", "hover", "landing")  # waylines.wpml: executeRCLostAction
 _ZIP_DATE = (1980, 1, 1, 0, 0, 0)  # fixed entry dates: same mission, same bytes
 
 ET.register_namespace("", KML_NS)
