@@ -229,6 +229,8 @@ class _Actions:
                 if func == "takePhoto":
                     if self.drone_enum in LENS_INDEX_REQUIRED:
                         c.lenses(params, "payloadLensIndex", f"{where} takePhoto")
+                    elif params.find(W + "payloadLensIndex") is not None:
+                        c.fail(where, "payloadLensIndex on a model whose table does not list it")
                     if kind == "reachPoint":
                         self.photos.add(index)
 

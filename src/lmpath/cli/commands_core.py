@@ -244,6 +244,10 @@ def _report_done(outcome: Any, paths: dict[str, Path]) -> None:
     show_default=True,
     help="Town size WIDTHxHEIGHT in metres.",
 )
+@click.option(
+    "--export", "export_formats", default=None, help="Also write these formats, e.g. kmz,kml."
+)
+@drone_option
 @planner_options
 @config_option
 def demo_cmd(
@@ -251,6 +255,8 @@ def demo_cmd(
     layout: str,
     target: str,
     size_text: str,
+    export_formats: str | None,
+    drone: str | None,
     config_path: Path | None,
     **planner_values: Any,
 ) -> None:
@@ -264,6 +270,7 @@ def demo_cmd(
         # mission is the same on every machine (ten gain < 1 % on this scene).
         params = params.replace("planner", restarts=DEMO_RESTARTS)
     params = apply_planner_options(params, planner_values)
+    params = params.replace("export", formats=split_formats(export_formats), drone=drone)
     # --seed seeds both the synthetic town and the planner: same seed, same scene, same mission.
     town = make_town(params.planner.seed, layout=layout, size_m=_parse_size(size_text))
     scene = write_town(town, out_dir / "scene")

@@ -33,6 +33,7 @@ SPEC_SPEED_RANGE_M_S = (1.0, 15.0)  # waylines.wpml: autoFlightSpeed / waypointS
 SPEC_RTH_HEIGHT_RANGE_M = (2.0, 1500.0)  # waylines.wpml: globalRTHHeight [2, 1500]
 SPEC_TAKEOFF_HEIGHT_RANGE_M = (1.2, 1500.0)  # takeOffSecurityHeight, remote-control case
 SPEC_MAX_INDEX = 65535  # wpml:index, actionGroupId: [0, 65535]
+LENS_INDEX_DRONES = frozenset({67, 91, 100, 99})  # takePhoto payloadLensIndex: M30, M3D, M4D, M4
 
 
 @dataclass(frozen=True)
@@ -65,6 +66,15 @@ class DronePreset:
     speed_range_m_s: tuple[float, float] = SPEC_SPEED_RANGE_M_S
     height_range_m: tuple[float, float] = SPEC_RTH_HEIGHT_RANGE_M
     max_waypoints: int = SPEC_MAX_INDEX + 1
+
+    @property
+    def per_photo_lenses(self) -> bool:
+        """Whether ``takePhoto`` names its lenses (``payloadLensIndex``).
+
+        The common-element table lists ``payloadLensIndex`` for M30/M30T, M3D/M3TD, M4D/M4TD and
+        M4E/M4T only; the other models take the template's global ``imageFormat``.
+        """
+        return self.drone_enum in LENS_INDEX_DRONES
 
 
 # Product Support page, "Aircraft/RC/Dock enumeration values" (type, sub_type) and "Camera

@@ -268,8 +268,9 @@ class _ActionGroups:
         else:  # takePhoto
             _w(p, "payloadPositionIndex", pos)
             _w(p, "fileSuffix", args["suffix"])
-            _w(p, "payloadLensIndex", self.drone.lenses)
-            _w(p, "useGlobalPayloadLensIndex", 0)
+            if self.drone.per_photo_lenses:
+                _w(p, "payloadLensIndex", self.drone.lenses)
+            _w(p, "useGlobalPayloadLensIndex", 0 if self.drone.per_photo_lenses else 1)
 
 
 @EXPORTERS.register("kmz")
