@@ -196,6 +196,8 @@ def plan_cmd(
         from lmpath.export import get_drone
 
         get_drone(params.export.drone)  # an unknown drone fails before minutes of planning
+    elif drone is not None:
+        log.warning("--drone applies to --export kmz only; ignored")
     outcome = run_plan(
         plan_path,
         target,

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 from pathlib import Path
 
 import click
@@ -10,6 +11,8 @@ from lmpath.cli.app import cli
 from lmpath.cli.options import config_option, load_params
 from lmpath.errors import ConfigError
 from lmpath.params import EXPORT_FORMATS, RC_LOST_ACTIONS
+
+log = logging.getLogger("lmpath")
 
 
 def drone_option(f: click.decorators.FC) -> click.decorators.FC:
@@ -84,6 +87,8 @@ def export_cmd(
 
     params = load_params(config_path).replace("export", drone=drone, rc_lost_action=rc_lost_action)
     fmt = format_for(target, fmt)
+    if fmt != "kmz" and (drone or rc_lost_action):
+        log.warning("--drone and --rc-lost apply to .kmz only; ignored for %s", fmt)
     mission = load_mission(plan_path, waypoints_path=waypoints_path)
     options = ExportOptions(drone=params.export.drone, rc_lost_action=params.export.rc_lost_action)
     path = export_file(mission, target, fmt, options)
