@@ -231,6 +231,11 @@ class ExportParams:
     rc_lost_action: str = "goBack"  # DJI action when the remote-control link is lost
 
     def __post_init__(self) -> None:
+        _check(
+            isinstance(self.formats, tuple) and all(isinstance(f, str) for f in self.formats),
+            "export",
+            'formats must be a list of format names, e.g. ["kmz", "kml"]',
+        )
         bad = [f for f in self.formats if f not in EXPORT_FORMATS]
         _check(not bad, "export", f"unknown format(s) {bad}; choose from {list(EXPORT_FORMATS)}")
         _check(

@@ -97,3 +97,21 @@ def test_limits_exceeded_exit_2_before_any_output(
     assert code == 2 and "--export" in err
     code, err, _ = _plan(tmp_path, capsys, "--export", "kmz", "--drone", "phantom")
     assert code == 2 and "unknown drone" in err
+
+
+def test_export_reads_drone_and_rc_lost_from_config(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code, err, out = _plan(tmp_path, capsys)
+    assert code == 0, err
+    cfg = tmp_path / "p.toml"
+    cfg.write_text('[export]\ndrone = "m4e"\nrc_lost_action = "hover"\n')
+    kmz = tmp_path / "c.kmz"
+    text = run_ok(
+        ["export", str(out / "mission.plan"), "--to", str(kmz), "--config", str(cfg)], capsys
+    )
+    assert "for m4e" in text
+    with zipfile.ZipFile(kmz) as zf:
+        wpml = zf.read("wpmz/waylines.wpml")
+    assert b"<wpml:droneEnumValue>99<" in wpml and b"<wpml:droneSubEnumValue>0<" in wpml
+    assert b"<wpml:executeRCLostAction>hover<" in wpml

@@ -51,3 +51,18 @@ def test_nothing_written_when_a_format_refuses(
     assert not (tmp_path / "out").exists()
     with pytest.raises(ExportError, match="no mission"):
         write_exports([], tmp_path, ["kml"])
+
+
+def test_export_settings_from_toml() -> None:
+    from lmpath.params import Params
+
+    p = Params.from_toml_text('[export]\nformats = ["kmz", "kml"]\ndrone = "m4t"\n')
+    assert p.export.formats == ("kmz", "kml") and p.export.drone == "m4t"
+    assert Params().export.formats == () and Params().export.rc_lost_action == "goBack"
+    for bad, needle in (
+        ('formats = "kmz"', "must be a list"),
+        ('formats = ["shp"]', "unknown format"),
+        ('rc_lost_action = "panic"', "rc_lost_action"),
+    ):
+        with pytest.raises(ConfigError, match=needle):
+            Params.from_toml_text(f"[export]\n{bad}\n")
