@@ -6,6 +6,7 @@ import dataclasses
 import io
 import re
 import zipfile
+from xml.etree import ElementTree as ET
 
 import numpy as np
 import pytest
@@ -164,6 +165,11 @@ def test_the_checker_catches_broken_files(field_mission: FlightMission) -> None:
             "<wpml:autoFlightSpeed>20<",
         ),
         "actionGroupId": (r"<wpml:actionGroupId>1<", "<wpml:actionGroupId>5<"),
+        "past the last waypoint": (
+            r"<wpml:actionGroupEndIndex>1<",
+            "<wpml:actionGroupEndIndex>9999<",
+        ),
+        "template has": (r"(?s)<Placemark>(?!.*<Placemark>).*?</Placemark>", ""),  # drop the last
         "takePhoto: required wpml:fileSuffix is missing": (
             r"<wpml:payloadPositionIndex>0</wpml:payloadPositionIndex>\s*<wpml:fileSuffix>[^<]*</wpml:fileSuffix>",
             "",
@@ -173,6 +179,7 @@ def test_the_checker_catches_broken_files(field_mission: FlightMission) -> None:
         text = files["wpmz/waylines.wpml"]
         broken, n = re.subn(old, new, text, count=1)
         assert n == 1, message
+        ET.fromstring(broken)  # still well-formed: the rule is what fails, not the XML
         buf = io.BytesIO()
         with zipfile.ZipFile(buf, "w") as zf:
             zf.writestr("wpmz/template.kml", files["wpmz/template.kml"])

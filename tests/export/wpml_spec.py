@@ -12,7 +12,6 @@ from __future__ import annotations
 import io
 import re
 import zipfile
-from collections.abc import Callable
 from xml.etree import ElementTree as ET
 
 W = "{http://www.dji.com/wpmz/1.0.2}"
@@ -188,13 +187,13 @@ def _point(c: _Check, pm: ET.Element, where: str) -> tuple[float, float] | None:
 class _Actions:
     """Action groups: ids unique and consecutive from 0 in the file, actions 0, 1, ... per group."""
 
-    def __init__(self, c: _Check, drone_enum: int | None) -> None:
-        self.c, self.drone_enum = c, drone_enum
+    def __init__(self, c: _Check, drone_enum: int | None, n_points: int) -> None:
+        self.c, self.drone_enum, self.n_points = c, drone_enum, n_points
         self.group_ids: list[int] = []
         self.photos: set[int] = set()  # point indexes with a reachPoint takePhoto
         self.funcs: dict[int, list[str]] = {}
 
-    def check(self, pm: ET.Element, index: int, n_points: Callable[[], int]) -> None:
+    def check(self, pm: ET.Element, index: int) -> None:
         c = self.c
         for g in pm.findall(W + "actionGroup"):
             where = f"actionGroup at point {index}"
@@ -205,6 +204,8 @@ class _Actions:
                 self.group_ids.append(int(gid))
             if start is not None and end is not None and end < start:
                 c.fail(where, "actionGroupEndIndex < actionGroupStartIndex")
+            if end is not None and end >= self.n_points:
+                c.fail(where, f"actionGroupEndIndex {int(end)} is past the last waypoint")
             c.enum(g, "actionGroupMode", where, {"sequence"})
             trig = c.get(g, "actionTrigger", where)
             kind = None if trig is None else c.enum(trig, "actionTriggerType", where, TRIGGERS)
@@ -271,10 +272,10 @@ def _folder(
     else:
         c.num(f, "waylineId", w, 0, MAX_ID, integer=True)
         c.enum(f, "executeHeightMode", w, EXECUTE_HEIGHT_MODES)
-    actions = _Actions(c, drone_enum)
+    marks = f.findall(K + "Placemark")
+    actions = _Actions(c, drone_enum, len(marks))
     points: list[tuple[float, float]] = []
     heights: list[float] = []
-    marks = f.findall(K + "Placemark")
     for k, pm in enumerate(marks):
         where = f"Placemark {k}"
         ll = _point(c, pm, where)
@@ -304,7 +305,7 @@ def _folder(
             c.num(pm, "waypointSpeed", where, 1, 15)
             _heading(c, pm, "waypointHeadingParam", where)
             _turn(c, pm, where)
-        actions.check(pm, k, lambda: len(marks))
+        actions.check(pm, k)
     actions.finish()
     return {"points": points, "heights": heights, "photos": actions.photos, "funcs": actions.funcs}
 
@@ -365,4 +366,8 @@ def check_kmz(data: bytes) -> tuple[list[str], dict[str, dict[str, object]]]:
         c = _Check(name)
         read[name] = _document(c, zf.read(name), template=template)
         problems += c.problems
+    if len(read) == 2:
+        counts = [len(r.get("points", [])) for r in read.values()]  # type: ignore[arg-type]
+        if counts[0] != counts[1]:
+            problems.append(f"kmz: template has {counts[0]} points, waylines {counts[1]}")
     return problems, read
