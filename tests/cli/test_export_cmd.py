@@ -74,6 +74,10 @@ def test_user_errors_exit_2_with_one_line(
         ),
         "suffix": (["export", str(plan), "--to", str(tmp_path / "a.txt")], "use --format"),
         "format": (["export", str(plan), "--to", str(tmp_path / "a.kmz"), "--format", "x"], "x"),
+        "input": (
+            ["export", str(plan), "--to", str(plan), "--format", "waypoints"],
+            "refusing to overwrite the input plan",
+        ),
         "drone": (
             ["export", str(plan), "--to", str(tmp_path / "a.kmz"), "--drone", "phantom"],
             "unknown drone 'phantom'",
@@ -85,6 +89,7 @@ def test_user_errors_exit_2_with_one_line(
         assert needle in err and len(err.strip().splitlines()) == 1, (name, err)
         assert "Traceback" not in err
     assert not (tmp_path / "a.kmz").exists()
+    assert json.loads(plan.read_text())["fileType"] == "Plan"  # the input is untouched
 
 
 def test_limits_exceeded_exit_2_before_any_output(

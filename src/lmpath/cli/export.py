@@ -9,7 +9,7 @@ import click
 
 from lmpath.cli.app import cli
 from lmpath.cli.options import config_option, load_params
-from lmpath.errors import ConfigError
+from lmpath.errors import ConfigError, ExportError
 from lmpath.params import EXPORT_FORMATS, RC_LOST_ACTIONS
 
 log = logging.getLogger("lmpath")
@@ -86,6 +86,10 @@ def export_cmd(
     from lmpath.export import ExportOptions, export_file, format_for, load_mission
 
     params = load_params(config_path).replace("export", drone=drone, rc_lost_action=rc_lost_action)
+    if target.resolve() == plan_path.resolve():
+        raise ExportError(
+            "refusing to overwrite the input plan; choose another --to path", path=target
+        )
     fmt = format_for(target, fmt)
     if fmt != "kmz" and (drone or rc_lost_action):
         log.warning("--drone and --rc-lost apply to .kmz only; ignored for %s", fmt)
