@@ -112,3 +112,25 @@ def test_waypoint_info_rejects_foreign_geojson() -> None:
     bad = {"features": [{"geometry": {"coordinates": [8, 47]}, "properties": {}}]}
     with pytest.raises(ExportError, match=r"features\[0\]"):
         WaypointInfo.from_geojson(bad)
+
+
+def test_a_mission_without_waypoints_is_refused_by_the_redrawing_formats() -> None:
+    plan = parse_plan(field_plan())
+    items = (MissionItem(22, 3, (0, 0, 0, 0, 47.0, 8.0, 30.0)), MissionItem(20, 2, (0,) * 7))
+    m = flight_mission(plan, items)
+    with pytest.raises(ExportError, match="KML: the mission has no waypoints"):
+        m.require_points("KML")
+
+
+def test_several_trigger_distances_are_named() -> None:
+    plan = parse_plan(field_plan())
+    items = (
+        MissionItem(206, 2, (25.0, 0, 1, 0, 0, 0, 0)),
+        MissionItem(16, 3, (0, 0, 0, 0, 47.0, 8.0, 30.0)),
+        MissionItem(206, 2, (10.0, 0, 1, 0, 0, 0, 0)),
+        MissionItem(16, 3, (0, 0, 0, 0, 47.001, 8.0, 30.0)),
+    )
+    assert (
+        "several camera trigger distances [10.0, 25.0]"
+        in flight_mission(plan, items).unsupported[0]
+    )

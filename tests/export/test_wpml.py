@@ -186,3 +186,18 @@ def test_the_checker_catches_broken_files(field_mission: FlightMission) -> None:
             zf.writestr("wpmz/waylines.wpml", broken)
         problems, _ = check_kmz(buf.getvalue())
         assert any(message in p for p in problems), (message, problems)
+
+
+def test_distance_trigger_runs_follow_the_trigger(field_mission: FlightMission) -> None:
+    k = len(field_mission.points_lonlat)
+    photo = np.zeros(k, bool)
+    photo[1:3] = True
+    photo[4:] = True
+    m = dataclasses.replace(field_mission, trigger_distance_m=10.0, is_photo=photo)
+    data = render(m, "kmz")
+    _check(data)
+    with zipfile.ZipFile(io.BytesIO(data)) as zf:
+        text = zf.read("wpmz/waylines.wpml").decode()
+    starts = re.findall(r"<wpml:actionGroupStartIndex>(\d+)<", text)
+    ends = re.findall(r"<wpml:actionGroupEndIndex>(\d+)<", text)
+    assert list(zip(starts, ends, strict=True)) == [("0", "0"), ("1", "2"), ("4", str(k - 1))]

@@ -2,8 +2,8 @@
 
 :func:`flight_mission` turns the plan (fence, home) and its items into a :class:`FlightMission`:
 the waypoints flown in order, which of them are photo points (a ``NAV_WAYPOINT`` followed by
-``IMAGE_START_CAPTURE``, as :mod:`lmpath.mission.writer` writes them; every waypoint while a
-``DO_SET_CAM_TRIGG_DIST`` trigger runs), the hold, speed and gimbal pitch. Formats that copy the
+``IMAGE_START_CAPTURE`` as :mod:`lmpath.mission.writer` writes them, or by ``DO_DIGICAM_CONTROL``;
+every waypoint while a ``DO_SET_CAM_TRIGG_DIST`` trigger runs), the hold, speed and gimbal pitch. Formats that copy the
 items (Mission Planner ``.waypoints``) read :attr:`FlightMission.items`; formats that redraw the
 flight (DJI WPML, KML, GeoJSON) read the points and refuse a mission holding a command they
 cannot express (:attr:`FlightMission.unsupported`).
@@ -32,8 +32,12 @@ NAV_VTOL_TAKEOFF = 84
 DO_CHANGE_SPEED = 178
 DO_MOUNT_CONTROL = 205
 DO_SET_CAM_TRIGG_DIST = 206
+DO_DIGICAM_CONTROL = 203
 IMAGE_START_CAPTURE = 2000
-_IGNORED = frozenset({NAV_TAKEOFF, NAV_VTOL_TAKEOFF, NAV_RETURN_TO_LAUNCH})
+SET_CAMERA_MODE = 530
+# Take-off and return are the exporters' own start and end; a camera-mode item only selects photo
+# mode, which is what the exports do anyway.
+_IGNORED = frozenset({NAV_TAKEOFF, NAV_VTOL_TAKEOFF, NAV_RETURN_TO_LAUNCH, SET_CAMERA_MODE})
 
 # MAV_FRAME values: heights above home, or above mean sea level.
 _RELATIVE_FRAMES = frozenset({3, 6})  # GLOBAL_RELATIVE_ALT(_INT)
@@ -198,8 +202,8 @@ def flight_mission(
             heights.append(h)
             photo.append(spacing is not None)
             hold.append(0.0 if math.isnan(it.params[0]) else it.params[0])
-        elif cmd == IMAGE_START_CAPTURE and photo:
-            photo[-1] = True
+        elif cmd in (IMAGE_START_CAPTURE, DO_DIGICAM_CONTROL) and photo:
+            photo[-1] = True  # a photo at the waypoint before
         elif cmd == DO_CHANGE_SPEED and speed is None and it.params[1] > 0:
             speed = it.params[1]
         elif cmd == DO_MOUNT_CONTROL and not math.isnan(it.params[0]):
@@ -210,7 +214,10 @@ def flight_mission(
                 photo[-1] = True  # "trigger once now" fires at the point before
         elif cmd not in _IGNORED:
             unsupported.append(f"item {n}: MAV_CMD {cmd} is not a waypoint, photo or speed item")
-    trigger = next((it.params[0] for it in items if it.command == DO_SET_CAM_TRIGG_DIST), None)
+    spacings = sorted({it.params[0] for it in items if it.command == DO_SET_CAM_TRIGG_DIST} - {0.0})
+    if len(spacings) > 1:
+        unsupported.append(f"several camera trigger distances {spacings} m")
+    trigger = spacings[0] if spacings else None
     return FlightMission(
         name=name,
         home_lonlat=np.asarray(plan.home_lonlat, float),
@@ -221,7 +228,7 @@ def flight_mission(
         is_photo=np.array(photo, bool),
         hold_s=np.array(hold, float),
         speed_m_s=float(speed if speed is not None else plan.hover_speed),
-        trigger_distance_m=trigger if trigger and trigger > 0 else None,
+        trigger_distance_m=trigger if trigger is not None and trigger > 0 else None,
         gimbal_pitch_deg=pitch,
         zones=plan.zones,
         unsupported=tuple(unsupported),

@@ -16,7 +16,8 @@ waylines.wpml, common elements; see :mod:`lmpath.export.drones` for the addresse
 - Actions (``actionGroupId`` 0, 1, ... over the file, ``actionId`` 0, 1, ... in each group, trigger
   ``reachPoint``): at the first point ``gimbalRotate`` to the mission's pitch (-90: nadir); at each
   search point ``hover`` for the hold time (when > 0), then ``takePhoto``; routing corners get
-  none. With a distance trigger, one ``multipleDistance`` ``takePhoto`` group spans the points.
+  none. With a distance trigger, a ``multipleDistance`` ``takePhoto`` group spans each run of
+  points flown with the trigger on.
 
 Limits (refused with an :class:`~lmpath.errors.ExportError` that names the value, never clipped):
 speed outside the preset's range, a height outside its range, more points than ``wpml:index`` can
@@ -211,13 +212,17 @@ class _ActionGroups:
         self.next_id = 0
 
     def at_point(self, pm: ET.Element, mission: FlightMission, i: int) -> None:
-        last = len(mission.points_lonlat) - 1
+        photo = mission.is_photo
         if i == 0:
             self._group(pm, 0, 0, [("gimbalRotate", {"pitch": mission.gimbal_pitch_deg})])
-            if mission.trigger_distance_m is not None:
-                spacing = mission.trigger_distance_m
-                self._group(pm, 0, last, [("takePhoto", {"suffix": "search"})], spacing=spacing)
-        if mission.trigger_distance_m is None and mission.is_photo[i]:
+        spacing = mission.trigger_distance_m
+        if spacing is not None:
+            if photo[i] and (i == 0 or not photo[i - 1]):  # a run of triggered points starts
+                end = i
+                while end + 1 < len(photo) and photo[end + 1]:
+                    end += 1
+                self._group(pm, i, end, [("takePhoto", {"suffix": f"run{i}"})], spacing=spacing)
+        elif photo[i]:
             acts: list[tuple[str, dict[str, float | str]]] = []
             if mission.hold_s[i] > 0:
                 acts.append(("hover", {"time": float(mission.hold_s[i])}))
