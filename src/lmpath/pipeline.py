@@ -414,7 +414,7 @@ def write_outputs(
     from lmpath.export import write_rendered
 
     for path in write_rendered(exports):
-        paths[f"export_{path.suffix.lstrip('.')}"] = path
+        paths[f"export {path.name}"] = path
     record = summary(outcome)  # the outcome stays as run_plan made it; the record adds the outputs
     record["stage_seconds"] = {
         **outcome.stage_seconds,

@@ -10,7 +10,7 @@ from typing import Any
 import click
 
 from lmpath.cli.app import cli
-from lmpath.cli.export import drone_option, split_formats
+from lmpath.cli.export import apply_export_options, drone_option
 from lmpath.cli.options import (
     apply_planner_options,
     config_option,
@@ -191,13 +191,7 @@ def plan_cmd(
     )
     params = params.replace("mission", trigger=trigger)
     params = apply_planner_options(params, planner_values)
-    params = params.replace("export", formats=split_formats(export_formats), drone=drone)
-    if "kmz" in params.export.formats:
-        from lmpath.export import get_drone
-
-        get_drone(params.export.drone)  # an unknown drone fails before minutes of planning
-    elif drone is not None:
-        log.warning("--drone applies to --export kmz only; ignored")
+    params = apply_export_options(params, export_formats, drone)
     outcome = run_plan(
         plan_path,
         target,
@@ -272,7 +266,7 @@ def demo_cmd(
         # mission is the same on every machine (ten gain < 1 % on this scene).
         params = params.replace("planner", restarts=DEMO_RESTARTS)
     params = apply_planner_options(params, planner_values)
-    params = params.replace("export", formats=split_formats(export_formats), drone=drone)
+    params = apply_export_options(params, export_formats, drone)
     # --seed seeds both the synthetic town and the planner: same seed, same scene, same mission.
     town = make_town(params.planner.seed, layout=layout, size_m=_parse_size(size_text))
     scene = write_town(town, out_dir / "scene")

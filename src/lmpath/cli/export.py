@@ -10,7 +10,7 @@ import click
 from lmpath.cli.app import cli
 from lmpath.cli.options import config_option, load_params
 from lmpath.errors import ConfigError, ExportError
-from lmpath.params import EXPORT_FORMATS, RC_LOST_ACTIONS
+from lmpath.params import EXPORT_FORMATS, RC_LOST_ACTIONS, Params
 
 log = logging.getLogger("lmpath")
 
@@ -37,6 +37,18 @@ def split_formats(text: str | None) -> tuple[str, ...] | None:
             f"--export {text!r}: choose from {', '.join(EXPORT_FORMATS)} (comma-separated)"
         )
     return names
+
+
+def apply_export_options(params: Params, formats: str | None, drone: str | None) -> Params:
+    """``--export`` / ``--drone`` onto ``params``; an unknown drone fails before any planning."""
+    params = params.replace("export", formats=split_formats(formats), drone=drone)
+    if "kmz" in params.export.formats:
+        from lmpath.export import get_drone
+
+        get_drone(params.export.drone)
+    elif drone is not None:
+        log.warning("--drone applies to --export kmz only; ignored")
+    return params
 
 
 @cli.command("export")
