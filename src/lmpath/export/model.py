@@ -21,23 +21,21 @@ from typing import Any
 import numpy as np
 
 from lmpath.errors import ExportError
+from lmpath.mission.commands import MavCmd
 from lmpath.mission.items import MissionItem
 from lmpath.mission.model import PlanFile, Zone
 
-# MAV_CMD values (MAVLink common.xml) read here.
-NAV_WAYPOINT = 16
-NAV_RETURN_TO_LAUNCH = 20
-NAV_TAKEOFF = 22
-NAV_VTOL_TAKEOFF = 84
-DO_CHANGE_SPEED = 178
-DO_MOUNT_CONTROL = 205
-DO_SET_CAM_TRIGG_DIST = 206
+# MAV_CMD values read here: the writer's (lmpath.mission.commands) and two QGC camera items.
+NAV_WAYPOINT = MavCmd.NAV_WAYPOINT
+IMAGE_START_CAPTURE = MavCmd.IMAGE_START_CAPTURE
+DO_SET_CAM_TRIGG_DIST = MavCmd.DO_SET_CAM_TRIGG_DIST
 DO_DIGICAM_CONTROL = 203
-IMAGE_START_CAPTURE = 2000
 SET_CAMERA_MODE = 530
 # Take-off and return are the exporters' own start and end; a camera-mode item only selects photo
 # mode, which is what the exports do anyway.
-_IGNORED = frozenset({NAV_TAKEOFF, NAV_VTOL_TAKEOFF, NAV_RETURN_TO_LAUNCH, SET_CAMERA_MODE})
+_IGNORED = frozenset(
+    {MavCmd.NAV_TAKEOFF, MavCmd.NAV_VTOL_TAKEOFF, MavCmd.NAV_RETURN_TO_LAUNCH, SET_CAMERA_MODE}
+)
 
 # MAV_FRAME values: heights above home, or above mean sea level.
 _RELATIVE_FRAMES = frozenset({3, 6})  # GLOBAL_RELATIVE_ALT(_INT)
@@ -204,9 +202,9 @@ def flight_mission(
             hold.append(0.0 if math.isnan(it.params[0]) else it.params[0])
         elif cmd in (IMAGE_START_CAPTURE, DO_DIGICAM_CONTROL) and photo:
             photo[-1] = True  # a photo at the waypoint before
-        elif cmd == DO_CHANGE_SPEED and speed is None and it.params[1] > 0:
+        elif cmd == MavCmd.DO_CHANGE_SPEED and speed is None and it.params[1] > 0:
             speed = it.params[1]
-        elif cmd == DO_MOUNT_CONTROL and not math.isnan(it.params[0]):
+        elif cmd == MavCmd.DO_MOUNT_CONTROL and not math.isnan(it.params[0]):
             pitch = it.params[0]
         elif cmd == DO_SET_CAM_TRIGG_DIST:
             spacing = it.params[0] if it.params[0] > 0 else None

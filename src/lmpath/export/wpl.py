@@ -26,11 +26,11 @@ import numpy as np
 
 from lmpath.export.base import EXPORTERS, ExportOptions
 from lmpath.export.model import FlightMission
+from lmpath.mission.commands import MavCmd
 from lmpath.mission.items import MissionItem
 
 HEADER = "QGC WPL 110"
 _HOME_FRAME = 0  # MAV_FRAME_GLOBAL: the home row's altitude is AMSL
-_NAV_WAYPOINT = 16
 
 
 def _num(v: float) -> str:
@@ -46,7 +46,11 @@ def wpl_text(
 ) -> str:
     """The ``.waypoints`` text: home row 0, then ``items`` as rows 1, 2, ..."""
     lon, lat = float(home_lonlat[0]), float(home_lonlat[1])
-    rows = [_row(0, 1, _HOME_FRAME, _NAV_WAYPOINT, 0.0, 0.0, 0.0, 0.0, lat, lon, home_alt_m, 1)]
+    rows = [
+        _row(
+            0, 1, _HOME_FRAME, int(MavCmd.NAV_WAYPOINT), 0.0, 0.0, 0.0, 0.0, lat, lon, home_alt_m, 1
+        )
+    ]
     for seq, it in enumerate(items, start=1):
         p = it.params
         rows.append(_row(seq, 0, it.frame, it.command, *p, int(it.autocontinue)))
