@@ -104,6 +104,10 @@ def test_mission_settings(field_mission: FlightMission) -> None:
 
 def test_same_mission_same_bytes(field_mission: FlightMission) -> None:
     assert render(field_mission, "kmz") == render(field_mission, "kmz")
+    stamped = render(field_mission, "kmz", ExportOptions(created_ms=1_765_000_000_000))
+    _check(stamped)
+    with zipfile.ZipFile(io.BytesIO(stamped)) as zf:
+        assert b"<wpml:createTime>1765000000000<" in zf.read("wpmz/template.kml")
 
 
 def test_distance_trigger_is_one_multiple_distance_group(field_mission: FlightMission) -> None:

@@ -26,7 +26,8 @@ class ExportOptions:
         DJI ``executeRCLostAction`` when the remote-control link is lost: ``goBack`` (default),
         ``hover`` or ``landing``.
     created_ms
-        Creation time written into the KMZ (Unix ms); a fixed value keeps exports byte-identical.
+        Creation time written into the KMZ (Unix ms); 0 (default) leaves the optional
+        ``createTime`` / ``updateTime`` out, so the same mission gives the same bytes.
     """
 
     drone: str = "mavic-3e"

@@ -121,8 +121,9 @@ def _document(
     doc = _k(root, "Document")
     if template:
         _w(doc, "author", "lmpath")
-        _w(doc, "createTime", options.created_ms)
-        _w(doc, "updateTime", options.created_ms)
+        if options.created_ms:  # optional elements; left out by default so exports are repeatable
+            _w(doc, "createTime", options.created_ms)
+            _w(doc, "updateTime", options.created_ms)
     _mission_config(doc, mission, options, drone)
     folder = _k(doc, "Folder")
     if template:
