@@ -28,7 +28,7 @@ from lmpath.geo.rasterize import area_mask
 from lmpath.mission import build_mission, read_plan, write_plan
 from lmpath.mission.model import PlanFile
 from lmpath.params import Params
-from lmpath.progress import ProgressFactory, progress_log
+from lmpath.progress import ProgressFactory, log_stage
 from lmpath.raster_io import read_geotiff, write_geotiff
 from lmpath.types import GeoRaster, LabelSet, Route, SearchArea, Waypoints
 from lmpath.waypoints import (
@@ -90,11 +90,12 @@ class _Timer:
     @contextmanager
     def stage(self, name: str) -> Iterator[None]:
         t0 = time.perf_counter()
-        progress_log.info("stage %s ...", name)
+        log.info("stage %s ...", name)
         try:
             yield
         finally:
             self.seconds[name] = round(time.perf_counter() - t0, 3)
+        log_stage(name, self.seconds[name])  # off a terminal: a line for a long stage
 
 
 def fence_bounds_lonlat(area: SearchArea) -> tuple[float, float, float, float]:
@@ -454,6 +455,8 @@ def write_outputs(
     check_outputs(final, input_plan=input_plan)
     t0 = time.perf_counter()
     frame = outcome.area.frame
+    # before writing anything: a refused format stops here
+    exports = _render_exports(outcome, final)
     with output_set(final) as out:
         paths = {
             "mission": write_plan(out / "mission.plan", outcome.mission),
@@ -474,7 +477,10 @@ def write_outputs(
             ),
         }
         from lmpath.atomic import write_json
+        from lmpath.export import write_rendered
 
+        for path in write_rendered([(out / p.relative_to(final), d) for p, d in exports]):
+            paths[f"export {path.name}"] = path
         record = summary(outcome)  # the outcome stays as run_plan made it; the record adds outputs
         record["stage_seconds"] = {
             **outcome.stage_seconds,
@@ -506,3 +512,17 @@ def check_outputs(out_dir: str | Path, *, input_plan: str | Path | None = None) 
             f"refusing to overwrite the input plan {input_plan}; choose another --out",
             path=out / "mission.plan",
         )
+
+
+def _render_exports(outcome: PlanOutcome, out: Path) -> list[tuple[Path, bytes]]:
+    """``[export] formats`` of the run's mission, rendered (``mission.kmz``, ... beside the plan)."""
+    ex = outcome.params.export
+    if not ex.formats:
+        return []
+    from lmpath.export import ExportOptions, mission_from_objects, render_exports
+    from lmpath.outputs import waypoints_geojson
+
+    layer = waypoints_geojson(outcome.waypoints, outcome.area.frame, outcome.route)
+    mission = mission_from_objects(outcome.mission, layer, name="mission")
+    options = ExportOptions(drone=ex.drone, rc_lost_action=ex.rc_lost_action)
+    return render_exports([mission], out, ex.formats, options)

@@ -49,17 +49,16 @@ def test_a_demo_size_over_the_pixel_cap_names_the_limit(
 
 
 def test_off_a_terminal_the_demo_logs_its_stages_and_progress(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    code, _, err = run_cli(
-        ["demo", "--size", "300x220", "--time-limit", "2", "--out", str(tmp_path / "d")], capsys
-    )
+    from lmpath import progress
+
+    monkeypatch.setattr(progress, "QUIET_S", 0.0)  # every stage counts as long here
+    args = ["demo", "--size", "300x220", "--time-limit", "2", "--out", str(tmp_path / "d")]
+    code, _, err = run_cli(args, capsys)
     assert code == 0, err
     for stage in ("plan", "imagery", "labels", "prior", "waypoints", "route", "mission"):
-        assert f"stage {stage} ..." in err
+        assert f"stage {stage}: done in " in err
     assert "windows: 100 %" in err and "windows: 50 %" in err
-    code, _, err = run_cli(
-        ["-q", "demo", "--size", "300x220", "--time-limit", "2", "--out", str(tmp_path / "d")],
-        capsys,
-    )
+    code, _, err = run_cli(["-q", *args], capsys)
     assert code == 0 and "stage" not in err

@@ -10,6 +10,7 @@ from typing import Any
 import click
 
 from lmpath.cli.app import cli
+from lmpath.cli.export import apply_export_options, drone_option
 from lmpath.cli.options import (
     apply_planner_options,
     config_option,
@@ -115,6 +116,14 @@ def _user_cache(kind: str) -> Path:
 @click.option(
     "--allow-missing", is_flag=True, default=None, help="Web tiles: leave failures as nodata."
 )
+@click.option(
+    "--export",
+    "export_formats",
+    default=None,
+    help="Also write the mission as these formats beside mission.plan, e.g. kmz,waypoints,kml "
+    "(kmz: DJI WPML, waypoints: Mission Planner, kml: Google Earth, geojson).",
+)
+@drone_option
 @planner_options
 @config_option
 def plan_cmd(
@@ -142,6 +151,8 @@ def plan_cmd(
     max_tiles: int | None,
     offline: bool | None,
     allow_missing: bool | None,
+    export_formats: str | None,
+    drone: str | None,
     config_path: Path | None,
     **planner_values: Any,
 ) -> None:
@@ -182,6 +193,7 @@ def plan_cmd(
     )
     params = params.replace("mission", trigger=trigger)
     params = apply_planner_options(params, planner_values)
+    params = apply_export_options(params, export_formats, drone)
     outcome = run_plan(
         plan_path,
         target,
@@ -230,6 +242,10 @@ def _report_done(outcome: Any, paths: dict[str, Path]) -> None:
     show_default=True,
     help="Town size WIDTHxHEIGHT in metres: each side 200-4000 m, at most 10 km^2 in all.",
 )
+@click.option(
+    "--export", "export_formats", default=None, help="Also write these formats, e.g. kmz,kml."
+)
+@drone_option
 @planner_options
 @config_option
 def demo_cmd(
@@ -237,6 +253,8 @@ def demo_cmd(
     layout: str,
     target: str,
     size_text: str,
+    export_formats: str | None,
+    drone: str | None,
     config_path: Path | None,
     **planner_values: Any,
 ) -> None:
@@ -255,6 +273,7 @@ def demo_cmd(
         # mission is the same on every machine (ten gain < 1 % on this scene).
         params = params.replace("planner", restarts=DEMO_RESTARTS)
     params = apply_planner_options(params, planner_values)
+    params = apply_export_options(params, export_formats, drone)
     # --seed seeds both the synthetic town and the planner: same seed, same scene, same mission.
     town = make_town(params.planner.seed, layout=layout, size_m=_parse_size(size_text))
     scene = write_town(town, out_dir / "scene")
