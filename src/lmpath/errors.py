@@ -75,6 +75,10 @@ class PlanningError(LmpathError):
     stage = "planning"
 
 
+class ResourceLimitError(PlanningError):
+    """A problem whose estimated memory exceeds the limit; refused before the work starts."""
+
+
 class SimulationError(LmpathError):
     """Bad simulation input (no targets, targets outside the raster, ...)."""
 

@@ -180,9 +180,17 @@ class PlannerParams:
     # TSP tours of coverage-tsp/threshold: "auto" (LKH when the `lkh` extra is installed, else
     # fast-tsp), "lkh" (reproducible; non-commercial licence) or "fast-tsp" (differs run to run)
     tsp_solver: str = "auto"
+    # largest share of the memory available at the start that the travel model may take; a
+    # larger problem is refused up front with the estimate (lmpath.planning.estimate)
+    memory_fraction: float = 0.7
 
     def __post_init__(self) -> None:
         _check(self.time_limit_s > 0, "planner", "time_limit_s must be positive")
+        _check(
+            0 < self.memory_fraction <= 1,
+            "planner",
+            f"memory_fraction must be in (0, 1], got {self.memory_fraction}",
+        )
         _check(
             self.tsp_solver in TSP_SOLVERS,
             "planner",

@@ -270,12 +270,16 @@ def run_plan(
             side_overlap=params.survey.side_overlap,
         )
         xy = waypoint_lattice(area.area, along_m=fp.trigger_distance_m, across_m=fp.line_spacing_m)
+        from lmpath.planning.estimate import check_memory
+
+        check_memory(len(xy), params.planner)  # refuse before the Voronoi cells and matrices
         waypoints = cell_probabilities(
             xy, extra["heatmap"], extra["mask"], weighting=params.survey.cell_weighting
         )
     with timer.stage("route"):
         from lmpath.planning import build_problem, plan_route
 
+        started = time.perf_counter()  # --time-limit covers the whole stage
         problem = build_problem(
             waypoints,
             area,
@@ -284,7 +288,7 @@ def run_plan(
             line_spacing_m=fp.line_spacing_m,
             footprint_m=(fp.side_m, fp.front_m),
         )
-        route = plan_route(problem, params.planner, progress=services.progress)
+        route = plan_route(problem, params.planner, progress=services.progress, started=started)
     with timer.stage("mission"):
         mission = build_mission(
             plan_file,

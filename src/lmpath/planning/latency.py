@@ -33,7 +33,7 @@ def latency_cost(
     5.0
     """
     seq = np.r_[start, np.asarray(order, dtype=np.int64)]
-    arrive = np.cumsum(times[seq[:-1], seq[1:]])
+    arrive = np.cumsum(times[seq[:-1], seq[1:]], dtype=np.float64)
     return float(np.dot(weights[seq[1:]], arrive))
 
 
@@ -42,7 +42,7 @@ def extend(
 ) -> tuple[np.ndarray, np.ndarray, int]:
     """The matrix and weights with the ``end`` node appended (its index is returned)."""
     n = len(times)
-    t = np.zeros((n + 1, n + 1))
+    t = np.zeros((n + 1, n + 1), dtype=np.result_type(times, np.float32))
     t[:n, :n] = times
     w = np.r_[np.asarray(weights, dtype=float), 0.0]
     w[start] = 0.0
@@ -66,8 +66,8 @@ class Tour:
         s = self.seq
         self.pos = np.empty(len(self.t), dtype=np.int64)
         self.pos[s] = np.arange(len(s))
-        fw = np.r_[0.0, np.cumsum(self.t[s[:-1], s[1:]])]
-        bw = np.r_[0.0, np.cumsum(self.t[s[1:], s[:-1]])]
+        fw = np.r_[0.0, np.cumsum(self.t[s[:-1], s[1:]], dtype=np.float64)]
+        bw = np.r_[0.0, np.cumsum(self.t[s[1:], s[:-1]], dtype=np.float64)]
         ws = self.w[s]
         self.F, self.B = fw, bw
         # cumulative sums with a leading 0 so that index i - 1 = -1 maps to entry 0

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import logging
 import time
+from dataclasses import replace
 from typing import Protocol, cast
 
 import numpy as np
@@ -31,6 +33,7 @@ class Planner(Protocol):
 
 
 planners: Registry[Planner] = Registry("planner")
+log = logging.getLogger("lmpath")
 
 
 class MinLatencyPlanner:
@@ -191,8 +194,8 @@ class BudgetPlanner:
         )
         order = sub[lat.order]
         seq = np.r_[0, order, 0]
-        length = float(np.sum(problem.dist_m[seq[:-1], seq[1:]]))
-        duration = float(np.sum(problem.time_s[seq[:-1], seq[1:]]))
+        length = float(np.sum(problem.leg_lengths(seq[:-1], seq[1:])))
+        duration = float(np.sum(problem.leg_times(seq[:-1], seq[1:])))
         fits = (params.budget_m is None or length <= params.budget_m) and (
             params.budget_s is None or duration <= params.budget_s
         )
@@ -229,10 +232,31 @@ planners.register("paper-ilp")(lambda: ExactPlanner("paper-ilp", "paper-ilp"))
 planners.register("exact")(lambda: ExactPlanner("exact", "exact"))
 
 
+#: The matrices each planner reads (built before its clock starts); others get both.
+NEEDS = {
+    "min-time": ("time_s",),
+    "greedy": ("time_s",),
+    "paper-ilp": ("time_s",),
+    "exact": ("time_s",),
+    "lawnmower": ("dist_m",),
+}
+#: Share of the time limit a solver still gets when the travel model took all of it.
+MIN_SOLVE_SHARE = 0.05
+
+
 def plan_route(
-    problem: PlanningProblem, params: PlannerParams, *, progress: ProgressFactory | None = None
+    problem: PlanningProblem,
+    params: PlannerParams,
+    *,
+    progress: ProgressFactory | None = None,
+    started: float | None = None,
 ) -> Route:
     """Plan with the planner named ``params.name``.
+
+    ``started`` (a :func:`time.perf_counter` reading) is when the route stage began, the travel
+    model included: the matrices the planner needs are built first, and the planner then gets
+    what is left of ``params.time_limit_s`` (at least ``MIN_SOLVE_SHARE`` of it, with a warning in
+    the log), so that the whole stage keeps to the limit.
 
     Raises
     ------
@@ -241,4 +265,21 @@ def plan_route(
     PlanningError
         A planner that cannot produce a route.
     """
-    return planners.create(params.name).plan(problem, params, progress=progress)
+    planner = planners.create(params.name)
+    if started is not None:
+        for name in NEEDS.get(params.name, ("dist_m", "time_s")):
+            getattr(problem, name)  # built now, inside the stage's time limit
+        spent = time.perf_counter() - started
+        left = params.time_limit_s - spent
+        floor = MIN_SOLVE_SHARE * params.time_limit_s
+        if left < floor:
+            log.warning(
+                "the travel model of %d waypoints took %.1f s of the %.1f s time limit: "
+                "the planner gets %.1f s",
+                problem.m,
+                spent,
+                params.time_limit_s,
+                floor,
+            )
+        params = replace(params, time_limit_s=max(left, floor))
+    return planner.plan(problem, params, progress=progress)

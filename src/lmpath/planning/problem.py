@@ -1,4 +1,4 @@
-"""The travel model every planner shares: one distance and one time matrix over launch + waypoints.
+"""The travel model every planner shares: a distance and a time matrix over launch + waypoints.
 
 Node 0 is the launch point, node ``i + 1`` is waypoint ``i``. The time of the leg i -> j is
 
@@ -14,18 +14,26 @@ keeping ``safety_margin_m`` from both except near an end point that itself lies 
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from lmpath.errors import ConfigError, PlanningError
 from lmpath.params import PlannerParams
-from lmpath.planning.visibility import TravelGraph
+from lmpath.planning.estimate import FLOAT32_ABOVE, check_memory
+from lmpath.planning.visibility import BlockedLegs, TravelGraph
 from lmpath.types import SearchArea, Waypoints
+
+_ROWS = 256  # matrix rows computed at once
 
 
 @dataclass(frozen=True, eq=False)
 class PlanningProblem:
     """Launch, waypoints and the shared travel model of one mission.
+
+    The dense matrices are built on first use, in row blocks, from the node coordinates and the
+    few legs that are not straight (:class:`~lmpath.planning.visibility.BlockedLegs`): a planner
+    that only needs leg times never holds the distance matrix, and vice versa.
 
     Attributes
     ----------
@@ -35,8 +43,6 @@ class PlanningProblem:
         The search waypoints (``m`` of them) and their probabilities.
     nodes_xy
         (m + 1, 2): launch first, then the waypoints.
-    dist_m, time_s
-        (m + 1, m + 1) shortest clear path lengths and leg times (index 0 = launch).
     speed_m_s, dwell_s, turn_penalty_s, safety_margin_m
         The travel model.
     line_spacing_m, footprint_m
@@ -44,13 +50,13 @@ class PlanningProblem:
         along-track) size of one photo on the ground.
     graph
         The visibility graph, for routing points that are not nodes (lawnmower lines).
+    blocked
+        The legs that go round the corners.
     """
 
     area: SearchArea
     waypoints: Waypoints
     nodes_xy: np.ndarray
-    dist_m: np.ndarray
-    time_s: np.ndarray
     speed_m_s: float
     dwell_s: float
     turn_penalty_s: float
@@ -58,8 +64,7 @@ class PlanningProblem:
     line_spacing_m: float
     footprint_m: tuple[float, float]
     graph: TravelGraph
-    _last: np.ndarray
-    _first: np.ndarray
+    blocked: BlockedLegs
 
     @property
     def m(self) -> int:
@@ -67,13 +72,80 @@ class PlanningProblem:
         return len(self.waypoints)
 
     @property
+    def dtype(self) -> type:
+        """float32 above :data:`FLOAT32_ABOVE` waypoints, else float64."""
+        return np.float32 if self.m > FLOAT32_ABOVE else np.float64
+
+    @property
     def weights(self) -> np.ndarray:
         """(m + 1,) node weights for the matrix solvers: 0 for the launch, then p."""
         return np.r_[0.0, self.waypoints.p]
 
+    @cached_property
+    def dist_m(self) -> np.ndarray:
+        """(m + 1, m + 1) shortest clear path lengths (index 0 = launch), read-only."""
+        return self._matrix(time=False)
+
+    @cached_property
+    def time_s(self) -> np.ndarray:
+        """(m + 1, m + 1) leg times (index 0 = launch), read-only."""
+        return self._matrix(time=True)
+
+    def _leave(self, i: np.ndarray) -> np.ndarray:
+        return np.where(i == 0, 0.0, self.dwell_s + self.turn_penalty_s)
+
+    def _matrix(self, *, time: bool) -> np.ndarray:
+        xy, n = self.nodes_xy, len(self.nodes_xy)
+        out: np.ndarray = np.empty((n, n), dtype=self.dtype)
+        leave = self._leave(np.arange(n))
+        for s in range(0, n, _ROWS):
+            rows = slice(s, min(s + _ROWS, n))
+            d = np.hypot(xy[rows, None, 0] - xy[None, :, 0], xy[rows, None, 1] - xy[None, :, 1])
+            if time:
+                d /= self.speed_m_s
+                d += leave[rows, None]
+            out[rows] = d
+        b = self.blocked
+        if time:
+            tp = self.turn_penalty_s
+            fwd = b.length / self.speed_m_s + leave[b.i] + tp * b.n_ij
+            rev = b.length / self.speed_m_s + leave[b.j] + tp * b.n_ji
+        else:
+            fwd = rev = b.length
+        out[b.i, b.j] = fwd
+        out[b.j, b.i] = rev
+        np.fill_diagonal(out, 0.0)
+        out.setflags(write=False)
+        return out
+
+    def leg_lengths(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+        """Lengths of the legs i[k] -> j[k] without building the matrix (float64)."""
+        i, j = np.asarray(i, dtype=np.int64), np.asarray(j, dtype=np.int64)
+        if "dist_m" in self.__dict__:
+            return np.asarray(self.dist_m[i, j], dtype=np.float64)
+        xy = self.nodes_xy
+        out = np.hypot(*(xy[i] - xy[j]).T).astype(self.dtype).astype(np.float64)
+        idx, hit, _ = self.blocked.find(i, j)
+        out[hit] = self.blocked.length[idx[hit]].astype(self.dtype)
+        out[i == j] = 0.0
+        return out
+
+    def leg_times(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
+        """Times of the legs i[k] -> j[k] (float64 values of the matrix entries)."""
+        i, j = np.asarray(i, dtype=np.int64), np.asarray(j, dtype=np.int64)
+        return np.asarray(self.time_s[i, j], dtype=np.float64)
+
     def leg_points(self, i: int, j: int) -> np.ndarray:
         """Corner points (k, 2) flown between nodes ``i`` and ``j`` (ends excluded)."""
-        return self.graph.leg_corners(i, j, self.nodes_xy, self._last, self._first)
+        idx, hit, rev = self.blocked.find(np.array([i]), np.array([j]))
+        if not hit[0]:
+            return np.empty((0, 2))
+        b = self.blocked
+        c = int(b.back[idx[0]] if rev[0] else b.last[idx[0]])
+        if c < 0:
+            return np.empty((0, 2))
+        g = self.graph
+        return g.corners_xy[g.corner_path(int(b.first[i, c]), c)]
 
     def leg_time(self, i: int, j: int) -> float:
         """Time of the leg between nodes ``i`` and ``j``."""
@@ -95,6 +167,9 @@ def build_problem(
     ------
     ConfigError
         A non-positive speed, line spacing or footprint.
+    ResourceLimitError
+        The matrices the planner needs would not fit the memory limit (see
+        :mod:`lmpath.planning.estimate`).
     PlanningError
         A waypoint that no clear path reaches from the launch point.
     """
@@ -104,14 +179,15 @@ def build_problem(
         raise ConfigError(f"line_spacing_m must be positive, got {line_spacing_m}")
     if len(footprint_m) != 2 or not min(footprint_m) > 0:
         raise ConfigError(f"footprint_m must be two positive sizes, got {footprint_m}")
+    check_memory(len(waypoints), params)
     graph = TravelGraph(area, params.safety_margin_m)
     nodes = (
         np.vstack([area.launch_xy.reshape(1, 2), waypoints.xy])
         if len(waypoints)
         else (area.launch_xy.reshape(1, 2))
     )
-    dist, last, first, ncorn = graph.node_distances(nodes)
-    bad = np.flatnonzero(~np.isfinite(dist[0]))
+    blocked = graph.blocked_legs(nodes)
+    bad = blocked.j[(blocked.i == 0) & ~np.isfinite(blocked.length)]
     if len(bad):
         i = int(bad[0])
         x, y = nodes[i]
@@ -120,18 +196,10 @@ def build_problem(
             f"no-fly zone or leaving the fence (safety margin {params.safety_margin_m} m), "
             f"first: waypoint {i - 1} at local ({x:.1f}, {y:.1f})"
         )
-    leave = np.full(len(nodes), params.dwell_s + params.turn_penalty_s)
-    leave[0] = 0.0
-    time = dist / speed_m_s + leave[:, None] + params.turn_penalty_s * ncorn
-    np.fill_diagonal(time, 0.0)
-    for a in (dist, time):
-        a.setflags(write=False)
     return PlanningProblem(
         area=area,
         waypoints=waypoints,
         nodes_xy=nodes,
-        dist_m=dist,
-        time_s=time,
         speed_m_s=float(speed_m_s),
         dwell_s=params.dwell_s,
         turn_penalty_s=params.turn_penalty_s,
@@ -139,6 +207,5 @@ def build_problem(
         line_spacing_m=float(line_spacing_m),
         footprint_m=(float(footprint_m[0]), float(footprint_m[1])),
         graph=graph,
-        _last=last,
-        _first=first,
+        blocked=blocked,
     )

@@ -34,12 +34,12 @@ def route_from_order(
         flags += [False] * len(corners)
         pts.append(problem.nodes_xy[b : b + 1])
         flags.append(bool(b != 0))
-    legs = problem.time_s[nodes[:-1], nodes[1:]]
+    legs = problem.leg_times(nodes[:-1], nodes[1:])
     arrive = np.cumsum(legs)[:-1]
     visit = np.full(problem.m, np.inf)
     visit[order] = arrive
     expected = float(np.dot(problem.waypoints.p[order], arrive))
-    length = float(np.sum(problem.dist_m[nodes[:-1], nodes[1:]]))
+    length = float(np.sum(problem.leg_lengths(nodes[:-1], nodes[1:])))
     return Route(
         planner=planner,
         order=order,
@@ -62,7 +62,7 @@ def best_direction(problem: PlanningProblem, cycle: np.ndarray) -> np.ndarray:
 
     def cost(o: np.ndarray) -> float:
         nodes = np.r_[0, o + 1]
-        return float(np.dot(p[o], np.cumsum(problem.time_s[nodes[:-1], nodes[1:]])))
+        return float(np.dot(p[o], np.cumsum(problem.leg_times(nodes[:-1], nodes[1:]))))
 
     rev = cycle[::-1]
     return cycle if cost(cycle) <= cost(rev) else rev

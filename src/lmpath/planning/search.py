@@ -19,6 +19,7 @@ from lmpath.planning.latency import Tour, greedy_order, move_span, permute
 
 FULL_MAX = 250
 K_NEAR = 20
+KNN_CHUNK = 4_000_000  # matrix entries per block when the nearest neighbours are found
 MULTI_MAX = 256  # improving moves considered for one multi-move step
 ALPHAS = np.arange(0.0, 0.26, 0.01)
 NEIGHBOURHOODS = ("swap", "two_opt", "or1", "or2", "or3")
@@ -32,12 +33,15 @@ class Neighbours:
         self._cache: dict[tuple[str, int], tuple[np.ndarray, np.ndarray]] = {}
         if not self.full:
             nodes = np.r_[start, movable]
-            sub = times[np.ix_(nodes, nodes)] + times[np.ix_(nodes, nodes)].T
-            np.fill_diagonal(sub, np.inf)
             k = min(K_NEAR, len(nodes) - 1)
-            near = np.argpartition(sub, k - 1, axis=1)[:, :k]
             self.knn = np.full((len(times), k), start, dtype=np.int64)
-            self.knn[nodes] = nodes[near]
+            step = max(1, KNN_CHUNK // len(nodes))
+            for s in range(0, len(nodes), step):  # row blocks: no n x n temporaries
+                rows = nodes[s : s + step]
+                sub = times[np.ix_(rows, nodes)] + times[np.ix_(nodes, rows)].T
+                sub[np.arange(len(rows)), np.arange(s, s + len(rows))] = np.inf
+                near = np.argpartition(sub, k - 1, axis=1)[:, :k]
+                self.knn[rows] = nodes[near]
 
     def pairs(self, tour: Tour, kind: str) -> tuple[np.ndarray, np.ndarray]:
         """(i, j) position pairs with 1 <= i < j <= n - 1 for ``two_opt`` or ``swap``."""
@@ -197,13 +201,17 @@ def gils_rvnd(
     max_restarts: int = 10,
     ils_iterations: int | None = None,
     on_improve: Callable[[float], None] | None = None,
+    neighbours: Neighbours | None = None,
 ) -> np.ndarray:
-    """Best sequence found; ``seq0`` (start ... end) is the first restart's starting point."""
+    """Best sequence found; ``seq0`` (start ... end) is the first restart's starting point.
+
+    ``neighbours`` reuses candidate lists already built for the same matrix and nodes.
+    """
     movable = seq0[1:-1]
     start, end = int(seq0[0]), int(seq0[-1])
     n = len(movable)
     i_ils = ils_iterations if ils_iterations is not None else min(100, max(n, 1))
-    nb = Neighbours(times, movable, start)
+    nb = Neighbours(times, movable, start) if neighbours is None else neighbours
     best = seq0.copy()
     best_cost = Tour(times, weights, best).cost
     for r in range(max_restarts):

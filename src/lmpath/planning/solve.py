@@ -44,7 +44,9 @@ def exact_module() -> ModuleType:
 def _check_inputs(
     times: np.ndarray, weights: np.ndarray, start: int
 ) -> tuple[np.ndarray, np.ndarray]:
-    t = np.asarray(times, dtype=float)
+    t = np.asarray(times)
+    if t.dtype not in (np.float32, np.float64):  # float32 stays float32 (large problems)
+        t = t.astype(np.float64)
     w = np.asarray(weights, dtype=float)
     if t.ndim != 2 or t.shape[0] != t.shape[1]:
         raise ConfigError(f"times must be a square matrix, got shape {t.shape}")
@@ -68,7 +70,7 @@ def objective(
     val = latency_cost(times, w, order, start)
     if count_return:
         seq = np.r_[start, order, start]
-        val += float(np.sum(times[seq[:-1], seq[1:]]))
+        val += float(np.sum(times[seq[:-1], seq[1:]], dtype=np.float64))
     return val
 
 
@@ -148,10 +150,15 @@ def _heuristic(
     movable = np.array([i for i in range(len(t)) if i != start], dtype=np.int64)
     seq = np.r_[start, greedy_order(te, we, start, movable), end]
     tour = Tour(te, we, seq)
-    descend(tour, Neighbours(te, movable, start), ("two_opt",), None, deadline)
+    nb = Neighbours(te, movable, start)
+    descend(tour, nb, ("two_opt",), None, deadline)
     if method != "greedy":
         rng = np.random.default_rng(seed)
-        tour.set(gils_rvnd(te, we, tour.seq, deadline=deadline, rng=rng, max_restarts=restarts))
+        tour.set(
+            gils_rvnd(
+                te, we, tour.seq, deadline=deadline, rng=rng, max_restarts=restarts, neighbours=nb
+            )
+        )
     return tour.seq[1:-1].copy()
 
 

@@ -20,6 +20,9 @@ product over the corner-to-corner shortest paths from ``scipy.sparse.csgraph``).
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from dataclasses import dataclass
+
 import numpy as np
 import shapely
 from scipy.sparse import csr_matrix
@@ -41,7 +44,39 @@ from lmpath.planning.segments import (
 from lmpath.types import SearchArea
 
 EPS_M = 0.05
-__all__ = ["CORNER_TOLERANCE_M", "EPS_M", "TravelGraph"]
+__all__ = ["CORNER_TOLERANCE_M", "EPS_M", "BlockedLegs", "TravelGraph"]
+
+
+@dataclass(frozen=True, eq=False)
+class BlockedLegs:
+    """The legs i < j of a point set that a straight line cannot fly (see
+    :meth:`TravelGraph.blocked_legs`); every other leg is straight.
+
+    ``length`` is ``inf`` where no clear path exists; ``last``/``back`` are the last corner before
+    ``j`` on i -> j and before ``i`` on j -> i; ``n_ij``/``n_ji`` the corners on those paths;
+    ``first`` (n, C) the first corner on the best path from point i to corner c.
+    """
+
+    n: int
+    i: np.ndarray
+    j: np.ndarray
+    length: np.ndarray
+    last: np.ndarray
+    back: np.ndarray
+    n_ij: np.ndarray
+    n_ji: np.ndarray
+    first: np.ndarray
+
+    def find(self, i: np.ndarray, j: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(index into the lists or -1, True where the pair is listed, True where i > j)."""
+        i, j = np.asarray(i, dtype=np.int64), np.asarray(j, dtype=np.int64)
+        rev = i > j
+        lo, hi = np.where(rev, j, i), np.where(rev, i, j)
+        keys = self.i.astype(np.int64) * self.n + self.j
+        q = lo * self.n + hi
+        pos = np.minimum(np.searchsorted(keys, q), max(len(keys) - 1, 0))
+        hit = (keys[pos] == q) if len(keys) else np.zeros(q.shape, dtype=bool)
+        return np.where(hit, pos, -1), hit, rev
 
 
 class TravelGraph:
@@ -274,6 +309,69 @@ class TravelGraph:
                 ncorn[jj, ii] = self._hops[first[jj, back], back]
         dist = dist + dist.T
         return dist, last, first, ncorn
+
+    def blocked_legs(self, xy: np.ndarray) -> BlockedLegs:
+        """The legs between points ``xy`` (n, 2) that are not straight, in O(n) memory per row.
+
+        Every pair i < j is tested in row blocks (no n x n temporaries); a clear pair is flown
+        straight (its length is the Euclidean distance, computed where needed), a blocked one
+        goes through the corners and is listed in the result, both directions.
+        """
+        n, k = len(xy), len(self.corners_xy)
+        ring, zone = self._margin_flags(xy)
+        bi_l: list[np.ndarray] = [np.empty(0, np.int64)]
+        bj_l: list[np.ndarray] = [np.empty(0, np.int64)]
+        for ii, jj in self._candidate_pairs(ring | zone):
+            ok = self.clear(xy[ii], xy[jj], (ring[ii], zone[ii]), (ring[jj], zone[jj]))
+            bi_l.append(ii[~ok])
+            bj_l.append(jj[~ok])
+        bi, bj = np.concatenate(bi_l), np.concatenate(bj_l)
+        order = np.argsort(bi.astype(np.int64) * n + bj, kind="stable")  # for BlockedLegs.find
+        bi, bj = bi[order], bj[order]
+        length = np.full(len(bi), np.inf)
+        last = np.full(len(bi), -1, dtype=np.int32)
+        back = np.full(len(bi), -1, dtype=np.int32)
+        n_ij = np.zeros(len(bi), dtype=np.int32)
+        n_ji = np.zeros(len(bi), dtype=np.int32)
+        first = np.zeros((n, k), dtype=np.int32)
+        if k and len(bi):
+            vis = self._point_corner_lengths(xy, ring, zone)
+            dnc, first = self._to_corners(vis)
+            step = _CHUNK // k + 1
+            for s in range(0, len(bi), step):
+                sl = slice(s, s + step)
+                ii, jj = bi[sl], bj[sl]
+                tot = dnc[ii] + vis[jj]
+                c = np.argmin(tot, axis=1)
+                length[sl] = tot[np.arange(len(ii)), c]
+                last[sl] = c
+                n_ij[sl] = self._hops[first[ii, c], c]
+                b = first[ii, c]  # the reverse leg j -> i flies the same corners backwards
+                back[sl] = b
+                n_ji[sl] = self._hops[first[jj, b], b]
+        return BlockedLegs(n, bi, bj, length, last, back, n_ij, n_ji, first)
+
+    def _candidate_pairs(self, margin: np.ndarray) -> Iterator[tuple[np.ndarray, np.ndarray]]:
+        """Blocks of pairs i < j that may be blocked: all of them, or where nothing but the margin
+        exemption can block a leg (no zone, no pocket), those with an end in the margin."""
+        n = len(margin)
+        if not self._soft.parts:
+            ends = np.flatnonzero(margin)
+            step = max(1, _CHUNK // max(n, 1))
+            for s in range(0, len(ends), step):
+                a = np.repeat(ends[s : s + step], n)
+                b = np.tile(np.arange(n), len(ends[s : s + step]))
+                keep = (a != b) & (~margin[b] | (b > a))  # each pair once
+                a, b = a[keep], b[keep]
+                yield np.minimum(a, b), np.maximum(a, b)
+            return
+        rows = max(1, _CHUNK // max(n, 1))
+        for s in range(0, n - 1, rows):
+            i0 = np.arange(s, min(s + rows, n - 1))
+            cnt = n - 1 - i0
+            ii = np.repeat(i0, cnt)
+            jj = np.arange(len(ii)) - np.repeat(np.cumsum(cnt) - cnt, cnt) + ii + 1
+            yield ii, jj
 
     def _point_corner_lengths(
         self, xy: np.ndarray, ring: np.ndarray, zone: np.ndarray

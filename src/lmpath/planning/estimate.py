@@ -1,0 +1,117 @@
+"""Memory and time of the travel model, estimated from the waypoint count before it is built.
+
+The planners work on dense (m + 1) x (m + 1) matrices, so their memory follows from ``m`` and the
+planner alone; :func:`check_memory` refuses a problem whose estimate exceeds
+``[planner] memory_fraction`` of the memory available now, with the estimate and what to change,
+instead of letting it run into a MemoryError (or the machine's OOM killer) minutes later.
+
+Bytes per matrix entry, measured with ``bench/scale.py`` (peak RSS of the route stage over the
+interpreter's baseline; the constants round the measurements up):
+
+* ``min-time``, ``greedy``, ``paper-ilp``, ``exact``: the time matrix and the solver's copy of it
+  with the end node appended, float32 above :data:`FLOAT32_ABOVE` waypoints.
+* ``coverage-tsp``, ``threshold``: the distance and time matrices plus the TSP solver's input,
+  an integer matrix passed as Python lists or text (about 70 bytes an entry while it is built).
+* ``budget``: both matrices plus PyVRP's integer copies.
+* ``lawnmower``: the distance matrix.
+
+Examples
+--------
+>>> round(matrix_bytes(10_000, "min-time") / 1e9, 2)
+0.8
+>>> matrix_bytes(100, "min-time") == 2 * 8 * 101 * 101
+True
+"""
+
+from __future__ import annotations
+
+import logging
+import os
+import resource
+
+from lmpath.errors import ResourceLimitError
+from lmpath.params import PlannerParams
+
+log = logging.getLogger("lmpath")
+
+#: Above this many waypoints the matrices are float32 (half the memory), below float64.
+FLOAT32_ABOVE = 2000
+#: Bytes per matrix entry besides the matrices themselves (solver inputs built from them).
+_EXTRA = {"coverage-tsp": 72, "threshold": 72, "budget": 32}
+#: Matrices each planner holds.
+_MATRICES = {"lawnmower": 1, "coverage-tsp": 2, "threshold": 2, "budget": 2}
+#: Clear-leg tests per second when the travel model is built (2-core VM, 2026-12-15).
+PAIRS_PER_S = 4.0e6
+
+
+def matrix_bytes(m: int, planner: str) -> int:
+    """Bytes the travel model of ``m`` waypoints takes for ``planner`` (see the module text)."""
+    n = m + 1
+    item = 4 if m > FLOAT32_ABOVE else 8
+    per = _MATRICES.get(planner, 2) * item + _EXTRA.get(planner, 0)
+    return int(per * n * n)
+
+
+def build_seconds(m: int) -> float:
+    """Rough seconds to test every leg of ``m`` waypoints for a clear straight line."""
+    return (m + 1) * m / 2 / PAIRS_PER_S
+
+
+def available_bytes() -> int:
+    """Memory this process may still take: MemAvailable, capped by an address-space limit."""
+    avail = None
+    try:
+        with open("/proc/meminfo") as f:
+            for line in f:
+                if line.startswith("MemAvailable:"):
+                    avail = int(line.split()[1]) * 1024
+                    break
+    except OSError:
+        pass
+    if avail is None:
+        try:
+            avail = os.sysconf("SC_AVPHYS_PAGES") * os.sysconf("SC_PAGE_SIZE")
+        except (ValueError, OSError, AttributeError):
+            avail = 2**63 - 1
+    soft, _ = resource.getrlimit(resource.RLIMIT_AS)
+    if soft != resource.RLIM_INFINITY:
+        try:
+            with open("/proc/self/statm") as f:
+                used = int(f.read().split()[0]) * os.sysconf("SC_PAGE_SIZE")
+        except OSError:
+            used = 0
+        avail = min(avail, max(soft - used, 0))
+    return int(avail)
+
+
+def check_memory(m: int, params: PlannerParams, *, available: int | None = None) -> int:
+    """Refuse ``m`` waypoints when their travel model would not fit; returns the estimate (bytes).
+
+    Raises
+    ------
+    ResourceLimitError
+        The estimate exceeds ``params.memory_fraction`` of the available memory.
+    """
+    need = matrix_bytes(m, params.name)
+    avail = available_bytes() if available is None else available
+    limit = params.memory_fraction * avail
+    log.info(
+        "travel model: %d waypoints, ~%.2f GB for planner %s (limit %.2f GB), ~%.0f s to build",
+        m,
+        need / 1e9,
+        params.name,
+        limit / 1e9,
+        build_seconds(m),
+    )
+    if need > limit:
+        cheaper = [
+            p for p in ("min-time", "lawnmower") if matrix_bytes(m, p) <= limit and p != params.name
+        ]
+        other = f", or use --planner {cheaper[0]}" if cheaper else ""
+        raise ResourceLimitError(
+            f"~{m:,} waypoints need ~{need / 1e9:.1f} GB for the travel model of planner "
+            f"{params.name} (limit: {100 * params.memory_fraction:.0f} % of the "
+            f"{avail / 1e9:.1f} GB available, [planner] memory_fraction); raise --altitude or "
+            f"split the fence{other}"
+        )
+    return need
