@@ -1,4 +1,4 @@
-"""Memory and seconds per stage of ``lmpath plan`` on square fences of 1, 4, 25 and 100 km^2.
+"""Memory and seconds per stage of ``lmpath plan`` on square fences of 1, 4, 25, 45 and 100 km^2.
 
 Each case is a square fence (UTM 32N, no no-fly zones, launch at a corner) and a uniform prior
 GeoTIFF (10 m pixels), written by :func:`make_case`. Every case runs in its own child process
@@ -8,11 +8,11 @@ same machine. The child samples its resident set size every 20 ms and attributes
 the stage the pipeline's ``stage NAME ...`` log line last announced; it also caps its address space
 (``--max-gb``) so that a run that would take the machine's memory fails with a MemoryError instead.
 
-    python bench/scale.py [--cases 1 4 25 100 10k@60] [--time-limit 10] [--old-rev REV]
-        [--no-old] [--max-gb 12] [--json OUT]
+    python bench/scale.py [--cases 1 4 25 45 100 10k@60] [--time-limit 10] [--old-rev REV]
+        [--no-old] [--max-gb 8] [--json OUT]
 
-``10k@60`` is issue 16's case: a 6 x 6 km fence flown at the altitude whose line spacing is 60 m
-(about 10,000 cells).
+45 km^2 is issue 17's 6.7 km fence (a MemoryError before); ``10k@60`` is issue 16's case: a
+6 x 6 km fence flown at the altitude whose line spacing is 60 m (about 10,000 cells).
 """
 
 from __future__ import annotations
@@ -33,7 +33,7 @@ from typing import Any
 ROOT = Path(__file__).resolve().parents[1]
 #: main before issue 17 item 4 (dense float64 travel model, solver-only time limit)
 OLD_REV = "95fa2c4"
-CASES = ("1", "4", "25", "100", "10k@60")
+CASES = ("1", "4", "25", "45", "100", "10k@60")
 ORIGIN = (465000.0, 5247000.0)  # EPSG:32632, near Zurich
 CRS = "EPSG:32632"
 
@@ -209,7 +209,7 @@ def main() -> None:
     ap.add_argument("--time-limit", type=float, default=10.0)
     ap.add_argument("--old-rev", default=OLD_REV)
     ap.add_argument("--no-old", action="store_true", help="measure this tree only")
-    ap.add_argument("--max-gb", type=float, default=12.0, help="address-space cap of a child")
+    ap.add_argument("--max-gb", type=float, default=8.0, help="address-space cap of a child")
     ap.add_argument("--json", default=None)
     a = ap.parse_args()
     print(f"# {platform.node()}, {os.cpu_count()} cores, {time.strftime('%Y-%m-%d %H:%M')} UTC")

@@ -1,0 +1,118 @@
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lmpath.errors import ConfigError, PlanningError, ResourceLimitError
+from lmpath.params import Params, PlannerParams
+from lmpath.planning import build_problem
+from lmpath.planning.estimate import (
+    FLOAT32_ABOVE,
+    available_bytes,
+    build_seconds,
+    check_memory,
+    matrix_bytes,
+)
+from lmpath.types import SearchArea
+
+from .conftest import grid_waypoints
+
+
+def test_bytes_follow_the_matrices_each_planner_holds() -> None:
+    assert matrix_bytes(1000, "min-time") == 2 * 8 * 1001**2
+    assert matrix_bytes(FLOAT32_ABOVE + 1, "min-time") == 2 * 4 * (FLOAT32_ABOVE + 2) ** 2
+    assert matrix_bytes(1000, "lawnmower") == 8 * 1001**2
+    assert matrix_bytes(5000, "coverage-tsp") > 5 * matrix_bytes(5000, "min-time")
+    assert build_seconds(2000) > build_seconds(1000) > 0
+
+
+def test_refusal_names_the_estimate_the_limit_and_what_to_change() -> None:
+    with pytest.raises(ResourceLimitError) as info:
+        check_memory(10_591, PlannerParams(), available=1_000_000_000)
+    msg = str(info.value)
+    assert "~10,591 waypoints need ~0.9 GB" in msg
+    assert "70 % of the 1.0 GB available" in msg and "memory_fraction" in msg
+    assert "--altitude" in msg and "split the fence" in msg
+    assert isinstance(info.value, PlanningError)
+    # a planner that needs more is pointed at one that fits
+    with pytest.raises(ResourceLimitError, match="--planner min-time"):
+        check_memory(5000, PlannerParams(name="coverage-tsp"), available=1_000_000_000)
+    assert check_memory(5000, PlannerParams(), available=1_000_000_000) == matrix_bytes(
+        5000, "min-time"
+    )
+
+
+def test_memory_fraction_is_a_checked_setting() -> None:
+    assert Params().planner.memory_fraction == 0.7
+    for bad in (0.0, 1.5):
+        with pytest.raises(ConfigError, match="memory_fraction"):
+            PlannerParams(memory_fraction=bad)
+    tight = PlannerParams(memory_fraction=1e-9)
+    with pytest.raises(ResourceLimitError):
+        check_memory(100, tight)
+
+
+def test_available_memory_respects_an_address_space_cap() -> None:
+    import resource
+
+    assert available_bytes() > 0
+    soft, hard = resource.getrlimit(resource.RLIMIT_AS)
+    with open("/proc/self/statm") as f:
+        used = int(f.read().split()[0]) * resource.getpagesize()
+    cap = used + 300 * 2**20
+    resource.setrlimit(resource.RLIMIT_AS, (cap, hard))
+    try:
+        assert available_bytes() <= 300 * 2**20
+    finally:
+        resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
+
+
+def test_build_problem_refuses_before_building(square_area: SearchArea) -> None:
+    wp = grid_waypoints(square_area, 30.0)
+    with pytest.raises(ResourceLimitError, match=f"~{len(wp)} waypoints"):
+        build_problem(
+            wp,
+            square_area,
+            PlannerParams(memory_fraction=1e-9),
+            speed_m_s=5.0,
+            line_spacing_m=30.0,
+            footprint_m=(30.0, 20.0),
+        )
+    assert np.isfinite(matrix_bytes(len(wp), "min-time"))
+
+
+def test_plan_refused_up_front_one_line_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from tests.cli.runner import run_cli
+    from tests.scenes import write_field
+
+    plan, heat = write_field(tmp_path)
+    cfg = tmp_path / "tight.toml"
+    cfg.write_text("[planner]\nmemory_fraction = 1e-9\n")
+    out = tmp_path / "o"
+    args = ["plan", str(plan), "--target", "car", "--prior", str(heat), "--config", str(cfg)]
+    code, _, err = run_cli([*args, "--out", str(out)], capsys)
+    lines = err.strip().splitlines()
+    assert code == 2 and len(lines) == 1, err
+    assert "waypoints need" in lines[0] and "memory_fraction" in lines[0]
+    assert not (out / "mission.plan").exists()
+
+
+def test_pipeline_refuses_before_the_voronoi_cells(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import lmpath.pipeline as pipeline
+    from tests.scenes import write_field
+
+    plan, heat = write_field(tmp_path)
+
+    def never(*a: object, **kw: object) -> None:
+        raise AssertionError("the Voronoi cells were computed")
+
+    monkeypatch.setattr(pipeline, "cell_probabilities", never)
+    params = Params().replace("planner", memory_fraction=1e-9)
+    with pytest.raises(ResourceLimitError):
+        pipeline.run_plan(plan, "car", params, prior=heat)
