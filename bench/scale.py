@@ -12,7 +12,7 @@ the stage the pipeline's ``stage NAME ...`` log line last announced; it also cap
         [--no-old] [--max-gb 8] [--json OUT]
 
 45 km^2 is issue 17's 6.7 km fence (a MemoryError before); ``10k@60`` is issue 16's case: a
-6 x 6 km fence flown at the altitude whose line spacing is 60 m (about 10,000 cells).
+5.2 x 5.2 km fence flown at the altitude whose line spacing is 60 m (about 10,000 cells).
 """
 
 from __future__ import annotations
@@ -40,8 +40,8 @@ CRS = "EPSG:32632"
 
 def case_geometry(case: str) -> tuple[float, float | None]:
     """(side of the square fence in metres, line spacing wanted or None for the default altitude)."""
-    if case == "10k@60":
-        return 6000.0, 60.0
+    if case == "10k@60":  # 60 m lines, photos 45 m apart along them (4:3): 10,000 cells
+        return 5200.0, 60.0
     return 1000.0 * float(case) ** 0.5, None
 
 

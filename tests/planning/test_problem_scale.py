@@ -9,7 +9,7 @@ import time
 
 import numpy as np
 import pytest
-from shapely.geometry import box
+from shapely.geometry import Polygon, box
 
 from lmpath.params import PlannerParams
 from lmpath.planning import PlanningProblem, build_problem, plan_route
@@ -39,16 +39,29 @@ def _reference(pr: PlanningProblem, dwell: float, turn: float) -> tuple[np.ndarr
     return dist, t
 
 
-@pytest.mark.parametrize("which", ["square", "l", "convex"])
+@pytest.mark.parametrize("which", ["square", "l", "convex", "convex-out", "notch", "dent"])
 def test_lazy_matrices_equal_the_dense_reference(
     which: str, square_area: SearchArea, l_area: SearchArea
 ) -> None:
     # convex: no zone and no pocket, so only legs with an end in the margin are tested; the
     # launch (2, 2) and a row of waypoints 3 m from the west edge lie in the 5 m margin
     convex = make_area(box(0, 0, 300, 200), (), (2.0, 2.0))
-    area = {"square": square_area, "l": l_area, "convex": convex}[which]
+    out = make_area(box(0, 0, 300, 200), (), (-4.0, 60.0))  # launch outside the fence
+    # a 6 m notch: every pair is tested
+    notch = make_area(Polygon([(0, 0), (150, 6), (300, 0), (300, 200), (0, 200)]), (), (2.0, 2.0))
+    # a 1 m dent: the inner fence is convex but the fence is not, so only legs with an end in
+    # the margin are tested
+    dent = make_area(Polygon([(0, 0), (150, 1), (300, 0), (300, 200), (0, 200)]), (), (2.0, 2.0))
+    area = {
+        "square": square_area,
+        "l": l_area,
+        "convex": convex,
+        "convex-out": out,
+        "notch": notch,
+        "dent": dent,
+    }[which]
     wp = grid_waypoints(area, 25.0)
-    if which == "convex":
+    if which != "square" and which != "l":
         edge = np.column_stack([np.full(6, 3.0), np.linspace(20, 180, 6)])
         xy = np.vstack([wp.xy, edge])
         wp = Waypoints(xy, np.full(len(xy), 1 / len(xy)), FRAME.crs)
@@ -137,3 +150,19 @@ def test_route_stage_time_limit_covers_the_travel_model(
     assert 7.0 < seen[1] <= 8.0
     assert seen[2] == pytest.approx(20.0 * planners_mod.MIN_SOLVE_SHARE)
     assert "took" in caplog.text and "time limit" in caplog.text
+
+
+def test_the_solver_end_node_needs_no_copy_of_the_time_matrix(square_area: SearchArea) -> None:
+    from lmpath.planning.latency import extend
+
+    pr = _build(square_area, grid_waypoints(square_area, 30.0))
+    t, w = pr.time_s, pr.weights
+    te, we, end = extend(t, w, 0, False)
+    assert end == len(t) and te.shape == (end + 1, end + 1)
+    assert np.shares_memory(te, t) and np.array_equal(te[:end, :end], t)
+    assert not te[end].any() and not te[:, end].any() and we[end] == 0.0
+    plain = np.array(t)  # an ordinary matrix, and the return counted: copies as before
+    for args in ((plain, False), (t, True)):
+        te2, _, _ = extend(args[0], w, 0, args[1])
+        assert not np.shares_memory(te2, t) and np.array_equal(te2[:end, :end], t)
+    assert np.array_equal(extend(t, w, 0, True)[0][:end, end], t[:, 0])

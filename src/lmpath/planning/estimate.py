@@ -8,8 +8,8 @@ instead of letting it run into a MemoryError (or the machine's OOM killer) minut
 Bytes per matrix entry, measured with ``bench/scale.py`` (peak RSS of the route stage over the
 interpreter's baseline; the constants round the measurements up):
 
-* ``min-time``, ``greedy``, ``paper-ilp``, ``exact``: the time matrix and the solver's copy of it
-  with the end node appended, float32 above :data:`FLOAT32_ABOVE` waypoints.
+* ``min-time``, ``greedy``, ``paper-ilp``, ``exact``: the time matrix (with the solver's end node
+  already appended), float32 above :data:`FLOAT32_ABOVE` waypoints.
 * ``coverage-tsp``, ``threshold``: the distance and time matrices plus the TSP solver's input,
   an integer matrix passed as Python lists or text (about 70 bytes an entry while it is built).
 * ``budget``: both matrices plus PyVRP's integer copies.
@@ -18,8 +18,8 @@ interpreter's baseline; the constants round the measurements up):
 Examples
 --------
 >>> round(matrix_bytes(10_000, "min-time") / 1e9, 2)
-0.8
->>> matrix_bytes(100, "min-time") == 2 * 8 * 101 * 101
+0.4
+>>> matrix_bytes(100, "min-time") == 8 * 101 * 101
 True
 """
 
@@ -39,7 +39,7 @@ FLOAT32_ABOVE = 2000
 #: Bytes per matrix entry besides the matrices themselves (solver inputs built from them).
 _EXTRA = {"coverage-tsp": 72, "threshold": 72, "budget": 32}
 #: Matrices each planner holds.
-_MATRICES = {"lawnmower": 1, "coverage-tsp": 2, "threshold": 2, "budget": 2}
+_MATRICES = {"coverage-tsp": 2, "threshold": 2, "budget": 2}
 #: Clear-leg tests per second when the travel model is built (2-core VM, 2026-12-15).
 PAIRS_PER_S = 4.0e6
 
@@ -48,7 +48,7 @@ def matrix_bytes(m: int, planner: str) -> int:
     """Bytes the travel model of ``m`` waypoints takes for ``planner`` (see the module text)."""
     n = m + 1
     item = 4 if m > FLOAT32_ABOVE else 8
-    per = _MATRICES.get(planner, 2) * item + _EXTRA.get(planner, 0)
+    per = _MATRICES.get(planner, 1) * item + _EXTRA.get(planner, 0)
     return int(per * n * n)
 
 

@@ -40,12 +40,28 @@ def latency_cost(
 def extend(
     times: np.ndarray, weights: np.ndarray, start: int, count_return: bool
 ) -> tuple[np.ndarray, np.ndarray, int]:
-    """The matrix and weights with the ``end`` node appended (its index is returned)."""
+    """The matrix and weights with the ``end`` node appended (its index is returned).
+
+    Without the return, a ``times`` that is the top-left block of a buffer whose extra last row
+    and column are zero (:attr:`PlanningProblem.time_s`) is extended by that buffer, not copied.
+    """
     n = len(times)
-    t = np.zeros((n + 1, n + 1), dtype=np.result_type(times, np.float32))
-    t[:n, :n] = times
     w = np.r_[np.asarray(weights, dtype=float), 0.0]
     w[start] = 0.0
+    base = times.base
+    if (
+        not count_return
+        and isinstance(base, np.ndarray)
+        and base.shape == (n + 1, n + 1)
+        and base.dtype == times.dtype
+        and times.strides == base.strides
+        and times.__array_interface__["data"][0] == base.__array_interface__["data"][0]
+        and not base[n].any()
+        and not base[:, n].any()
+    ):
+        return base, w, n
+    t = np.zeros((n + 1, n + 1), dtype=np.result_type(times, np.float32))
+    t[:n, :n] = times
     if count_return:
         t[:n, n] = times[:, start]
         w[n] = 1.0

@@ -96,11 +96,14 @@ class PlanningProblem:
 
     def _matrix(self, *, time: bool) -> np.ndarray:
         xy, n = self.nodes_xy, len(self.nodes_xy)
-        out: np.ndarray = np.empty((n, n), dtype=self.dtype)
+        # the time matrix sits in a buffer one larger whose last row and column are zero: the
+        # solvers' zero-time end node (latency.extend) then needs no copy of it
+        buf: np.ndarray = np.zeros((n + 1, n + 1) if time else (n, n), dtype=self.dtype)
+        out: np.ndarray = buf[:n, :n]
         leave = self._leave(np.arange(n))
         for s in range(0, n, _ROWS):
             rows = slice(s, min(s + _ROWS, n))
-            d = np.hypot(xy[rows, None, 0] - xy[None, :, 0], xy[rows, None, 1] - xy[None, :, 1])
+            d = _straight(xy[rows, None, :], xy[None, :, :], self.dtype)
             if time:
                 d /= self.speed_m_s
                 d += leave[rows, None]
@@ -116,6 +119,7 @@ class PlanningProblem:
         out[b.j, b.i] = rev
         np.fill_diagonal(out, 0.0)
         out.setflags(write=False)
+        buf.setflags(write=False)
         return out
 
     def leg_lengths(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
@@ -124,7 +128,7 @@ class PlanningProblem:
         if "dist_m" in self.__dict__:
             return np.asarray(self.dist_m[i, j], dtype=np.float64)
         xy = self.nodes_xy
-        out = np.hypot(*(xy[i] - xy[j]).T).astype(self.dtype).astype(np.float64)
+        out = _straight(xy[i], xy[j], self.dtype).astype(np.float64)
         idx, hit, _ = self.blocked.find(i, j)
         out[hit] = self.blocked.length[idx[hit]].astype(self.dtype)
         out[i == j] = 0.0
@@ -150,6 +154,14 @@ class PlanningProblem:
     def leg_time(self, i: int, j: int) -> float:
         """Time of the leg between nodes ``i`` and ``j``."""
         return float(self.time_s[i, j])
+
+
+def _straight(a: np.ndarray, b: np.ndarray, dtype: type) -> np.ndarray:
+    """Euclidean lengths a -> b (broadcast), computed in ``dtype`` (the matrices' type)."""
+    dx = (a[..., 0] - b[..., 0]).astype(dtype)
+    dy = (a[..., 1] - b[..., 1]).astype(dtype)
+    out: np.ndarray = np.hypot(dx, dy)
+    return out
 
 
 def build_problem(

@@ -36,9 +36,14 @@ class Neighbours:
             k = min(K_NEAR, len(nodes) - 1)
             self.knn = np.full((len(times), k), start, dtype=np.int64)
             step = max(1, KNN_CHUNK // len(nodes))
+            whole = bool(np.array_equal(nodes, np.arange(len(nodes))))  # slices, no gathers
             for s in range(0, len(nodes), step):  # row blocks: no n x n temporaries
                 rows = nodes[s : s + step]
-                sub = times[np.ix_(rows, nodes)] + times[np.ix_(nodes, rows)].T
+                if whole:
+                    e, n = s + len(rows), len(nodes)
+                    sub = times[s:e, :n] + times[:n, s:e].T
+                else:
+                    sub = times[np.ix_(rows, nodes)] + times[np.ix_(nodes, rows)].T
                 sub[np.arange(len(rows)), np.arange(s, s + len(rows))] = np.inf
                 near = np.argpartition(sub, k - 1, axis=1)[:, :k]
                 self.knn[rows] = nodes[near]
@@ -214,14 +219,17 @@ def gils_rvnd(
     nb = Neighbours(times, movable, start) if neighbours is None else neighbours
     best = seq0.copy()
     best_cost = Tour(times, weights, best).cost
+    build_s = 0.0  # how long one construction took: no restart is begun that cannot finish it
     for r in range(max_restarts):
-        if time.perf_counter() >= deadline:
+        if time.perf_counter() + build_s >= deadline:
             break
         if r == 0:
             seq = seq0.copy()
         else:
             alpha = float(rng.choice(ALPHAS[1:]))
+            t0 = time.perf_counter()
             order = construct(times, weights, start, movable, alpha, rng)
+            build_s = time.perf_counter() - t0
             seq = np.r_[start, order, end]
         tour = Tour(times, weights, seq)
         descend(tour, nb, NEIGHBOURHOODS, rng, deadline)

@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import shapely
@@ -67,12 +68,17 @@ class BlockedLegs:
     n_ji: np.ndarray
     first: np.ndarray
 
+    @cached_property
+    def keys(self) -> np.ndarray:
+        """Sorted ``i * n + j`` of the listed pairs."""
+        return self.i.astype(np.int64) * self.n + self.j
+
     def find(self, i: np.ndarray, j: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(index into the lists or -1, True where the pair is listed, True where i > j)."""
         i, j = np.asarray(i, dtype=np.int64), np.asarray(j, dtype=np.int64)
         rev = i > j
         lo, hi = np.where(rev, j, i), np.where(rev, i, j)
-        keys = self.i.astype(np.int64) * self.n + self.j
+        keys = self.keys
         q = lo * self.n + hi
         pos = np.minimum(np.searchsorted(keys, q), max(len(keys) - 1, 0))
         hit = (keys[pos] == q) if len(keys) else np.zeros(q.shape, dtype=bool)
@@ -352,9 +358,15 @@ class TravelGraph:
         return BlockedLegs(n, bi, bj, length, last, back, n_ij, n_ji, first)
 
     def _candidate_pairs(self, margin: np.ndarray) -> Iterator[tuple[np.ndarray, np.ndarray]]:
-        """Blocks of pairs i < j that may be blocked: all of them, or where nothing but the margin
-        exemption can block a leg (no zone, no pocket), those with an end in the margin."""
+        """Blocks of pairs i < j that may be blocked: none in a convex fence without zones; where
+        nothing but the margin exemption can block a leg (no zone, no pocket), those with an end
+        in the margin; else all of them."""
         n = len(margin)
+        if not self._soft.parts and not self._hard.parts and self._fence_edges is not None:
+            # a convex fence and no zone: every leg between points in it is clear (the part of a
+            # leg inside the convex inner fence is one stretch, so what lies outside it touches
+            # an end in the margin)
+            return
         if not self._soft.parts:
             ends = np.flatnonzero(margin)
             step = max(1, _CHUNK // max(n, 1))
