@@ -11,9 +11,9 @@ from lmpath.planning import build_problem
 from lmpath.planning.estimate import (
     FLOAT32_ABOVE,
     available_bytes,
-    build_seconds,
     check_memory,
     matrix_bytes,
+    setup_seconds,
 )
 from lmpath.types import SearchArea
 
@@ -25,7 +25,7 @@ def test_bytes_follow_the_matrices_each_planner_holds() -> None:
     assert matrix_bytes(FLOAT32_ABOVE + 1, "min-time") == 4 * (FLOAT32_ABOVE + 2) ** 2
     assert matrix_bytes(1000, "budget") == (2 * 8 + 32) * 1001**2
     assert matrix_bytes(5000, "coverage-tsp") > 5 * matrix_bytes(5000, "min-time")
-    assert build_seconds(2000) > build_seconds(1000) > 0
+    assert setup_seconds(2000) > 3 * setup_seconds(1000) > 0
 
 
 def test_refusal_names_the_estimate_the_limit_and_what_to_change() -> None:
@@ -116,3 +116,15 @@ def test_pipeline_refuses_before_the_voronoi_cells(
     params = Params().replace("planner", memory_fraction=1e-9)
     with pytest.raises(ResourceLimitError):
         pipeline.run_plan(plan, "car", params, prior=heat)
+
+
+def test_a_time_limit_the_setup_cannot_meet_is_warned_about(
+    caplog: pytest.LogCaptureFixture,
+) -> None:
+    import logging
+
+    with caplog.at_level(logging.WARNING, logger="lmpath"):
+        check_memory(100, PlannerParams(time_limit_s=10), available=10**12)
+        assert not caplog.records
+        check_memory(19_200, PlannerParams(time_limit_s=10), available=10**12)
+    assert "more than the 10 s time limit" in caplog.text

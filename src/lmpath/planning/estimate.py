@@ -40,8 +40,10 @@ FLOAT32_ABOVE = 2000
 _EXTRA = {"coverage-tsp": 72, "threshold": 72, "budget": 32}
 #: Matrices each planner holds.
 _MATRICES = {"coverage-tsp": 2, "threshold": 2, "budget": 2}
-#: Clear-leg tests per second when the travel model is built (2-core VM, 2026-12-15).
-PAIRS_PER_S = 4.0e6
+#: Matrix entries a second through the work the time limit cannot cut short (the time matrix,
+#: the input checks, the greedy start, the neighbour lists): 19,200 waypoints took 46 s on the
+#: shared 2-core VM at load 7 (2026-12-15), about 8 million entries a second.
+ENTRIES_PER_S = 8.0e6
 
 
 def matrix_bytes(m: int, planner: str) -> int:
@@ -52,9 +54,9 @@ def matrix_bytes(m: int, planner: str) -> int:
     return int(per * n * n)
 
 
-def build_seconds(m: int) -> float:
-    """Rough seconds to test every leg of ``m`` waypoints for a clear straight line."""
-    return (m + 1) * m / 2 / PAIRS_PER_S
+def setup_seconds(m: int) -> float:
+    """Rough seconds the route stage needs for ``m`` waypoints before its search can stop."""
+    return (m + 2) ** 2 / ENTRIES_PER_S
 
 
 def available_bytes() -> int:
@@ -95,14 +97,23 @@ def check_memory(m: int, params: PlannerParams, *, available: int | None = None)
     need = matrix_bytes(m, params.name)
     avail = available_bytes() if available is None else available
     limit = params.memory_fraction * avail
+    setup = setup_seconds(m)
     log.info(
-        "travel model: %d waypoints, ~%.2f GB for planner %s (limit %.2f GB), ~%.0f s to build",
+        "travel model: %d waypoints, ~%.2f GB for planner %s (limit %.2f GB), ~%.0f s to set up",
         m,
         need / 1e9,
         params.name,
         limit / 1e9,
-        build_seconds(m),
+        setup,
     )
+    if setup > params.time_limit_s and need <= limit:
+        log.warning(
+            "%d waypoints need ~%.0f s to set up the route search, more than the %.0f s time "
+            "limit: the route stage will run over it (raise --altitude or --time-limit)",
+            m,
+            setup,
+            params.time_limit_s,
+        )
     if need > limit:
         cheaper = [
             p for p in ("min-time", "lawnmower") if matrix_bytes(m, p) <= limit and p != params.name

@@ -207,10 +207,13 @@ def gils_rvnd(
     ils_iterations: int | None = None,
     on_improve: Callable[[float], None] | None = None,
     neighbours: Neighbours | None = None,
+    construct_s: float = 0.0,
 ) -> np.ndarray:
     """Best sequence found; ``seq0`` (start ... end) is the first restart's starting point.
 
-    ``neighbours`` reuses candidate lists already built for the same matrix and nodes.
+    ``neighbours`` reuses candidate lists already built for the same matrix and nodes;
+    ``construct_s`` guesses how long one GRASP construction takes (then it is measured): no
+    restart is begun that cannot finish its construction before the deadline.
     """
     movable = seq0[1:-1]
     start, end = int(seq0[0]), int(seq0[-1])
@@ -219,9 +222,9 @@ def gils_rvnd(
     nb = Neighbours(times, movable, start) if neighbours is None else neighbours
     best = seq0.copy()
     best_cost = Tour(times, weights, best).cost
-    build_s = 0.0  # how long one construction took: no restart is begun that cannot finish it
+    build_s = construct_s  # how long a construction takes (measured after the first one)
     for r in range(max_restarts):
-        if time.perf_counter() + build_s >= deadline:
+        if time.perf_counter() + (build_s if r else 0.0) >= deadline:
             break
         if r == 0:
             seq = seq0.copy()

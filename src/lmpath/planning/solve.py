@@ -148,7 +148,9 @@ def _heuristic(
 ) -> np.ndarray:
     te, we, end = extend(t, w, start, count_return)
     movable = np.array([i for i in range(len(t)) if i != start], dtype=np.int64)
+    g0 = time.perf_counter()
     seq = np.r_[start, greedy_order(te, we, start, movable), end]
+    greedy_s = time.perf_counter() - g0  # a GRASP construction costs about as much
     tour = Tour(te, we, seq)
     nb = Neighbours(te, movable, start)
     descend(tour, nb, ("two_opt",), None, deadline)
@@ -156,7 +158,14 @@ def _heuristic(
         rng = np.random.default_rng(seed)
         tour.set(
             gils_rvnd(
-                te, we, tour.seq, deadline=deadline, rng=rng, max_restarts=restarts, neighbours=nb
+                te,
+                we,
+                tour.seq,
+                deadline=deadline,
+                rng=rng,
+                max_restarts=restarts,
+                neighbours=nb,
+                construct_s=greedy_s,
             )
         )
     return tour.seq[1:-1].copy()
