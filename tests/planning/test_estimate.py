@@ -9,6 +9,7 @@ from lmpath.errors import ConfigError, PlanningError, ResourceLimitError
 from lmpath.params import Params, PlannerParams
 from lmpath.planning import build_problem
 from lmpath.planning.estimate import (
+    FIXED_BYTES,
     FLOAT32_ABOVE,
     available_bytes,
     check_memory,
@@ -21,19 +22,19 @@ from .conftest import grid_waypoints
 
 
 def test_bytes_follow_the_matrices_each_planner_holds() -> None:
-    assert matrix_bytes(1000, "min-time") == 8 * 1001**2
-    assert matrix_bytes(FLOAT32_ABOVE + 1, "min-time") == 4 * (FLOAT32_ABOVE + 2) ** 2
-    assert matrix_bytes(1000, "budget") == (2 * 8 + 32) * 1001**2
+    assert matrix_bytes(1000, "min-time") == 9 * 1001**2 + FIXED_BYTES
+    assert matrix_bytes(FLOAT32_ABOVE + 1, "min-time") == 5 * (FLOAT32_ABOVE + 2) ** 2 + FIXED_BYTES
+    assert matrix_bytes(1000, "budget") == (2 * 8 + 32) * 1001**2 + FIXED_BYTES
     assert matrix_bytes(5000, "coverage-tsp") > 5 * matrix_bytes(5000, "min-time")
     assert setup_seconds(2000) > 3 * setup_seconds(1000) > 0
 
 
 def test_refusal_names_the_estimate_the_limit_and_what_to_change() -> None:
     with pytest.raises(ResourceLimitError) as info:
-        check_memory(10_591, PlannerParams(), available=500_000_000)
+        check_memory(10_591, PlannerParams(), available=1_000_000_000)
     msg = str(info.value)
-    assert "~10,591 waypoints need ~0.4 GB" in msg
-    assert "70 % of the 0.5 GB available" in msg and "memory_fraction" in msg
+    assert "~10,591 waypoints need ~0.8 GB" in msg
+    assert "70 % of the 1.0 GB available" in msg and "memory_fraction" in msg
     assert "--altitude" in msg and "split the fence" in msg
     assert isinstance(info.value, PlanningError)
     # a planner that needs more is pointed at one that fits

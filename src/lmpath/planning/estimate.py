@@ -5,8 +5,9 @@ planner alone; :func:`check_memory` refuses a problem whose estimate exceeds
 ``[planner] memory_fraction`` of the memory available now, with the estimate and what to change,
 instead of letting it run into a MemoryError (or the machine's OOM killer) minutes later.
 
-Bytes per matrix entry, measured with ``bench/scale.py`` (peak RSS of the route stage over the
-interpreter's baseline; the constants round the measurements up):
+Bytes per matrix entry, measured with ``bench/scale.py`` and the route stage's RSS growth (the
+constants round the measurements up: coverage-tsp took 71.5 bytes an entry at 1,728 waypoints,
+min-time 0.67 GiB in all at 10,591):
 
 * ``min-time``, ``greedy``, ``paper-ilp``, ``exact``: the time matrix (with the solver's end node
   already appended), float32 above :data:`FLOAT32_ABOVE` waypoints.
@@ -18,8 +19,8 @@ interpreter's baseline; the constants round the measurements up):
 Examples
 --------
 >>> round(matrix_bytes(10_000, "min-time") / 1e9, 2)
-0.4
->>> matrix_bytes(100, "min-time") == 8 * 101 * 101
+0.71
+>>> matrix_bytes(100, "min-time") == 9 * 101 * 101 + FIXED_BYTES
 True
 """
 
@@ -36,8 +37,12 @@ log = logging.getLogger("lmpath")
 
 #: Above this many waypoints the matrices are float32 (half the memory), below float64.
 FLOAT32_ABOVE = 2000
-#: Bytes per matrix entry besides the matrices themselves (solver inputs built from them).
+#: Bytes per matrix entry besides the matrices themselves (solver inputs built from them; the
+#: matrix solvers' input checks make two bool temporaries, one at a time).
 _EXTRA = {"coverage-tsp": 72, "threshold": 72, "budget": 32}
+_EXTRA_DEFAULT = 1
+#: Row-block temporaries and the like, whatever the size.
+FIXED_BYTES = 200 * 2**20
 #: Matrices each planner holds.
 _MATRICES = {"coverage-tsp": 2, "threshold": 2, "budget": 2}
 #: Matrix entries a second through the work the time limit cannot cut short (the time matrix,
@@ -50,8 +55,8 @@ def matrix_bytes(m: int, planner: str) -> int:
     """Bytes the travel model of ``m`` waypoints takes for ``planner`` (see the module text)."""
     n = m + 1
     item = 4 if m > FLOAT32_ABOVE else 8
-    per = _MATRICES.get(planner, 1) * item + _EXTRA.get(planner, 0)
-    return int(per * n * n)
+    per = _MATRICES.get(planner, 1) * item + _EXTRA.get(planner, _EXTRA_DEFAULT)
+    return int(per * n * n) + FIXED_BYTES
 
 
 def setup_seconds(m: int) -> float:
