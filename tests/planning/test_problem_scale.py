@@ -109,6 +109,9 @@ def test_large_problems_use_float32_and_match_float64() -> None:
     res = solve_min_latency(pr.time_s, pr.weights, method="greedy", time_limit_s=5)
     ref = solve_min_latency(t, pr.weights, method="greedy", time_limit_s=5)
     assert res.objective == pytest.approx(ref.objective, rel=1e-4)
+    from lmpath.planning import check_route
+
+    check_route(plan_route(pr, PlannerParams(name="greedy", time_limit_s=5)), pr)
 
 
 def test_neighbour_lists_in_row_blocks_equal_the_full_matrix(
