@@ -69,6 +69,12 @@ class SegmentationError(LmpathError):
     stage = "prior"
 
 
+class ContextError(LmpathError):
+    """Map context that cannot be read or fetched (bad map file, Overpass failure, unknown label)."""
+
+    stage = "context"
+
+
 class PlanningError(LmpathError):
     """A planner could not produce a route (infeasible budget, unreachable waypoint, ...)."""
 

@@ -158,6 +158,29 @@ class PriorParams:
         _check(self.workers >= 1, "prior", "workers must be >= 1")
 
 
+@dataclass(frozen=True)
+class ContextParams:
+    """Map context (OpenStreetMap or a labelled vector file) and its fusion with the image prior."""
+
+    source: str = ""  # "osm" (Overpass), a .osm/.osm.pbf/.osm.bz2 or .geojson/.gpkg path; "" none
+    # fused = (1 - weight) * image prior + weight * map prior (both sum to 1); ignored without imagery
+    weight: float = 0.5
+    gsd_m: float = 1.0  # grid of the map prior when there is no imagery
+    overpass_url: str = "https://overpass-api.de/api/interpreter"
+    timeout_s: float = 60.0  # the Overpass [timeout:N]; the HTTP read waits 15 s longer
+    cache_dir: str | None = None
+    offline: bool = False  # Overpass: answer from the cache alone
+    retries: int = 1  # after a 429/504, at most this many more requests
+    min_wait_s: float = 30.0  # the least wait before a retry (Retry-After wins when longer)
+
+    def __post_init__(self) -> None:
+        _check(0 <= self.weight <= 1, "context", f"weight must be in [0, 1], got {self.weight}")
+        _check(0 < self.gsd_m <= 50, "context", f"gsd_m must be in (0, 50], got {self.gsd_m}")
+        _check(self.timeout_s > 0, "context", "timeout_s must be positive")
+        _check(0 <= self.retries <= 3, "context", f"retries must be in [0, 3], got {self.retries}")
+        _check(self.min_wait_s >= 0, "context", "min_wait_s must be >= 0")
+
+
 #: The TSP solvers of ``[planner] tsp_solver`` (see :func:`lmpath.planning.tsp.tsp_tour`).
 TSP_SOLVERS = ("auto", "lkh", "fast-tsp")
 
@@ -228,6 +251,7 @@ class Params:
     prior: PriorParams = field(default_factory=PriorParams)
     planner: PlannerParams = field(default_factory=PlannerParams)
     mission: MissionParams = field(default_factory=MissionParams)
+    context: ContextParams = field(default_factory=ContextParams)
 
     @classmethod
     def from_toml_text(cls, text: str, *, source: str = "<toml>") -> Params:
