@@ -81,6 +81,8 @@ class PlanOutcome:
     prior_info: dict[str, Any] = field(default_factory=dict)
     warnings: tuple[str, ...] = ()
     stage_seconds: dict[str, float] = field(default_factory=dict)
+    image_prior: GeoRaster | None = None  # with --context: the two priors before fusion
+    map_prior: GeoRaster | None = None
 
 
 class _Timer:
@@ -201,6 +203,70 @@ def _image_prior(
     }
 
 
+def _context_prior(
+    spec: str,
+    target: str,
+    area: SearchArea,
+    params: Params,
+    services: Services,
+    timer: _Timer,
+    image_extra: dict[str, Any] | None,
+) -> dict[str, Any]:
+    """The map prior of ``--context`` alone, or fused with the image prior in ``image_extra``."""
+    from lmpath.context import fence_grid, fuse_priors, map_prior
+
+    if image_extra is None:
+        with timer.stage("labels"):
+            from lmpath.labels import get_labels
+
+            labels = get_labels(
+                target, params.labels, client=services.llm_http, api_key=services.llm_api_key
+            )
+        grid = fence_grid(area, params.context.gsd_m)
+        mask = area_mask(grid, area.area)
+    else:
+        labels, grid, mask = image_extra["labels"], image_extra["heatmap"], image_extra["mask"]
+    with timer.stage("context"):
+        prior = map_prior(spec, labels, params.context, grid=grid, mask=mask, client=services.http)
+        heat, warn = normalise_heatmap(prior.heatmap, mask)
+    weight = params.context.weight if image_extra is not None else 1.0
+    info = {
+        "source": spec,
+        "features": prior.source,
+        "feature_counts": prior.feature_counts,
+        "unsupported_labels": list(prior.unsupported),
+        "weight": weight,
+        "combination": "(1 - weight) * image prior + weight * map prior"
+        if image_extra is not None
+        else "map prior alone",
+        "gsd_m": round(grid.pixel_size[0], 4),
+        "attribution": prior.attribution,
+    }
+    warnings = [*prior.warnings, *warn]
+    if image_extra is None:
+        return {
+            "labels": labels,
+            "heatmap": heat,
+            "mask": mask,
+            "warnings": warnings,
+            "attribution": prior.attribution,
+            "prior_info": {"context": info},
+            "map_prior": heat,
+        }
+    image_heat = image_extra["heatmap"]
+    fused = fuse_priors(np.asarray(image_heat.data), np.asarray(heat.data), weight, mask)
+    credits = [c for c in (image_extra.get("attribution"), prior.attribution) if c]
+    return {
+        **image_extra,
+        "heatmap": image_heat.with_data(fused.astype(np.float32)),
+        "warnings": [*image_extra["warnings"], *warnings],
+        "attribution": "; ".join(credits) or None,
+        "prior_info": {**image_extra["prior_info"], "context": info},
+        "image_prior": image_heat,
+        "map_prior": heat,
+    }
+
+
 def run_plan(
     plan: str | Path | PlanFile,
     target: str,
@@ -210,6 +276,7 @@ def run_plan(
     prior: str | Path | None = None,
     launch_lonlat: tuple[float, float] | None = None,
     services: Services | None = None,
+    context: str | None = None,
 ) -> PlanOutcome:
     """Plan a search mission for ``target`` over ``plan``'s fence.
 
@@ -229,11 +296,15 @@ def run_plan(
         Override of the plan's home position (lon, lat).
     services
         Injected clients and credentials.
+    context
+        Map context: ``"osm"`` (Overpass) or a map/vector file; alone (no imagery needed) or
+        fused with the image prior by ``params.context.weight``.
     """
     services = services or Services()
-    if (imagery is None) == (prior is None):
+    if (imagery is None and context is None) == (prior is None):
         raise ConfigError(
-            "give exactly one of --imagery (a raster, provider or URL) or --prior HEATMAP.tif"
+            "give exactly one prior source: --imagery (a raster, provider or URL) and/or "
+            "--context (osm or a map file), or --prior HEATMAP.tif alone"
         )
     timer = _Timer()
     with timer.stage("plan"):
@@ -252,8 +323,13 @@ def run_plan(
             "prior_info": {"source": str(prior)},
         }
     else:
-        assert imagery is not None
-        extra = _image_prior(imagery, target, area, params, services, timer)
+        extra = (
+            {} if imagery is None else _image_prior(imagery, target, area, params, services, timer)
+        )
+        if context is not None:
+            extra = _context_prior(
+                context, target, area, params, services, timer, extra if imagery else None
+            )
     if params.prior.uniform_share > 0:
         from lmpath.prior.fusion import mix_uniform
 
@@ -315,6 +391,8 @@ def run_plan(
         prior_info=extra.get("prior_info", {}),
         warnings=tuple(extra["warnings"]),
         stage_seconds=timer.seconds,
+        image_prior=extra.get("image_prior"),
+        map_prior=extra.get("map_prior"),
     )
 
 
@@ -407,6 +485,7 @@ def write_outputs(
             waypoints=outcome.waypoints,
             route=outcome.route,
             title=f"lmpath: {outcome.target!r}, planner {outcome.route.planner}",
+            attribution=outcome.attribution,
         ),
     }
     from lmpath.atomic import write_json

@@ -59,7 +59,7 @@ def test_written_files_are_byte_identical(tmp_path: Path) -> None:
     t = make_town(5, size_m=(250.0, 200.0), gsd_m=1.0)
     p1 = write_town(t, tmp_path / "a")
     p2 = write_town(make_town(5, size_m=(250.0, 200.0), gsd_m=1.0), tmp_path / "b")
-    assert set(p1) == {"image", "classes", "cars", "plan"}
+    assert set(p1) == {"image", "classes", "cars", "plan", "map"}
     for key in p1:
         assert p1[key].read_bytes() == p2[key].read_bytes(), key
     assert sorted(f.name for f in (tmp_path / "a").iterdir()) == [
@@ -67,6 +67,7 @@ def test_written_files_are_byte_identical(tmp_path: Path) -> None:
         "classes.tif",
         "demo.plan",
         "image.tif",
+        "map.osm",
     ]  # no temporary files left behind
 
 

@@ -61,6 +61,21 @@ def _user_cache(kind: str) -> Path:
     default=None,
     help="Plan on this probability GeoTIFF instead (skips imagery, labels, segmentation).",
 )
+@click.option(
+    "--context",
+    default=None,
+    help="Map context: osm (the Overpass API) or a .osm/.osm.pbf/.osm.bz2 map or a "
+    ".geojson/.gpkg layer with a 'label' property; works without --imagery.",
+)
+@click.option(
+    "--context-weight",
+    type=float,
+    default=None,
+    help="With --imagery: fused = (1 - W) * image prior + W * map prior (default 0.5).",
+)
+@click.option(
+    "--overpass-url", default=None, help="--context osm: the Overpass interpreter endpoint."
+)
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path))
 @click.option("--altitude", "altitude_m", type=float, default=None, help="Flight altitude (m AGL).")
 @click.option("--speed", "speed_m_s", type=float, default=None, help="Cruise speed (m/s).")
@@ -110,7 +125,9 @@ def _user_cache(kind: str) -> Path:
     help="Web tiles: cache folder (default ~/.cache/lmpath/tiles).",
 )
 @click.option("--max-tiles", type=int, default=None, help="Web tiles: refuse mosaics needing more.")
-@click.option("--offline", is_flag=True, default=None, help="Web tiles: use the cache alone.")
+@click.option(
+    "--offline", is_flag=True, default=None, help="Web tiles and Overpass: use the cache alone."
+)
 @click.option(
     "--allow-missing", is_flag=True, default=None, help="Web tiles: leave failures as nodata."
 )
@@ -121,6 +138,9 @@ def plan_cmd(
     target: str,
     imagery: str | None,
     prior_path: Path | None,
+    context: str | None,
+    context_weight: float | None,
+    overpass_url: str | None,
     out_dir: Path,
     altitude_m: float | None,
     speed_m_s: float | None,
@@ -179,6 +199,14 @@ def plan_cmd(
         cache_dir=str(tile_cache or params.imagery.cache_dir or _user_cache("tiles")),
     )
     params = params.replace("mission", trigger=trigger)
+    params = params.replace(
+        "context",
+        source=context,
+        weight=context_weight,
+        overpass_url=overpass_url,
+        offline=offline or None,
+        cache_dir=params.context.cache_dir or str(_user_cache("osm")),
+    )
     params = apply_planner_options(params, planner_values)
     outcome = run_plan(
         plan_path,
@@ -188,6 +216,7 @@ def plan_cmd(
         prior=prior_path,
         launch_lonlat=parse_lat_lon(launch),
         services=_services(params, imagery),
+        context=params.context.source or None,
     )
     paths = write_outputs(outcome, out_dir, input_plan=plan_path)
     _report_done(outcome, paths)

@@ -62,7 +62,7 @@ def read_osm_file(path: str | Path, bounds: Bounds | None, rules: list[LabelRule
                     if _any_key(tg, by_kind.get("area")):
                         keep(fab.create_multipolygon(obj), tg, "area")
                 elif isinstance(obj, osmium.osm.Way):
-                    if _any_key(tg, by_kind.get("line")):
+                    if _any_key(tg, by_kind.get("line")) and tg.get("area") != "yes":
                         keep(fab.create_linestring(obj), tg, "line")
                 elif isinstance(obj, osmium.osm.Node) and _any_key(tg, by_kind.get("point")):
                     keep(fab.create_point(obj), tg, "point")

@@ -108,8 +108,10 @@ def parse_overpass(doc: dict[str, Any], source: str) -> MapFeatures:
             add(Point(float(el["lon"]), float(el["lat"])), tg, "point")
         elif kind == "way" and len(el.get("geometry") or []) >= 2:
             xy = _coords(el["geometry"])
-            add(LineString(xy), tg, "line")
-            if len(xy) >= 4 and xy[0] == xy[-1] and tg.get("area") != "no":
+            closed = len(xy) >= 4 and xy[0] == xy[-1]
+            if tg.get("area") != "yes" or not closed:  # an area=yes way is no line
+                add(LineString(xy), tg, "line")
+            if closed and tg.get("area") != "no":
                 add(Polygon(xy).buffer(0), tg, "area")
         elif kind == "relation" and tg.get("type") in ("multipolygon", "boundary"):
             add(_relation_area(el), tg, "area")

@@ -112,7 +112,7 @@ RULES: dict[str, LabelRule] = {
         _rule("road", _ROADS),
         _rule("street", _ROADS),
         _rule("highway", _MAJOR),
-        _rule("driveway", "line:highway=service"),
+        _rule("driveway", "line:highway=service", "area:service=driveway"),
         _rule("pavement", *_PAVED),
         _rule("paved area", *_PAVED),
         _rule("impervious surface", *_PAVED, *_BUILDING),

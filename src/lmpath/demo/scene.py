@@ -19,6 +19,7 @@ import numpy as np
 from affine import Affine
 
 from lmpath.atomic import write_json, write_text
+from lmpath.demo.blueprint import Blueprint
 from lmpath.demo.cars import car_count, place_cars
 from lmpath.demo.layouts import LAYOUTS
 from lmpath.demo.plan import make_plan
@@ -70,6 +71,7 @@ class Town:
     layout: str
     car_heading_deg: np.ndarray
     car_placement: np.ndarray
+    blueprint: Blueprint | None = None  # the vector town, for its map (map.osm)
 
     @property
     def frame(self) -> LocalFrame:
@@ -168,6 +170,7 @@ def make_town(
         layout=layout,
         car_heading_deg=cars.heading,
         car_placement=cars.placement,
+        blueprint=bp,
     )
 
 
@@ -195,10 +198,20 @@ def cars_geojson(town: Town) -> dict[str, Any]:
     return {"type": "FeatureCollection", "features": features}
 
 
-def write_town(town: Town, out_dir: str | Path) -> dict[str, Path]:
-    """Write ``image.tif``, ``classes.tif``, ``cars.geojson`` and ``demo.plan`` into ``out_dir``, atomically.
+def _town_map(town: Town, out: Path) -> dict[str, Path]:
+    if town.blueprint is None:
+        return {}
+    from lmpath.demo.osm_map import town_map
+    from lmpath.demo.osm_writer import write_osm
 
-    Returns the paths under the keys ``image``, ``classes``, ``cars`` and ``plan``.
+    return {"map": write_osm(out / "map.osm", town_map(town.blueprint, town.frame, TOWN_ORIGIN))}
+
+
+def write_town(town: Town, out_dir: str | Path) -> dict[str, Path]:
+    """Write ``image.tif``, ``classes.tif``, ``cars.geojson``, ``demo.plan`` and the town's map
+    ``map.osm`` (:mod:`lmpath.demo.osm_map`) into ``out_dir``, atomically.
+
+    Returns the paths under the keys ``image``, ``classes``, ``cars``, ``plan`` and ``map``.
     """
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
@@ -212,6 +225,7 @@ def write_town(town: Town, out_dir: str | Path) -> dict[str, Path]:
                 out / "cars.geojson", json.dumps(cars_geojson(town), indent=1) + "\n"
             ),
             "plan": write_json(out / "demo.plan", town.plan, indent=4),
+            **_town_map(town, out),
         }
     except OSError as exc:
         raise ConfigError(

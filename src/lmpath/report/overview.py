@@ -20,6 +20,7 @@ def overview_figure(
     waypoints: Waypoints | None = None,
     route: Route | None = None,
     title: str = "",
+    attribution: str | None = None,
 ) -> Figure:
     """Image, heatmap, fence, no-fly zones, waypoints (size ~ p), route with its order, launch."""
     ctx = ReportContext(
@@ -39,6 +40,8 @@ def overview_figure(
     fig = map_figure(ctx)
     if title:
         fig.axes[0].set_title(title)
+    if attribution:  # imagery and map credits (OSM data: "© OpenStreetMap contributors")
+        fig.text(0.99, 0.005, attribution, ha="right", va="bottom", fontsize=7, color="0.3")
     return fig
 
 
@@ -51,10 +54,17 @@ def write_overview(
     waypoints: Waypoints | None = None,
     route: Route | None = None,
     title: str = "",
+    attribution: str | None = None,
 ) -> Path:
     """Render :func:`overview_figure` to a PNG, atomically."""
     fig = overview_figure(
-        area=area, heatmap=heatmap, image=image, waypoints=waypoints, route=route, title=title
+        area=area,
+        heatmap=heatmap,
+        image=image,
+        waypoints=waypoints,
+        route=route,
+        title=title,
+        attribution=attribution,
     )
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png", dpi=110)
