@@ -235,6 +235,7 @@ def _context_prior(
         "features": prior.source,
         "feature_counts": prior.feature_counts,
         "unsupported_labels": list(prior.unsupported),
+        "fusion": params.prior.fusion,
         "weight": weight,
         "combination": "(1 - weight) * image prior + weight * map prior"
         if image_extra is not None

@@ -148,3 +148,20 @@ def test_cli_plan_with_overpass_then_offline_from_its_cache(
     assert len(overpass.seen) == 1  # the second run came from the cache
     a, b = (json.loads((tmp_path / d / "summary.json").read_text()) for d in "ab")
     assert a["expected_time_to_find_s"] == b["expected_time_to_find_s"]
+
+
+def test_demo_plans_with_image_and_its_own_map(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "demo"
+    run_ok(["demo", "--size", "300x220", "--time-limit", "2", "--out", str(out)], capsys)
+    assert (out / "scene" / "map.osm").is_file()
+    s = json.loads((out / "summary.json").read_text())
+    ctx = s["prior"]["context"]
+    assert ctx["source"].endswith("map.osm") and ctx["weight"] == 0.5
+    assert ctx["feature_counts"]["parking lot"] > 0
+    html = (out / "report.html").read_text()
+    assert (
+        "<h2>Priors</h2>" in html and 'alt="priors: image prior, map prior (map.osm), fused' in html
+    )
+    assert "© OpenStreetMap contributors" in html

@@ -92,6 +92,11 @@ def test_map_prior_weights_labels_and_normalises(grid: GeoRaster) -> None:
     assert h.dtype == np.float32 and float(h.sum(dtype=np.float64)) == pytest.approx(1.0, abs=1e-5)
     assert h[:, 150:].sum() == 0
     assert h[100 - 35, 40] == pytest.approx(2 * h[100 - 80, 100], rel=1e-5)  # weight 1 vs 0.5
+    for rule in ("sum", "max"):
+        even = build_map_prior(f, labels, grid, mask, fusion=rule).heatmap.data
+        assert even[100 - 35, 40] == pytest.approx(even[100 - 80, 100], rel=1e-5)
+    with pytest.raises(ContextError, match="unknown fusion rule"):
+        build_map_prior(f, labels, grid, mask, fusion="mean")
     assert prior.unsupported == ("volcano",)
     assert prior.feature_counts == {"parking lot": 1, "road": 1}
     assert any("volcano" in w for w in prior.warnings)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 from pathlib import Path
@@ -280,13 +281,19 @@ def demo_cmd(
     # --seed seeds both the synthetic town and the planner: same seed, same scene, same mission.
     town = make_town(params.planner.seed, layout=layout, size_m=_parse_size(size_text))
     scene = write_town(town, out_dir / "scene")
+    # The town's own map (map.osm) is the map context, fused with the image prior.
     outcome = run_plan(
-        scene["plan"], target, params, imagery=str(scene["image"]), services=_services(params, None)
+        scene["plan"],
+        target,
+        params,
+        imagery=str(scene["image"]),
+        services=_services(params, None),
+        context=str(scene["map"]),
     )
     paths = write_outputs(outcome, out_dir, input_plan=scene["plan"])
     paths["report"] = _demo_report(outcome, town, out_dir / "report.html")
     _report_done(outcome, paths)
-    click.echo(f"scene (image, classes, cars, plan) in {out_dir / 'scene'}/")
+    click.echo(f"scene (image, classes, cars, plan, map.osm) in {out_dir / 'scene'}/")
     log.debug("summary: %s", json.dumps(outcome.stage_seconds))
 
 
@@ -331,4 +338,15 @@ def _demo_report(outcome: Any, town: Any, path: Path) -> Path:
         f"Targets: the {len(cars)} ground-truth cars of the synthetic town inside the searchable "
         "area (placement rule in lmpath.demo.cars), each searched for in turn.",
     )
-    return write_report(path, context=build_report_context(outcome, evaluation, notes))
+    ctx = build_report_context(outcome, evaluation, notes)
+    if outcome.image_prior is not None and outcome.map_prior is not None:
+        w = outcome.params.context.weight
+        ctx = dataclasses.replace(
+            ctx,
+            priors=(
+                ("image prior", outcome.image_prior),
+                ("map prior (map.osm)", outcome.map_prior),
+                (f"fused ({1 - w:g} image + {w:g} map)", outcome.heatmap),
+            ),
+        )
+    return write_report(path, context=ctx)

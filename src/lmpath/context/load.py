@@ -86,6 +86,7 @@ def map_prior(
     mask: np.ndarray | None = None,
     client: httpx.Client | None = None,
     sleep: Callable[[float], None] = time.sleep,
+    fusion: str = "weighted",
 ) -> MapPrior:
     """The map prior of ``labels`` from the source ``spec`` on ``grid`` (or a grid over ``area``).
 
@@ -103,6 +104,8 @@ def map_prior(
         The searchable pixels of the grid; every pixel when None.
     client, sleep
         Injected HTTP client and wait function (Overpass only).
+    fusion
+        How the label masks combine: ``weighted``, ``sum`` or ``max``.
     """
     if grid is None:
         if area is None:
@@ -111,4 +114,4 @@ def map_prior(
     rules: list[LabelRule] = [r for r in (rule_for(lab.label) for lab in labels.labels) if r]
     source = open_source(spec, params, client=client, sleep=sleep)
     features = source.load(grid_bounds_lonlat(grid), rules)
-    return build_map_prior(features, labels, grid, mask)
+    return build_map_prior(features, labels, grid, mask, fusion=fusion)

@@ -2,9 +2,10 @@
 
 Each label's mask ``M_l`` is 1 on the pixels its features cover (areas filled, lines buffered by
 :func:`~lmpath.context.rules.line_width_m`, points as discs), optionally spread by a distance
-kernel ``exp(-d / near_m)``. The map prior is ``S = sum_l w_l M_l`` with the label weights, zeroed
-outside the search mask and normalised to sum 1 over it (uniform, with a warning, when no label
-has a feature there).
+kernel ``exp(-d / near_m)``. The map prior combines them by the image prior's fusion rules
+(``weighted``: ``S = sum_l w_l M_l`` with the label weights, ``sum``: every label weighs 1, ``max``),
+zeroed outside the search mask and normalised to sum 1 over it (uniform, with a warning, when no
+label has a feature there).
 
 Examples
 --------
@@ -147,6 +148,8 @@ def build_map_prior(
     labels: LabelSet,
     grid: GeoRaster,
     mask: np.ndarray | None = None,
+    *,
+    fusion: str = "weighted",
 ) -> MapPrior:
     """The map prior of ``labels`` on ``grid`` (see the module docstring).
 
@@ -160,7 +163,11 @@ def build_map_prior(
         A raster on a metric CRS (the image's grid, or :func:`~lmpath.context.grid.fence_grid`).
     mask
         (H, W) bool, the searchable pixels; all pixels when None.
+    fusion
+        ``weighted`` (label weights), ``sum`` (each label 1) or ``max``.
     """
+    if fusion not in ("weighted", "sum", "max"):
+        raise ContextError(f"unknown fusion rule {fusion!r}; choose one of: max, sum, weighted")
     shape = (grid.height, grid.width)
     search = np.ones(shape, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
     if search.shape != shape:
@@ -178,7 +185,10 @@ def build_map_prior(
     masks, counts = label_masks(features, rules, grid)
     score = np.zeros(shape, dtype=np.float32)
     for rule, w in zip(rules, weights, strict=True):
-        score += np.float32(w) * masks[rule.label]
+        if fusion == "max":
+            np.maximum(score, masks[rule.label], out=score)
+        else:
+            score += np.float32(w if fusion == "weighted" else 1.0) * masks[rule.label]
     warnings = list(features.warnings)
     if unsupported:
         warnings.append(f"no map rule for label(s) {', '.join(unsupported)}: they were skipped")

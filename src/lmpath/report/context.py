@@ -54,6 +54,8 @@ class ReportContext:
         A ready-made map PNG (e.g. the plan command's overview) used instead of drawing one.
     notes
         Free-text remarks shown under the key numbers (how targets were chosen, ...).
+    priors
+        Named priors shown side by side (e.g. image prior, map prior, fused), each on its grid.
     """
 
     title: str = "lmpath search mission"
@@ -79,6 +81,7 @@ class ReportContext:
     attribution: str | None = None
     overview_png: bytes | None = None
     notes: tuple[str, ...] = ()
+    priors: tuple[tuple[str, GeoRaster], ...] = ()
 
     def __post_init__(self) -> None:
         if (self.waypoints_xy is None) != (self.waypoints_p is None):

@@ -16,7 +16,7 @@ from typing import Any
 from lmpath import __version__
 from lmpath.atomic import write_text
 from lmpath.report.context import ReportContext
-from lmpath.report.plots import figure_png, found_figure, map_figure
+from lmpath.report.plots import figure_png, found_figure, map_figure, priors_figure
 
 CSP = "default-src 'none'; img-src data:; style-src 'unsafe-inline'"
 
@@ -194,9 +194,16 @@ def render_report(ctx: ReportContext) -> str:
             '<p class="muted">Heatmap overlay: the prior; green discs: waypoints, area ~ p_i; '
             "numbers: search order; red hatched: no-fly zones; star: launch.</p>"
         )
+    if ctx.priors:
+        names = ", ".join(name for name, _ in ctx.priors)
+        parts.append(
+            "<h2>Priors</h2>"
+            + _img(figure_png(priors_figure(ctx.priors, ctx.fence)), f"priors: {names}")
+            + f'<p class="muted">Left to right: {fmt(names)}; each on its own colour scale.</p>'
+        )
     parts.extend([_labels(ctx), _comparison(ctx), _curves(ctx)])
     if ctx.attribution:
-        parts.append(f'<h2>Imagery</h2><p class="muted">{fmt(ctx.attribution)}</p>')
+        parts.append(f'<h2>Imagery and map data</h2><p class="muted">{fmt(ctx.attribution)}</p>')
     parts.append(f'<p class="muted">Made by lmpath {__version__}.</p></body></html>')
     return "\n".join(p for p in parts if p) + "\n"
 

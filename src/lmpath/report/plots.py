@@ -151,6 +151,21 @@ def map_figure(ctx: ReportContext) -> Figure:
     return fig
 
 
+def priors_figure(priors: tuple[tuple[str, GeoRaster], ...], fence: BaseGeometry | None) -> Figure:
+    """The named priors side by side, each on its own colour scale, with the fence outline."""
+    fig = Figure(figsize=(4.2 * len(priors), 4.0), layout="constrained")
+    for i, (name, raster) in enumerate(priors):
+        ax = fig.add_subplot(1, len(priors), i + 1)
+        ax.imshow(np.asarray(raster.data, dtype=float), extent=_extent(raster), cmap="inferno")
+        for poly in _polygons(fence) if fence is not None else []:
+            xy = np.asarray(poly.exterior.coords)
+            ax.plot(xy[:, 0], xy[:, 1], color="#00c8e0", lw=1)
+        ax.set_title(name)
+        ax.set_xticks([])
+        ax.set_yticks([])
+    return fig
+
+
 def found_figure(
     values: Mapping[str, np.ndarray],
     *,
