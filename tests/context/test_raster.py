@@ -111,6 +111,9 @@ def test_map_prior_without_features_is_uniform_with_a_warning(grid: GeoRaster) -
 def test_non_square_pixels_and_bad_mask_are_errors(grid: GeoRaster) -> None:
     from affine import Affine
 
+    lonlat_grid = GeoRaster(grid.data, Affine(1e-5, 0, 24, 0, -1e-5, 60), "EPSG:4326")
+    with pytest.raises(ContextError, match="metric CRS"):
+        label_masks(_feats(), [rule_for("road")], lonlat_grid)  # type: ignore[list-item]
     odd = GeoRaster(grid.data, Affine(1, 0, 0, 0, -2, 0), grid.crs)
     with pytest.raises(ContextError, match="square pixels"):
         label_masks(_feats(), [rule_for("road")], odd)  # type: ignore[list-item]

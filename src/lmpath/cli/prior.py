@@ -65,7 +65,9 @@ def plan_mask(plan_path: Path, image: GeoRaster) -> np.ndarray:
 
 
 @cli.command("prior")
-@click.argument("image", type=click.Path(exists=True, dir_okay=False, path_type=Path))
+@click.argument(
+    "image", required=False, type=click.Path(exists=True, dir_okay=False, path_type=Path)
+)
 @click.option(
     "--labels",
     "labels_text",
@@ -81,6 +83,10 @@ def plan_mask(plan_path: Path, image: GeoRaster) -> np.ndarray:
 @click.option("--overlap", type=float, help="Window overlap in [0, 1) (default 0.75).")
 @click.option("--fusion", type=click.Choice([f.value for f in Fusion]), help="Label fusion rule.")
 @click.option("--workers", type=int, help="Processes for the default segmenter.")
+@click.option("--context", help="Map context: osm (Overpass) or a .osm/.osm.pbf/.geojson/.gpkg file; "
+              "without IMAGE the grid covers --plan's fence.")  # fmt: skip
+@click.option("--context-weight", type=float,
+              help="With IMAGE: fused = (1 - W) * image prior + W * map prior (default 0.5).")  # fmt: skip
 @click.option("--plan", "plan_path", type=click.Path(exists=True, dir_okay=False, path_type=Path),
               help="QGC .plan: only its fence minus no-fly zones carries probability.")  # fmt: skip
 @click.option("--config", "config_path", type=click.Path(exists=True, dir_okay=False, path_type=Path),
@@ -92,7 +98,7 @@ def plan_mask(plan_path: Path, image: GeoRaster) -> np.ndarray:
 @click.option("--overlay", "overlay_path", type=click.Path(dir_okay=False, path_type=Path),
               help="Also write an overlay PNG of the heatmap on the image.")  # fmt: skip
 def prior_command(
-    image: Path,
+    image: Path | None,
     labels_text: str | None,
     target: str | None,
     segmenter: str | None,
@@ -101,30 +107,71 @@ def prior_command(
     overlap: float | None,
     fusion: str | None,
     workers: int | None,
+    context: str | None,
+    context_weight: float | None,
     plan_path: Path | None,
     config_path: Path | None,
     out_path: Path,
     per_label_dir: Path | None,
     overlay_path: Path | None,
 ) -> None:
-    """Build the exploration heatmap of IMAGE for --labels or a --target word."""
+    """Build the exploration heatmap of IMAGE and/or --context for --labels or a --target word."""
     if (labels_text is None) == (target is None):
         raise click.UsageError("give exactly one of --labels or --target")
+    if image is None and context is None:
+        raise click.UsageError("give an IMAGE, --context, or both")
     params = Params.from_toml(config_path) if config_path else Params()
     params = params.replace(
         "prior", segmenter=segmenter, model=model, window_m=window_m, overlap=overlap,
         fusion=fusion, workers=workers,
     )  # fmt: skip
+    if context is not None:
+        from lmpath.cli.commands_core import _user_cache
+
+        params = params.replace(
+            "context", weight=context_weight,
+            cache_dir=params.context.cache_dir or str(_user_cache("osm")),
+        )  # fmt: skip
     labels = (
         parse_labels(labels_text)
         if labels_text is not None
         else _target_labels(str(target), params)
     )
+    if image is None:
+        from lmpath.cli.context_prior import context_prior
+        from lmpath.raster_io import write_geotiff
+
+        heat, extra = context_prior(
+            str(context), labels, params, plan_path=plan_path, image_heat=None, mask=None,
+            per_label_dir=per_label_dir,
+        )  # fmt: skip
+        for p in [write_geotiff(out_path, heat, nodata=0.0), *extra]:
+            click.echo(f"wrote {p}")
+        return
     raster = as_rgb8(read_geotiff(image))
+    if context is not None:
+        from lmpath.cli.context_prior import metric_image
+
+        raster = metric_image(raster)  # map features are drawn in metres
     mask = plan_mask(plan_path, raster) if plan_path is not None else None
     prior = build_prior(raster, labels, params.prior, mask=mask, progress=tqdm_progress)
-    written = write_prior(
-        prior, out_path, per_label_dir=per_label_dir, overlay_png=overlay_path, image=raster
+    extra = []
+    if context is not None:
+        import dataclasses
+
+        from lmpath.cli.context_prior import context_prior
+
+        search = mask if mask is not None else raster.valid
+        heat, extra = context_prior(
+            context, labels, params, plan_path=plan_path, image_heat=prior.heatmap, mask=search,
+            per_label_dir=per_label_dir,
+        )  # fmt: skip
+        prior = dataclasses.replace(prior, heatmap=heat)
+    written = (
+        write_prior(
+            prior, out_path, per_label_dir=per_label_dir, overlay_png=overlay_path, image=raster
+        )
+        + extra
     )
     click.echo(f"labels: {', '.join(f'{k} ({v:g})' for k, v in prior.weights_used.items()) or '-'}")
     if prior.unsupported:

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import shapely
-from pyproj import Transformer
+from pyproj import CRS, Transformer
 from rasterio.features import rasterize
 from scipy.ndimage import distance_transform_edt
 from shapely.geometry.base import BaseGeometry
@@ -113,6 +113,8 @@ def label_masks(
 ) -> tuple[dict[str, np.ndarray], dict[str, int]]:
     """Each rule's mask M_l on ``grid`` (float32 in [0, 1]) and the features that drew it."""
     sx, sy = grid.pixel_size
+    if not CRS.from_user_input(grid.crs).is_projected:
+        raise ContextError(f"the context grid needs a metric CRS, got {grid.crs}; warp it first")
     if abs(sx - sy) > 1e-6 * max(sx, sy):
         raise ContextError(f"the context grid needs square pixels, got {sx} x {sy}")
     if local is None:
