@@ -124,7 +124,7 @@ def read_vector_file(path: str | Path, bounds: Bounds | None = None) -> MapFeatu
         if rule_for(label) is None:
             unknown.add(normalise_label(label))
         out_g.append(g)
-        out_t.append({str(k): str(v) for k, v in pr.items() if v is not None})
+        out_t.append({str(k): str(v) for k, v in pr.items() if v is not None and v != ""})
         out_k.append(_KIND[g.geom_type])
     warnings = (
         [f"{p.name}: label(s) outside the shared vocabulary: {', '.join(sorted(unknown))}"]
