@@ -14,6 +14,7 @@ import email.utils
 import hashlib
 import json
 import logging
+import threading
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -36,6 +37,7 @@ log = logging.getLogger("lmpath")
 
 USER_AGENT = f"lmpath/{__version__} (+https://github.com/lmpath/lmpath)"
 MAX_RETRY_AFTER_S = 300.0  # a server asking for a longer pause gets an error, not a hung run
+_ONE_AT_A_TIME = threading.Lock()  # the public servers allow a client one request in flight
 
 
 def overpass_query(bounds: Bounds, rules: list[LabelRule], timeout_s: float) -> str:
@@ -165,10 +167,11 @@ class OverpassClient:
         return doc
 
     def _fetch(self, query: str) -> dict[str, Any]:
-        if self.client is not None:
-            return self._fetch_with(self.client, query)
-        with httpx.Client() as client:
-            return self._fetch_with(client, query)
+        with _ONE_AT_A_TIME:
+            if self.client is not None:
+                return self._fetch_with(self.client, query)
+            with httpx.Client() as client:
+                return self._fetch_with(client, query)
 
     def _fetch_with(self, client: httpx.Client, query: str) -> dict[str, Any]:
         for attempt in range(self.params.retries + 1):
