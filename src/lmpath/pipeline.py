@@ -411,7 +411,12 @@ def summary(outcome: PlanOutcome) -> dict[str, Any]:
         "labels": []
         if labels is None
         else [
-            {"label": lab.label, "weight": lab.weight, "rationale": lab.rationale}
+            {
+                "label": lab.label,
+                "weight": lab.weight,
+                "rationale": lab.rationale,
+                **({"osm_tags": list(lab.osm_tags)} if lab.osm_tags else {}),
+            }
             for lab in labels.labels
         ],
         "label_source": None if labels is None else labels.source,

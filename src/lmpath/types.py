@@ -175,11 +175,16 @@ class Waypoints:
 
 @dataclass(frozen=True)
 class Label:
-    """One overhead-visible context region for a target, e.g. ``Label("parking lot", 0.9, ...)``."""
+    """One overhead-visible context region for a target, e.g. ``Label("parking lot", 0.9, ...)``.
+
+    ``osm_tags`` are optional OpenStreetMap tag conditions for the region (``"amenity=parking"``),
+    validated by :func:`lmpath.osm_tags.clean_tags`; the map context draws them besides its rule.
+    """
 
     label: str
     weight: float = 1.0
     rationale: str = ""
+    osm_tags: tuple[str, ...] = field(default=(), repr=False)
 
     def __post_init__(self) -> None:
         if not self.label.strip():

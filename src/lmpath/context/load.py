@@ -18,7 +18,7 @@ from pyproj import Transformer
 
 from lmpath.context.base import Bounds, ContextSource, context_sources, source_kind
 from lmpath.context.raster import MapPrior, build_map_prior
-from lmpath.context.rules import LabelRule, rule_for
+from lmpath.context.rules import LabelRule, label_rule
 from lmpath.errors import ContextError
 from lmpath.params import ContextParams
 from lmpath.types import GeoRaster, LabelSet, SearchArea
@@ -111,7 +111,9 @@ def map_prior(
         if area is None:
             raise ContextError("map_prior needs a search area or a grid")
         grid = fence_grid(area, params.gsd_m)
-    rules: list[LabelRule] = [r for r in (rule_for(lab.label) for lab in labels.labels) if r]
+    rules: list[LabelRule] = [
+        r for r in (label_rule(lab.label, lab.osm_tags) for lab in labels.labels) if r
+    ]
     source = open_source(spec, params, client=client, sleep=sleep)
     features = source.load(grid_bounds_lonlat(grid), rules)
     return build_map_prior(features, labels, grid, mask, fusion=fusion)

@@ -11,6 +11,7 @@ Examples
 --------
 >>> from affine import Affine
 >>> from shapely.geometry import LineString
+>>> from lmpath.context.rules import rule_for
 >>> grid = GeoRaster(np.zeros((10, 10), np.float32), Affine(1, 0, 500000, 0, -1, 10), "EPSG:32633")
 >>> line = LineString(_lonlat(grid, [(500000, 5), (500010, 5)]))
 >>> feats = MapFeatures((line,), ({"highway": "footway"},), ("line",), "doc")
@@ -32,7 +33,7 @@ from scipy.ndimage import distance_transform_edt
 from shapely.geometry.base import BaseGeometry
 
 from lmpath.context.base import MapFeatures
-from lmpath.context.rules import LabelRule, line_width_m, rule_for, vector_rule
+from lmpath.context.rules import LabelRule, label_rule, line_width_m, vector_rule
 from lmpath.errors import ContextError
 from lmpath.types import GeoRaster, LabelSet
 
@@ -176,7 +177,7 @@ def build_map_prior(
         raise ContextError(f"search mask has shape {search.shape}, the grid {shape}")
     rules, weights, unsupported = [], [], []
     for lab in labels.labels:
-        rule = rule_for(lab.label)
+        rule = label_rule(lab.label, lab.osm_tags)
         if rule is None:
             if not any(t.get("label") for t in features.tags):
                 unsupported.append(lab.label)

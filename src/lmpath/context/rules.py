@@ -28,10 +28,11 @@ True
 from __future__ import annotations
 
 import re
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
+from lmpath.osm_tags import LINEAR_KEYS, parse_tag
 from lmpath.vocabulary import LABEL_CLASSES, normalise_label
 
 GeomKind = Literal["area", "line", "point"]
@@ -183,6 +184,39 @@ def rule_for(label: str) -> LabelRule | None:
     if key.endswith("s") and key[:-1] in RULES:
         return RULES[key[:-1]]
     return None
+
+
+def tag_filters(osm_tags: Sequence[str]) -> tuple[TagFilter, ...]:
+    """Filters from a label's OSM tag conditions (:mod:`lmpath.osm_tags`; invalid ones skipped).
+
+    Line keys (``highway``, ``waterway``, ...) match lines only; other keys any geometry kind.
+
+    Examples
+    --------
+    >>> [f.text for f in tag_filters(["highway=path", "leisure=marina", "colour=red"])]
+    ['line:highway=path', 'area:leisure=marina', 'line:leisure=marina', 'point:leisure=marina']
+    """
+    out: list[TagFilter] = []
+    for text in osm_tags:
+        parsed = parse_tag(text)
+        if parsed is None:
+            continue
+        key, values = parsed
+        kinds: tuple[GeomKind, ...] = ("line",) if key in LINEAR_KEYS else KINDS
+        out += [TagFilter(kind, key, values) for kind in kinds]
+    return tuple(dict.fromkeys(out))
+
+
+def label_rule(label: str, osm_tags: Sequence[str] = ()) -> LabelRule | None:
+    """The vocabulary rule of ``label`` widened by its own OSM tags (an LLM's), or None."""
+    base = rule_for(label)
+    extra = tag_filters(osm_tags)
+    if not extra:
+        return base
+    if base is None:
+        return LabelRule(_key(label), extra)
+    filters = base.filters + tuple(f for f in extra if f not in base.filters)
+    return LabelRule(base.label, filters, base.near_m, base.edge_m, base.point_radius_m)
 
 
 def vector_rule(label: str) -> LabelRule:

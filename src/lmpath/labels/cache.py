@@ -45,7 +45,13 @@ def load(cache_dir: str | Path, backend_key: str, target: str, n: int) -> LabelS
         if data.get("format") != CACHE_FORMAT or data.get("key") != backend_key:
             raise ValueError("written for another backend or format")
         labels = tuple(
-            Label(d["label"], float(d["weight"]), d.get("rationale", "")) for d in data["labels"]
+            Label(
+                d["label"],
+                float(d["weight"]),
+                d.get("rationale", ""),
+                tuple(str(t) for t in d.get("osm_tags", ())),
+            )
+            for d in data["labels"]
         )
         result = LabelSet(target, labels, f"cache:{data['source']}")
     except (OSError, ValueError, KeyError, TypeError) as exc:
@@ -65,7 +71,12 @@ def store(cache_dir: str | Path, backend_key: str, labels: LabelSet, n: int) -> 
         "n": n,
         "source": labels.source,
         "labels": [
-            {"label": lab.label, "weight": lab.weight, "rationale": lab.rationale}
+            {
+                "label": lab.label,
+                "weight": lab.weight,
+                "rationale": lab.rationale,
+                **({"osm_tags": list(lab.osm_tags)} if lab.osm_tags else {}),
+            }
             for lab in labels.labels
         ],
     }

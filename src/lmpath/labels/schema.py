@@ -16,6 +16,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
 
 from lmpath.errors import LabelError
+from lmpath.osm_tags import clean_tags
 from lmpath.types import Label
 from lmpath.vocabulary import normalise_label
 
@@ -36,6 +37,17 @@ class LabelItem(BaseModel):
     label: str
     weight: float = 1.0
     rationale: str = ""
+    osm_tags: tuple[str, ...] = ()
+
+    @field_validator("osm_tags", mode="before")
+    @classmethod
+    def _osm_tags(cls, v: Any) -> tuple[str, ...]:
+        if v is None:
+            return ()
+        kept, dropped = clean_tags(v if isinstance(v, list | tuple) else [v])
+        if dropped:
+            log.warning("dropping unknown or malformed OSM tag(s) from the answer: %s", dropped)
+        return kept
 
     @field_validator("label")
     @classmethod
@@ -141,7 +153,8 @@ def parse_answer(text: str | None, *, target: str, n: int) -> tuple[Label, ...]:
     for it in items:
         w = min(1.0, max(MIN_WEIGHT, it.weight * scale))
         if it.label not in best or w > best[it.label].weight:
-            best[it.label] = Label(it.label, w, it.rationale or best.get(it.label, it).rationale)
+            rationale = it.rationale or best.get(it.label, it).rationale
+            best[it.label] = Label(it.label, w, rationale, it.osm_tags)
     ranked = sorted(
         best.values(), key=lambda lab: -lab.weight
     )  # stable: ties keep the model's order
