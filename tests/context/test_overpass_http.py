@@ -182,3 +182,11 @@ def test_parse_skips_degenerate_elements() -> None:
     feats = parse_overpass(answer([{"type": "way", "id": 1, "geometry": [{"lat": 60.0, "lon": 24.0}]},
                                    {"type": "relation", "id": 2, "tags": {"type": "route"}}]), "t")  # fmt: skip
     assert len(feats) == 0
+
+
+@pytest.mark.network
+def test_public_overpass_answers_a_tiny_query(tmp_path: Path) -> None:
+    """The real public endpoint (needs the internet; skipped by default): Helsinki's station area."""
+    params = ContextParams(cache_dir=str(tmp_path), timeout_s=25)
+    feats = OverpassSource(params).load((24.940, 60.170, 24.943, 60.172), [RULES["building"]])
+    assert len(feats) > 0 and set(feats.kinds) <= {"area", "line"}
