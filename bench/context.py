@@ -18,7 +18,12 @@ Run: ``nice .venv/bin/python bench/context.py [--data ../shared/data/imagery] [-
    bounding box at 1 m, for the offline labels of ``car`` and ``hiker``; the goal is < 5 s. The
    baseline in the same run is one bare pyosmium pass over the file (reading, no geometry), the
    floor any reader pays.
-3. **Lift on the real scenes**: none can be measured. ``../shared/data/scenes`` carries
+3. **Demo towns (synthetic), image prior vs map prior vs fused** (``--towns``): for the target
+   ``car`` (offline labels), lift and MapScore rank score at the town's cars of the image prior
+   (offline segmenter), the map prior from the town's own ``map.osm`` and their 0.5 mixture. The
+   map is drawn from the town's blueprint, so it is exact: an upper reference for what a good map
+   gives on these towns, not evidence about real maps.
+4. **Lift on the real scenes**: none can be measured. ``../shared/data/scenes`` carries
    synthetic georeferences (UTM 32N at easting 500000 + 2000 k), so no map of the real place can be
    aligned with them; a hand-drawn vector layer would be tuning on the scored scene.
 """
@@ -149,11 +154,41 @@ def helsinki(repeat: int) -> list[dict[str, object]]:
     return rows
 
 
+def towns(seeds: list[int], weight: float = 0.5) -> list[dict[str, object]]:
+    """Lift and rank score at the cars of image, map and fused priors on the demo towns."""
+    from lmpath.context.osm_file import read_osm_file as read_map
+    from lmpath.demo import LAYOUTS, make_town, write_town
+    from lmpath.labels import get_labels
+    from lmpath.params import LabelParams
+    from lmpath.simulation.prior_scores import lift, rank_score
+
+    labels = get_labels("car", LabelParams())
+    rules = [r for r in (rule_for(lab.label) for lab in labels.labels) if r]
+    rows: list[dict[str, object]] = []
+    for layout in sorted(LAYOUTS):
+        for seed in seeds:
+            town = make_town(seed, layout=layout)
+            with tempfile.TemporaryDirectory() as tmp:
+                path = write_town(town, tmp)["map"]
+                feats = read_map(path, None, rules)
+            image = build_prior(town.image, labels, PriorParams()).heatmap.data
+            mask = np.ones(image.shape, bool)
+            map_ = build_map_prior(feats, labels, town.image.with_data(image)).heatmap.data
+            fused = (1 - weight) * image + weight * map_
+            r, c = town.image.xy_to_rowcol(town.cars_xy)
+            rc = np.column_stack([r, c])
+            for name, prior in (("image", image), ("map", map_), ("fused", fused)):
+                rows.append({"town": f"{layout} {seed}", "prior": name,
+                             "lift": lift(prior, mask, rc), "rank": rank_score(prior, mask, rc)})  # fmt: skip
+    return rows
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--data", type=Path, default=DEFAULT_DATA)
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--window-m", type=float, default=100.0)
+    ap.add_argument("--towns", type=int, nargs="*", default=None, help="demo seeds to score")
     args = ap.parse_args()
     sn = args.data / SPACENET
     if sn.is_dir():
@@ -180,6 +215,11 @@ def main() -> None:
     print(f"  {'what':32} {'s':>6}  detail")
     for r in helsinki(args.repeat):
         print(f"  {r['what']!s:32} {r['seconds']:6.2f}  {r['detail']}")
+    if args.towns is not None:
+        print("\nDemo towns, target car: lift / rank score at the cars (600 x 400 m, 0.5 m)")
+        print(f"  {'town':14} {'prior':6} {'lift':>6} {'rank':>6}")
+        for r in towns(args.towns or [0]):
+            print(f"  {r['town']!s:14} {r['prior']!s:6} {r['lift']:6.2f} {r['rank']:6.3f}")
     print("\nLift on ../shared/data/scenes: not measured (synthetic georeferences, no real map).")
 
 
