@@ -190,3 +190,14 @@ def test_public_overpass_answers_a_tiny_query(tmp_path: Path) -> None:
     params = ContextParams(cache_dir=str(tmp_path), timeout_s=25)
     feats = OverpassSource(params).load((24.940, 60.170, 24.943, 60.172), [RULES["building"]])
     assert len(feats) > 0 and set(feats.kinds) <= {"area", "line"}
+
+
+def test_retry_after_as_an_http_date(overpass: OverpassServer) -> None:
+    import email.utils
+    import time
+
+    when = email.utils.formatdate(time.time() + 45, usegmt=True)
+    overpass.script += [Reply(429, "", {"Retry-After": when}), Reply(body=answer([]))]
+    client, waits = _client(overpass)
+    client.query("q")
+    assert len(waits) == 1 and 40 <= waits[0] <= 46
