@@ -12,6 +12,7 @@ from shapely.geometry import box
 from lmpath.geo.frame import LocalFrame
 from lmpath.types import GeoRaster, SearchArea
 from tests.context.overpass_server import OverpassServer, start
+from tests.labels.conftest import llm_server  # noqa: F401  (the loopback LLM server fixture)
 
 FRAME = LocalFrame("EPSG:32635")  # UTM 35N holds Helsinki (24.94 E)
 X0, Y0 = 385_000.0, 6_672_000.0  # a 200 x 100 m box in central Helsinki

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import logging
-from collections.abc import Iterator
 from pathlib import Path
 
 import httpx
@@ -21,7 +20,7 @@ from lmpath.labels.schema import parse_answer
 from lmpath.params import LabelParams
 from lmpath.types import GeoRaster, Label, LabelSet
 from tests.context.conftest import lonlat
-from tests.labels.llm_server import LLMServer, chat, start
+from tests.labels.llm_server import LLMServer, chat
 
 ANSWER = {
     "labels": [
@@ -30,17 +29,6 @@ ANSWER = {
         {"label": "marina", "weight": 0.6, "rationale": "boats moor there", "osm_tags": []},
     ]
 }  # fmt: skip
-
-
-@pytest.fixture
-def llm() -> Iterator[LLMServer]:
-    state = LLMServer("")
-    httpd = start(state)
-    try:
-        yield state
-    finally:
-        httpd.shutdown()
-        httpd.server_close()
 
 
 def test_answer_tags_are_validated_and_unknown_dropped_with_a_warning(
@@ -67,16 +55,16 @@ def test_label_rule_widens_the_vocabulary_rule() -> None:
 
 
 def test_openai_labels_with_tags_draw_the_map_prior(
-    llm: LLMServer, tmp_path: Path, grid: GeoRaster
+    llm_server: LLMServer, tmp_path: Path, grid: GeoRaster
 ) -> None:
-    llm.script = [chat(json.dumps(ANSWER))]
-    params = LabelParams(llm="openai", base_url=llm.url, cache_dir=str(tmp_path))
+    llm_server.script = [chat(json.dumps(ANSWER))]
+    params = LabelParams(llm="openai", base_url=llm_server.url, cache_dir=str(tmp_path))
     with httpx.Client() as client:
         labels = get_labels("boat", params, client=client, api_key="sk-test")
     assert labels.labels[0].osm_tags == ("leisure=slipway",)
     with httpx.Client() as client:  # the cache keeps the tags
         again = get_labels("boat", params, client=client, api_key="sk-test")
-    assert again.labels[0].osm_tags == ("leisure=slipway",) and len(llm.seen) == 1
+    assert again.labels[0].osm_tags == ("leisure=slipway",) and len(llm_server.seen) == 1
     (xy,) = lonlat([(50, 50)])
     feats = MapFeatures((Point(xy),), ({"leisure": "slipway"},), ("point",), "test")
     prior = build_map_prior(feats, labels, grid)

@@ -17,6 +17,7 @@ from typing import Protocol, runtime_checkable
 from shapely.geometry.base import BaseGeometry
 
 from lmpath.context.rules import GeomKind, LabelRule
+from lmpath.errors import ContextError
 from lmpath.registry import Registry
 
 #: Attribution every OpenStreetMap-derived output must carry (ODbL).
@@ -95,8 +96,6 @@ def source_kind(spec: str) -> str:
         return "osm-file"
     if name.endswith(VECTOR_SUFFIXES):
         return "vector-file"
-    from lmpath.errors import ContextError
-
     raise ContextError(
         "--context must be 'osm' or a map file ending in "
         + ", ".join(OSM_SUFFIXES + VECTOR_SUFFIXES),

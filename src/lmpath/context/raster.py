@@ -12,8 +12,9 @@ Examples
 >>> from affine import Affine
 >>> from shapely.geometry import LineString
 >>> from lmpath.context.rules import rule_for
+>>> from lmpath.geo.frame import LocalFrame
 >>> grid = GeoRaster(np.zeros((10, 10), np.float32), Affine(1, 0, 500000, 0, -1, 10), "EPSG:32633")
->>> line = LineString(_lonlat(grid, [(500000, 5), (500010, 5)]))
+>>> line = LineString(LocalFrame(grid.crs).to_wgs84([[500000, 5], [500010, 5]]))
 >>> feats = MapFeatures((line,), ({"highway": "footway"},), ("line",), "doc")
 >>> masks, counts = label_masks(feats, [rule_for("footpath")], grid)
 >>> int(masks["footpath"].sum()), counts["footpath"]
@@ -65,11 +66,6 @@ class MapPrior:
     warnings: tuple[str, ...]
     source: str
     attribution: str | None
-
-
-def _lonlat(grid: GeoRaster, xy: Sequence[tuple[float, float]]) -> list[tuple[float, float]]:
-    t = Transformer.from_crs(grid.crs, "EPSG:4326", always_xy=True)
-    return [t.transform(x, y) for x, y in xy]
 
 
 def project(features: MapFeatures, crs: str) -> np.ndarray:
