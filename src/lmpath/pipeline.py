@@ -227,7 +227,10 @@ def _context_prior(
     else:
         labels, grid, mask = image_extra["labels"], image_extra["heatmap"], image_extra["mask"]
     with timer.stage("context"):
-        prior = map_prior(spec, labels, params.context, grid=grid, mask=mask, client=services.http)
+        prior = map_prior(  # the labels combine by the image prior's rule
+            spec, labels, params.context, grid=grid, mask=mask, client=services.http,
+            fusion=params.prior.fusion,
+        )  # fmt: skip
         heat, warn = normalise_heatmap(prior.heatmap, mask)
     weight = params.context.weight if image_extra is not None else 1.0
     info = {

@@ -72,6 +72,18 @@ def test_image_and_map_priors_are_mixed_by_the_weight(
     assert out.attribution is not None and "OpenStreetMap" in out.attribution
 
 
+def test_map_prior_follows_the_prior_fusion_rule(scene: dict[str, Path]) -> None:
+    heats = {}
+    for rule in ("sum", "weighted"):
+        out = run_plan(
+            scene["plan"], "car", PARAMS.replace("prior", fusion=rule), context=str(scene["map"])
+        )
+        assert out.prior_info["context"]["fusion"] == rule
+        heats[rule] = out.heatmap.data
+    # car labels weigh 0.9 (parking lot) to 0.6 (street): weighting changes the map prior
+    assert not np.allclose(heats["sum"], heats["weighted"])
+
+
 def test_plan_needs_a_prior_source(scene: dict[str, Path]) -> None:
     with pytest.raises(ConfigError, match="--context"):
         run_plan(scene["plan"], "car", PARAMS)
