@@ -20,7 +20,8 @@ Run: ``nice .venv/bin/python bench/context.py [--data ../shared/data/imagery] [-
    floor any reader pays.
 3. **Demo towns (synthetic), image prior vs map prior vs fused** (``--towns``): for the target
    ``car`` (offline labels), lift and MapScore rank score at the town's cars of the image prior
-   (offline segmenter), the map prior from the town's own ``map.osm`` and their 0.5 mixture. The
+   (offline segmenter), the map prior from the town's own ``map.osm`` (labels combined by the same
+   ``[prior] fusion`` rule, ``sum``, as in the pipeline) and their 0.5 mixture. The
    map is drawn from the town's blueprint, so it is exact: an upper reference for what a good map
    gives on these towns, not evidence about real maps.
 4. **Lift on the real scenes**: none can be measured. ``../shared/data/scenes`` carries
@@ -173,7 +174,8 @@ def towns(seeds: list[int], weight: float = 0.5) -> list[dict[str, object]]:
                 feats = read_map(path, None, rules)
             image = build_prior(town.image, labels, PriorParams()).heatmap.data
             mask = np.ones(image.shape, bool)
-            map_ = build_map_prior(feats, labels, town.image.with_data(image)).heatmap.data
+            grid = town.image.with_data(image)
+            map_ = build_map_prior(feats, labels, grid, fusion=PriorParams().fusion).heatmap.data
             fused = (1 - weight) * image + weight * map_
             r, c = town.image.xy_to_rowcol(town.cars_xy)
             rc = np.column_stack([r, c])
