@@ -2,13 +2,15 @@
 
 :func:`build_prior` is the pure heart (image + labels in, :class:`Prior` out); :func:`write_prior`
 writes it. Segmenters sit behind :class:`Segmenter` and the :data:`segmenters` registry
-(``default``: offline colour/texture/shape; ``sam3``: Hugging Face SAM 3).
+(``default``: offline colour/texture/shape; ``learned``: an offline per-pixel network;
+``sam3``: Hugging Face SAM 3; ``clipseg``).
 """
 
 from __future__ import annotations
 
 from lmpath.prior import clipseg_model as _clipseg  # noqa: F401  registers "clipseg" (lazy torch)
 from lmpath.prior import default as _default  # noqa: F401  registers "default"
+from lmpath.prior import learned as _learned  # noqa: F401  registers "learned" (numpy weights)
 from lmpath.prior import sam3_model as _sam3  # noqa: F401  registers "sam3" (imports torch lazily)
 from lmpath.prior.base import Segmenter, segmenters
 from lmpath.prior.build import Prior, build_prior
