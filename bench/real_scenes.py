@@ -11,7 +11,8 @@ prior is built from ``image_context.tif``, every target erased; ``visible``: fro
 
 Sources: ``default`` (the offline segmenter as a new user runs it: ``lmpath prior IMAGE --target
 WORD``, labels from the offline table), ``learned`` (the same with ``--segmenter learned``, trained
-on ``../shared/data/imagery`` only by ``bench/train_segmenter.py``) and the trivial priors of :mod:`lmpath.prior.trivial` in the
+on ``../shared/data/imagery`` only by ``bench/train_segmenter.py``), ``default+ev`` (the default
+with ``[prior] target_evidence = 0.5``: the target itself as compact objects of its size) and the trivial priors of :mod:`lmpath.prior.trivial` in the
 same run: ``uniform``, ``grey`` (unsaturated, not dark), ``not-veg`` (excess green < 0.05) and
 ``threshold``: the single-feature hand threshold with the best mean rank score over the *other*
 scenes of the same protocol (leave one scene out; the chosen rule is printed).
@@ -65,6 +66,7 @@ CAMERA = "dji-mavic-3e"
 MIN_CELLS = 60
 AIM_CELLS = 80
 BASELINE = "coverage-tsp"
+EVIDENCE = 0.5  # target-evidence weight of the "+ev" rows (a round value, not tuned)
 
 #: Candidate hand thresholds per pixel feature (both directions are tried).
 THRESHOLDS: dict[str, tuple[float, ...]] = {
@@ -84,11 +86,21 @@ Rule = tuple[str, float, bool]  # (feature, value, above)
 BENCH_VERSION = "1"
 
 
-def fingerprint() -> str:
-    """Hash of the code a cached row depends on: lmpath.prior, the vocabulary, labels, the bench."""
+TRIVIAL = ("uniform", "grey", "not-veg", "threshold")
+
+
+def fingerprint(source: str) -> str:
+    """Hash of the code a cached row of ``source`` depends on (and of BENCH_VERSION).
+
+    Trivial priors depend on :mod:`lmpath.prior.trivial` only; segmenter priors on all of
+    ``lmpath.prior``, the vocabulary and the label table.
+    """
     src = ROOT / "src" / "lmpath"
-    files = sorted((src / "prior").rglob("*.py")) + sorted((src / "prior").rglob("*.json"))
-    files += [src / "vocabulary.py", src / "labels" / "table.json"]
+    if source in TRIVIAL:
+        files = [src / "prior" / "trivial.py"]
+    else:
+        files = sorted((src / "prior").rglob("*.py")) + sorted((src / "prior").rglob("*.npz"))
+        files += [src / "vocabulary.py", src / "labels" / "table.json"]
     h = hashlib.sha256(BENCH_VERSION.encode())
     for f in files:
         if f.is_file():
@@ -99,11 +111,14 @@ def fingerprint() -> str:
 # -- priors -------------------------------------------------------------------------------------
 
 
-def segmenter_prior(scene: RealScene, protocol: str, segmenter: str = "default") -> np.ndarray:
+def segmenter_prior(
+    scene: RealScene, protocol: str, segmenter: str = "default", evidence: float = 0.0
+) -> np.ndarray:
     """A segmenter's prior as ``lmpath prior IMAGE --target WORD --segmenter S`` makes it."""
     image = scene.images[protocol]
     labels = get_labels(scene.word, LabelParams())
-    prior = build_prior(image, labels, PriorParams(segmenter=segmenter), mask=scene.mask)
+    params = PriorParams(segmenter=segmenter, target_evidence=evidence)
+    prior = build_prior(image, labels, params, mask=scene.mask)
     return np.asarray(prior.heatmap.data, dtype=np.float32)
 
 
@@ -228,10 +243,10 @@ def score_row(
     source: str,
     make: Callable[[], tuple[np.ndarray, str]],
     args: argparse.Namespace,
-    fp: str,
     work: Path,
 ) -> dict[str, Any]:
     """One row (cached): the prior's lift, rank score and, unless ``--no-search``, search figures."""
+    fp = fingerprint(source)
     cpath = _cache_path(args.cache, scene.name, protocol, source)
     if not args.no_cache and cpath.is_file():
         row: dict[str, Any] = json.loads(cpath.read_text())
@@ -273,6 +288,10 @@ def sources_for(
     return {
         "default": lambda: (segmenter_prior(scene, protocol), "offline table labels"),
         "learned": lambda: (segmenter_prior(scene, protocol, "learned"), "offline table labels"),
+        "default+ev": lambda: (
+            segmenter_prior(scene, protocol, evidence=EVIDENCE),
+            f"target evidence {EVIDENCE:g}",
+        ),
         "uniform": lambda: (scene.mask.astype(np.float32), ""),
         "grey": lambda: (grey_mask(img), "sat < 0.2, 0.15 < value < 0.95"),
         "not-veg": lambda: (not_vegetation(img), "exg < 0.05"),
@@ -335,7 +354,9 @@ def main(argv: list[str] | None = None) -> int:
     )
     ap.add_argument("--data", type=Path, default=ROOT.parent / "shared" / "data" / "scenes")
     ap.add_argument("--scenes", default="", help="comma-separated scene names (default: all)")
-    ap.add_argument("--sources", default="default,learned,uniform,grey,not-veg,threshold")
+    ap.add_argument(
+        "--sources", default="default,learned,default+ev,uniform,grey,not-veg,threshold"
+    )
     ap.add_argument("--protocols", default=",".join(PROTOCOLS))
     ap.add_argument("--time-limit", type=float, default=3.0, help="solver limit per planner (s)")
     ap.add_argument("--no-search", action="store_true", help="lift and rank only")
@@ -362,7 +383,6 @@ def main(argv: list[str] | None = None) -> int:
         if "threshold" in sources
         else {}
     )
-    fp = fingerprint()
     rows: list[dict[str, Any]] = []
     with tempfile.TemporaryDirectory(prefix="lmpath-real-") as tmp:
         for name, protocol in itertools.product(wanted, protocols):
@@ -372,7 +392,7 @@ def main(argv: list[str] | None = None) -> int:
                 if source not in makers:
                     print(f"unknown source {source!r}; have {', '.join(makers)}", file=sys.stderr)
                     return 2
-                row = score_row(scene, protocol, source, makers[source], args, fp, Path(tmp))
+                row = score_row(scene, protocol, source, makers[source], args, Path(tmp))
                 rows.append(row)
                 print(
                     f"{name} {protocol} {source}: lift {row['lift']:.2f} rank {row['rank']:.3f} "
@@ -383,7 +403,7 @@ def main(argv: list[str] | None = None) -> int:
         f"# real scenes: lift within {LIFT_RADIUS_M:g} m, MapScore rank, min-time / {BASELINE} "
         f"(waypoint mode, p_detect 1, solver {args.time_limit:g} s); {platform.node()} "
         f"{platform.machine()}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, "
-        f"{time.perf_counter() - t_all:.0f} s, code {fp}"
+        f"{time.perf_counter() - t_all:.0f} s, code {fingerprint('default')}"
     )
     print_table(rows, sources, args.markdown)
     if args.json is not None:

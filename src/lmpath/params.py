@@ -142,9 +142,17 @@ class PriorParams:
     # share of the probability spread uniformly over the searchable area, for a prior that is not
     # fully trusted (SAR's "rest of area"); 0 uses the prior as it is
     uniform_share: float = 0.0
+    # weight of the target itself as evidence (compact objects of its size, or the learned
+    # backend's mask of the target word), for imagery taken just before the flight; 0: context only
+    target_evidence: float = 0.0
 
     def __post_init__(self) -> None:
         _check(self.window_m > 0, "prior", "window_m must be positive")
+        _check(
+            0 <= self.target_evidence <= 1,
+            "prior",
+            f"target_evidence must be in [0, 1], got {self.target_evidence}",
+        )
         _check(
             0 <= self.uniform_share < 1,
             "prior",

@@ -189,6 +189,8 @@ def _image_prior(
         "unsupported_labels": list(prior.unsupported),
         "weights_used": dict(prior.weights_used),
     }
+    if prior.evidence:
+        info["target_evidence"] = dict(prior.evidence)
     return {
         "image": image,
         "labels": labels,

@@ -101,3 +101,31 @@ def classes_for(label: str) -> tuple[SurfaceClass, ...] | None:
     if key.endswith("s") and key[:-1] in LABEL_CLASSES:
         return LABEL_CLASSES[key[:-1]]
     return None
+
+
+#: Typical overhead size (length, width) in metres of a target word, for target evidence.
+#: Generic values (a passenger car, a small moored boat, a person seen from above).
+TARGET_SIZES_M: dict[str, tuple[float, float]] = {
+    "car": (4.5, 1.8),
+    "vehicle": (4.5, 1.8),
+    "van": (5.0, 2.0),
+    "truck": (8.0, 2.5),
+    "bus": (12.0, 2.5),
+    "boat": (8.0, 3.0),
+    "ship": (8.0, 3.0),
+    "kayak": (3.5, 0.8),
+    "person": (0.6, 0.6),
+    "pedestrian": (0.6, 0.6),
+    "hiker": (0.6, 0.6),
+    "people": (0.6, 0.6),
+}
+
+
+def target_size(word: str) -> tuple[float, float] | None:
+    """(length, width) in metres of a target word, or None when unknown.
+
+    >>> target_size("Car"), target_size("cars"), target_size("volcano")
+    ((4.5, 1.8), (4.5, 1.8), None)
+    """
+    w = normalise_label(word)
+    return TARGET_SIZES_M.get(w) or TARGET_SIZES_M.get(w.removesuffix("s"))

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 
@@ -12,6 +13,7 @@ from lmpath.errors import SegmentationError
 from lmpath.params import PriorParams
 from lmpath.prior.base import Segmenter, check_masks, segmenters
 from lmpath.prior.fusion import Fusion, MaskAccumulator, fuse, normalise
+from lmpath.prior.objects import fuse_evidence, object_evidence
 from lmpath.prior.windows import (
     WindowExecutor,
     WindowSpec,
@@ -21,6 +23,7 @@ from lmpath.prior.windows import (
 )
 from lmpath.progress import ProgressFactory, get_progress
 from lmpath.types import GeoRaster, Label, LabelSet
+from lmpath.vocabulary import target_size
 
 log = logging.getLogger("lmpath")
 
@@ -43,6 +46,9 @@ class Prior:
         Recoverable oddities, e.g. the uniform fallback of an empty prior.
     n_windows
         Windows segmented.
+    evidence
+        How target evidence entered (``params.target_evidence`` > 0): its weight, source
+        (``"objects"`` or the segmenter's mask of the target word), target size and objects found.
     """
 
     heatmap: GeoRaster
@@ -51,6 +57,7 @@ class Prior:
     unsupported: tuple[str, ...]
     warnings: tuple[str, ...]
     n_windows: int
+    evidence: dict[str, Any] = field(default_factory=dict)
 
 
 Batch = list[tuple[WindowSpec, np.ndarray]]
@@ -209,20 +216,30 @@ def build_prior(
     if segmenter is None:
         segmenter = segmenters.create(params.segmenter, params, gsd_m=float(np.mean(gsd)))
     served, unsupported, warnings = _split_labels(labels, segmenter)
+    # A backend that can segment the target word itself (SAM 3, CLIPSeg) gives its evidence.
+    word = labels.target.strip()
+    by_mask = (
+        params.target_evidence > 0
+        and bool(word)
+        and segmenter.supports(word)
+        and all(lab.label != word for lab in served)
+    )
+    names = tuple(lab.label for lab in served) + ((word,) if by_mask else ())
     side_px = (max(1, round(params.window_m / gsd[1])), max(1, round(params.window_m / gsd[0])))
-    specs = window_grid(search.shape, side_px, params.overlap, mask=search) if served else []
+    specs = window_grid(search.shape, side_px, params.overlap, mask=search) if names else []
     log.info(
         "prior: %d windows of %dx%d px (%.0f m, %.2f m/px), %d label(s) via %s",
         len(specs), side_px[1], side_px[0], params.window_m, float(np.mean(gsd)),
         len(served), segmenter.name,
     )  # fmt: skip
-    acc = MaskAccumulator(len(served), search.shape)
-    task = _WindowTask(segmenter, tuple(lab.label for lab in served))
+    acc = MaskAccumulator(len(names), search.shape)
+    task = _WindowTask(segmenter, names)
     runner = executor if executor is not None else _executor(params, segmenter)
     _run_windows(
         runner, task, _batches(image, specs, _batch_size(segmenter)), acc, progress, len(specs)
     )
-    means = acc.means()
+    all_means = acc.means()
+    means = all_means[: len(served)]
     weights = [1.0 if rule is not Fusion.WEIGHTED else lab.weight for lab in served]
     heat, empty = normalise(fuse(means, weights, rule), search)
     if empty:
@@ -230,6 +247,11 @@ def build_prior(
             "empty prior: no label was found anywhere in the search area; using a uniform prior"
         )
         log.warning(warnings[-1])
+    evidence: dict[str, Any] = {}
+    if params.target_evidence > 0:
+        mask_ev = all_means[-1] if by_mask else None
+        heat, evidence = _add_evidence(heat, image, search, word, params, segmenter, mask_ev)
+        warnings += evidence.pop("warnings", [])
     per_label = {lab.label: image.with_data(means[i], valid=search) for i, lab in enumerate(served)}
     return Prior(
         heatmap=image.with_data(heat, valid=search),
@@ -238,4 +260,32 @@ def build_prior(
         unsupported=unsupported,
         warnings=tuple(warnings),
         n_windows=len(specs),
+        evidence=evidence,
     )
+
+
+def _add_evidence(
+    heat: np.ndarray,
+    image: GeoRaster,
+    search: np.ndarray,
+    word: str,
+    params: PriorParams,
+    segmenter: Segmenter,
+    mask_evidence: np.ndarray | None,
+) -> tuple[np.ndarray, dict[str, Any]]:
+    """Fuse target evidence into ``heat``; (new heat, what was done for summary.json)."""
+    info: dict[str, Any] = {"weight": params.target_evidence, "target": word}
+    if mask_evidence is not None:
+        ev, info["source"] = mask_evidence, f"{segmenter.name} mask of {word!r}"
+    else:
+        size = target_size(word)
+        if size is None:
+            msg = f"no known size for target {word!r}: target evidence left out"
+            log.warning(msg)
+            return heat, {**info, "source": None, "warnings": [msg]}
+        gsd = float(np.mean(ground_pixel_size(image)))
+        ev, n = object_evidence(image.data, gsd, size)
+        info.update(source="objects", size_m=list(size), objects=n)
+    out = fuse_evidence(heat, ev, search, params.target_evidence)
+    log.info("prior: target evidence %s, weight %g", info["source"], params.target_evidence)
+    return out, info
