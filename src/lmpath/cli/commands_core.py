@@ -100,6 +100,13 @@ def _user_cache(kind: str) -> Path:
     "trust (default 0).",
 )
 @click.option(
+    "--target-evidence",
+    type=float,
+    default=None,
+    help="Weight in [0, 1] of the target itself seen in the image (compact objects of its size); "
+    "for imagery taken just before the flight (default 0).",
+)
+@click.option(
     "--gsd", "gsd_m", type=float, default=None, help="Web tiles: ground resolution (m/px)."
 )
 @click.option("--zoom", type=int, default=None, help="Web tiles: zoom level (instead of --gsd).")
@@ -135,6 +142,7 @@ def plan_cmd(
     segmenter_model: str | None,
     fusion: str | None,
     uniform_share: float | None,
+    target_evidence: float | None,
     gsd_m: float | None,
     zoom: int | None,
     tile_cache: Path | None,
@@ -167,6 +175,7 @@ def plan_cmd(
         model=segmenter_model,
         fusion=fusion,
         uniform_share=uniform_share,
+        target_evidence=target_evidence,
     )
     if zoom is not None:
         params = params.replace("imagery", zoom=zoom)

@@ -81,6 +81,8 @@ def plan_mask(plan_path: Path, image: GeoRaster) -> np.ndarray:
 @click.option("--overlap", type=float, help="Window overlap in [0, 1) (default 0.75).")
 @click.option("--fusion", type=click.Choice([f.value for f in Fusion]), help="Label fusion rule.")
 @click.option("--workers", type=int, help="Processes for the default segmenter.")
+@click.option("--target-evidence", type=float,
+              help="Weight in [0, 1] of the target itself as evidence (default 0).")  # fmt: skip
 @click.option("--plan", "plan_path", type=click.Path(exists=True, dir_okay=False, path_type=Path),
               help="QGC .plan: only its fence minus no-fly zones carries probability.")  # fmt: skip
 @click.option("--config", "config_path", type=click.Path(exists=True, dir_okay=False, path_type=Path),
@@ -101,6 +103,7 @@ def prior_command(
     overlap: float | None,
     fusion: str | None,
     workers: int | None,
+    target_evidence: float | None,
     plan_path: Path | None,
     config_path: Path | None,
     out_path: Path,
@@ -113,7 +116,7 @@ def prior_command(
     params = Params.from_toml(config_path) if config_path else Params()
     params = params.replace(
         "prior", segmenter=segmenter, model=model, window_m=window_m, overlap=overlap,
-        fusion=fusion, workers=workers,
+        fusion=fusion, workers=workers, target_evidence=target_evidence,
     )  # fmt: skip
     labels = (
         parse_labels(labels_text)
