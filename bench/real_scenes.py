@@ -347,6 +347,59 @@ def print_table(rows: list[dict[str, Any]], sources: list[str], markdown: bool) 
         line(mean)
 
 
+#: The issue's goals: (protocol, metric) -> the mean to reach.
+GOALS = {("context", "lift"): 2.0, ("context", "rank"): 0.5, ("context", "ratio"): 0.8,
+         ("visible", "lift"): 4.0}  # fmt: skip
+
+
+def print_pivot(rows: list[dict[str, Any]], sources: list[str]) -> None:
+    """Markdown: per protocol and metric, one row per scene, a column per source, means below.
+
+    ``best trivial`` is the best of the trivial priors on that scene; ``default - best`` the
+    margin of the default over it (negative: below the obvious).
+    """
+    trivial = [s for s in sources if s in TRIVIAL and s != "uniform"]
+    for protocol in PROTOCOLS:
+        for metric in ("lift", "rank", "ratio", "win_rate"):
+            sel = [r for r in rows if r["protocol"] == protocol and r.get(metric) is not None]
+            if not sel:
+                continue
+            better_low = metric == "ratio"
+            goal = GOALS.get((protocol, metric))
+            print(
+                f"\n{protocol} protocol, {metric}"
+                + (f" (goal: mean {'<=' if better_low else '>='} {goal:g})" if goal else "")
+            )
+            cols = [*sources, "best trivial", "default - best"]
+            print("| scene | " + " | ".join(cols) + " |")
+            print("|---|" + "---:|" * len(cols))
+            by: dict[str, dict[str, float]] = {}
+            for r in sel:
+                by.setdefault(r["scene"], {})[r["source"]] = float(r[metric])
+            cells: dict[str, list[float]] = {c: [] for c in cols}
+            for scene, vals in by.items():
+                tv = [vals[t] for t in trivial if t in vals]
+                if tv:
+                    vals["best trivial"] = min(tv) if better_low else max(tv)
+                    if "default" in vals:
+                        vals["default - best"] = vals["default"] - vals["best trivial"]
+                for c in cols:
+                    if c in vals:
+                        cells[c].append(vals[c])
+                print(f"| {scene} | " + " | ".join(_f(vals.get(c), ".2f") for c in cols) + " |")
+            means = {c: float(np.mean(v)) for c, v in cells.items() if v}
+            print("| **mean** | " + " | ".join(_f(means.get(c), ".2f") for c in cols) + " |")
+            if goal is not None:
+                gap = {
+                    c: (goal - m if not better_low else m - goal)
+                    for c, m in means.items()
+                    if c in sources
+                }
+                print("| gap to goal | " + " | ".join(
+                    ("reached" if gap[c] <= 0 else f"{gap[c]:.2f} short") if c in gap else ""
+                    for c in cols) + " |")  # fmt: skip
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the benchmark; returns the exit code."""
     ap = argparse.ArgumentParser(
@@ -355,10 +408,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--data", type=Path, default=ROOT.parent / "shared" / "data" / "scenes")
     ap.add_argument("--scenes", default="", help="comma-separated scene names (default: all)")
     ap.add_argument(
-        "--sources", default="default,learned,default+ev,uniform,grey,not-veg,threshold"
+        "--sources", default="default,uniform,threshold,grey,not-veg,default+ev,learned"
     )
     ap.add_argument("--protocols", default=",".join(PROTOCOLS))
-    ap.add_argument("--time-limit", type=float, default=3.0, help="solver limit per planner (s)")
+    ap.add_argument("--time-limit", type=float, default=1.0, help="solver limit per planner (s)")
     ap.add_argument("--no-search", action="store_true", help="lift and rank only")
     ap.add_argument("--cache", type=Path, default=ROOT / ".cache" / "real_scenes")
     ap.add_argument("--no-cache", action="store_true", help="recompute every row")
@@ -385,20 +438,20 @@ def main(argv: list[str] | None = None) -> int:
     )
     rows: list[dict[str, Any]] = []
     with tempfile.TemporaryDirectory(prefix="lmpath-real-") as tmp:
-        for name, protocol in itertools.product(wanted, protocols):
+        # source by source, so that an interrupted run still has whole columns (rows are cached)
+        for source, name, protocol in itertools.product(sources, wanted, protocols):
             scene = scenes[name]
             makers = sources_for(scene, protocol, tables)
-            for source in sources:
-                if source not in makers:
-                    print(f"unknown source {source!r}; have {', '.join(makers)}", file=sys.stderr)
-                    return 2
-                row = score_row(scene, protocol, source, makers[source], args, Path(tmp))
-                rows.append(row)
-                print(
-                    f"{name} {protocol} {source}: lift {row['lift']:.2f} rank {row['rank']:.3f} "
-                    f"ratio {_f(row.get('ratio'), '.2f')}",
-                    file=sys.stderr,
-                )
+            if source not in makers:
+                print(f"unknown source {source!r}; have {', '.join(makers)}", file=sys.stderr)
+                return 2
+            row = score_row(scene, protocol, source, makers[source], args, Path(tmp))
+            rows.append(row)
+            print(
+                f"{name} {protocol} {source}: lift {row['lift']:.2f} rank {row['rank']:.3f} "
+                f"ratio {_f(row.get('ratio'), '.2f')}",
+                file=sys.stderr,
+            )
     print(
         f"# real scenes: lift within {LIFT_RADIUS_M:g} m, MapScore rank, min-time / {BASELINE} "
         f"(waypoint mode, p_detect 1, solver {args.time_limit:g} s); {platform.node()} "
@@ -406,6 +459,8 @@ def main(argv: list[str] | None = None) -> int:
         f"{time.perf_counter() - t_all:.0f} s, code {fingerprint('default')}"
     )
     print_table(rows, sources, args.markdown)
+    if args.markdown:
+        print_pivot(rows, sources)
     if args.json is not None:
         args.json.write_text(json.dumps(rows, indent=1))
     return 0
