@@ -266,6 +266,9 @@ def score_row(
         "prior_s": t_prior,
         "fingerprint": fp,
     }
+    if source in TRIVIAL and source != "uniform":  # the closed form that picks thresholds
+        closed = binary_scores(heat, scene, _near(scene))
+        assert abs(closed[1] - row["rank"]) < 1e-6 and abs(closed[0] - row["lift"]) < 1e-6
     if not args.no_search:
         row.update(search(scene, heat, protocol, work, args.time_limit))
     args.cache.mkdir(parents=True, exist_ok=True)

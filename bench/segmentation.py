@@ -197,6 +197,33 @@ def run_demo(seeds: Sequence[int], echo: Callable[[str], None] = print) -> None:
             )
 
 
+def run_speed(data: Path, segmenters: Sequence[str], echo: Callable[[str], None] = print) -> None:
+    """Seconds to build a car prior over 1 km^2 at 0.3 m (3334 x 3334 px), one process.
+
+    The image is LoveDA tile 0 (real, 0.3 m) mirrored 4 x 4 and cropped: real texture at the size the
+    issue's goal names (under 60 s for the default segmenter).
+    """
+    from lmpath.labels import get_labels
+    from lmpath.params import LabelParams
+
+    tile = np.asarray(
+        Image.open(data / MMSEG / "pseudo_loveda_dataset/img_dir/0.png").convert("RGB")
+    )
+    row = np.concatenate([tile, tile[:, ::-1], tile, tile[:, ::-1]], axis=1)
+    big = np.concatenate([row, row[::-1], row, row[::-1]], axis=0)[:3334, :3334]
+    image = GeoRaster(
+        np.ascontiguousarray(big), Affine(0.3, 0, 500_000, 0, -0.3, 5_000_000), "EPSG:32633"
+    )
+    car = get_labels("car", LabelParams())
+    echo(f"\n1 km^2 at 0.3 m ({big.shape[1]} x {big.shape[0]} px), labels for car, 1 worker")
+    echo(f"{'segmenter':10} {'windows':>7} {'s':>7} {'goal 60 s':>10}")
+    for name in segmenters:
+        t0 = time.perf_counter()
+        prior = build_prior(image, car, PriorParams(segmenter=name))
+        secs = time.perf_counter() - t0
+        echo(f"{name:10} {prior.n_windows:7d} {secs:7.1f} {'met' if secs < 60 else 'missed':>10}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument(
@@ -207,7 +234,13 @@ def main() -> None:
     ap.add_argument("--window-m", type=float, default=100.0)
     ap.add_argument("--demo", action="store_true", help="also measure on the demo towns")
     ap.add_argument("--seeds", type=int, nargs="+", default=[0])
+    ap.add_argument(
+        "--speed", nargs="*", default=None, help="only time SEGMENTERS on 1 km^2 at 0.3 m"
+    )
     args = ap.parse_args()
+    if args.speed is not None:
+        run_speed(args.data, args.speed or ["default", "learned"])
+        return
     run(args.data, args.window_m)
     if args.demo:
         run_demo(args.seeds)

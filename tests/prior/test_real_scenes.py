@@ -1,0 +1,81 @@
+"""Regression guard on the real scenes (``../shared/data/scenes``): the floors the priors reach.
+
+Figures from ``bench/real_scenes.py`` (bench/RESULTS.md), each floor a little under the measured
+value (lift 0.05, rank 0.03), so a change that loses on real imagery fails here even when it gains
+on the synthetic towns. The small scenes run by default; every scene runs with ``-m slow``.
+Skipped with a reason where ``../shared`` is absent.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from lmpath.labels import get_labels
+from lmpath.params import LabelParams, PriorParams
+from lmpath.prior import build_prior
+from lmpath.simulation.prior_scores import lift, rank_score
+from lmpath.simulation.real_scenes import RealScene, load_scene
+
+LIFT_MARGIN, RANK_MARGIN = 0.05, 0.03
+
+#: scene -> measured (lift, rank) of the default segmenter's prior, context protocol.
+DEFAULT_CONTEXT = {
+    "dota_p0706": (1.00, 0.00),
+    "kit_munich_mos179": (1.09, 0.16),
+    "kit_munich_munichstreet02_mos90": (0.00, -0.01),
+    "minsk_dji_0005_0018": (1.11, 0.12),
+    "minsk_dji_0013_0028": (1.16, 0.47),
+    "minsk_dji_00760_00022": (0.98, 0.01),
+    "sdd_deathcircle_video2": (0.13, -0.34),
+    "sdd_nexus_video5": (1.02, -0.06),
+    "vedai_00000057": (1.54, 0.48),
+    "vedai_00000096": (2.02, 0.78),
+}
+SMALL = ("vedai_00000057", "vedai_00000096", "kit_munich_munichstreet02_mos90")
+
+
+def _scene(shared_dir: Path, name: str) -> RealScene:
+    folder = shared_dir / "scenes" / name
+    if not folder.is_dir():
+        pytest.skip(f"scene {name} not found under {shared_dir / 'scenes'}")
+    return load_scene(folder)
+
+
+def _scores(scene: RealScene, protocol: str, params: PriorParams) -> tuple[float, float]:
+    labels = get_labels(scene.word, LabelParams())
+    heat = build_prior(scene.images[protocol], labels, params, mask=scene.mask).heatmap.data
+    radius = 3.0 / scene.gsd_m
+    return (
+        lift(heat, scene.mask, scene.targets_rc, radius_px=radius),
+        rank_score(heat, scene.mask, scene.targets_rc),
+    )
+
+
+def _check(shared_dir: Path, name: str) -> None:
+    got_lift, got_rank = _scores(_scene(shared_dir, name), "context", PriorParams())
+    want_lift, want_rank = DEFAULT_CONTEXT[name]
+    assert got_lift >= want_lift - LIFT_MARGIN, (name, got_lift)
+    assert got_rank >= want_rank - RANK_MARGIN, (name, got_rank)
+
+
+@pytest.mark.parametrize("name", SMALL)
+def test_default_prior_holds_its_floor_on_small_real_scenes(shared_dir: Path, name: str) -> None:
+    _check(shared_dir, name)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(set(DEFAULT_CONTEXT) - set(SMALL)))
+def test_default_prior_holds_its_floor_on_every_real_scene(shared_dir: Path, name: str) -> None:
+    _check(shared_dir, name)
+
+
+def test_target_evidence_raises_the_lift_on_visible_cars(shared_dir: Path) -> None:
+    """Visible protocol (the cars are in the image): evidence lifts the prior at the cars."""
+    scene = _scene(shared_dir, "vedai_00000057")
+    plain = _scores(scene, "visible", PriorParams())
+    with_ev = _scores(scene, "visible", PriorParams(target_evidence=0.5))
+    assert with_ev[0] >= 2.23 - LIFT_MARGIN and with_ev[0] > plain[0] + 0.5, (plain, with_ev)
+    assert np.isfinite(with_ev[1]) and with_ev[1] > plain[1]
