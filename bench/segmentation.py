@@ -21,6 +21,7 @@ prior at the cars: mean H at the car pixels over mean H in the image (1 = no bet
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -222,6 +223,7 @@ def run_speed(data: Path, segmenters: Sequence[str], echo: Callable[[str], None]
         prior = build_prior(image, car, PriorParams(segmenter=name))
         secs = time.perf_counter() - t0
         echo(f"{name:10} {prior.n_windows:7d} {secs:7.1f} {'met' if secs < 60 else 'missed':>10}")
+        sys.stdout.flush()  # a stopped run keeps the figures it has
 
 
 def main() -> None:
