@@ -69,6 +69,12 @@ class SegmentationError(LmpathError):
     stage = "prior"
 
 
+class ContextError(LmpathError):
+    """Map context that cannot be read or fetched (bad map file, Overpass failure, unknown label)."""
+
+    stage = "context"
+
+
 class PlanningError(LmpathError):
     """A planner could not produce a route (infeasible budget, unreachable waypoint, ...)."""
 
@@ -79,6 +85,12 @@ class SimulationError(LmpathError):
     """Bad simulation input (no targets, targets outside the raster, ...)."""
 
     stage = "simulation"
+
+
+class ExportError(LmpathError):
+    """A mission that cannot be written in the asked format (unknown format or drone, limits)."""
+
+    stage = "export"
 
 
 class MissingDependencyError(LmpathError):

@@ -166,6 +166,29 @@ class PriorParams:
         _check(self.workers >= 1, "prior", "workers must be >= 1")
 
 
+@dataclass(frozen=True)
+class ContextParams:
+    """Map context (OpenStreetMap or a labelled vector file) and its fusion with the image prior."""
+
+    source: str = ""  # "osm" (Overpass), a .osm/.osm.pbf/.osm.bz2 or .geojson/.gpkg path; "" none
+    # fused = (1 - weight) * image prior + weight * map prior (both sum to 1); ignored without imagery
+    weight: float = 0.5
+    gsd_m: float = 1.0  # grid of the map prior when there is no imagery
+    overpass_url: str = "https://overpass-api.de/api/interpreter"
+    timeout_s: float = 60.0  # the Overpass [timeout:N]; the HTTP read waits 15 s longer
+    cache_dir: str | None = None
+    offline: bool = False  # Overpass: answer from the cache alone
+    retries: int = 1  # after a 429/504, at most this many more requests
+    min_wait_s: float = 30.0  # the least wait before a retry (Retry-After wins when longer)
+
+    def __post_init__(self) -> None:
+        _check(0 <= self.weight <= 1, "context", f"weight must be in [0, 1], got {self.weight}")
+        _check(0 < self.gsd_m <= 50, "context", f"gsd_m must be in (0, 50], got {self.gsd_m}")
+        _check(self.timeout_s > 0, "context", "timeout_s must be positive")
+        _check(0 <= self.retries <= 3, "context", f"retries must be in [0, 3], got {self.retries}")
+        _check(self.min_wait_s >= 0, "context", "min_wait_s must be >= 0")
+
+
 #: The TSP solvers of ``[planner] tsp_solver`` (see :func:`lmpath.planning.tsp.tsp_tour`).
 TSP_SOLVERS = ("auto", "lkh", "fast-tsp")
 
@@ -226,6 +249,33 @@ class MissionParams:
         )
 
 
+EXPORT_FORMATS = ("kmz", "waypoints", "kml", "geojson")
+RC_LOST_ACTIONS = ("goBack", "hover", "landing")
+
+
+@dataclass(frozen=True)
+class ExportParams:
+    """Extra mission files for other ground stations (``lmpath plan --export``, ``lmpath export``)."""
+
+    formats: tuple[str, ...] = ()  # written beside mission.plan: kmz, waypoints, kml, geojson
+    drone: str = "mavic-3e"  # DJI preset for kmz (lmpath.export.drones)
+    rc_lost_action: str = "goBack"  # DJI action when the remote-control link is lost
+
+    def __post_init__(self) -> None:
+        _check(
+            isinstance(self.formats, tuple) and all(isinstance(f, str) for f in self.formats),
+            "export",
+            'formats must be a list of format names, e.g. ["kmz", "kml"]',
+        )
+        bad = [f for f in self.formats if f not in EXPORT_FORMATS]
+        _check(not bad, "export", f"unknown format(s) {bad}; choose from {list(EXPORT_FORMATS)}")
+        _check(
+            self.rc_lost_action in RC_LOST_ACTIONS,
+            "export",
+            f"rc_lost_action must be one of {list(RC_LOST_ACTIONS)}",
+        )
+
+
 @dataclass(frozen=True)
 class Params:
     """All settings of one run."""
@@ -236,6 +286,8 @@ class Params:
     prior: PriorParams = field(default_factory=PriorParams)
     planner: PlannerParams = field(default_factory=PlannerParams)
     mission: MissionParams = field(default_factory=MissionParams)
+    export: ExportParams = field(default_factory=ExportParams)
+    context: ContextParams = field(default_factory=ContextParams)
 
     @classmethod
     def from_toml_text(cls, text: str, *, source: str = "<toml>") -> Params:

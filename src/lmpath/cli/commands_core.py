@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 from pathlib import Path
@@ -10,6 +11,7 @@ from typing import Any
 import click
 
 from lmpath.cli.app import cli
+from lmpath.cli.export import apply_export_options, drone_option
 from lmpath.cli.options import (
     apply_planner_options,
     config_option,
@@ -60,6 +62,21 @@ def _user_cache(kind: str) -> Path:
     type=click.Path(dir_okay=False, path_type=Path),
     default=None,
     help="Plan on this probability GeoTIFF instead (skips imagery, labels, segmentation).",
+)
+@click.option(
+    "--context",
+    default=None,
+    help="Map context: osm (the Overpass API) or a .osm/.osm.pbf/.osm.bz2 map or a "
+    ".geojson/.gpkg layer with a 'label' property; works without --imagery.",
+)
+@click.option(
+    "--context-weight",
+    type=float,
+    default=None,
+    help="With --imagery: fused = (1 - W) * image prior + W * map prior (default 0.5).",
+)
+@click.option(
+    "--overpass-url", default=None, help="--context osm: the Overpass interpreter endpoint."
 )
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path))
 @click.option("--altitude", "altitude_m", type=float, default=None, help="Flight altitude (m AGL).")
@@ -117,10 +134,20 @@ def _user_cache(kind: str) -> Path:
     help="Web tiles: cache folder (default ~/.cache/lmpath/tiles).",
 )
 @click.option("--max-tiles", type=int, default=None, help="Web tiles: refuse mosaics needing more.")
-@click.option("--offline", is_flag=True, default=None, help="Web tiles: use the cache alone.")
+@click.option(
+    "--offline", is_flag=True, default=None, help="Web tiles and Overpass: use the cache alone."
+)
 @click.option(
     "--allow-missing", is_flag=True, default=None, help="Web tiles: leave failures as nodata."
 )
+@click.option(
+    "--export",
+    "export_formats",
+    default=None,
+    help="Also write the mission as these formats beside mission.plan, e.g. kmz,waypoints,kml "
+    "(kmz: DJI WPML, waypoints: Mission Planner, kml: Google Earth, geojson).",
+)
+@drone_option
 @planner_options
 @config_option
 def plan_cmd(
@@ -128,6 +155,9 @@ def plan_cmd(
     target: str,
     imagery: str | None,
     prior_path: Path | None,
+    context: str | None,
+    context_weight: float | None,
+    overpass_url: str | None,
     out_dir: Path,
     altitude_m: float | None,
     speed_m_s: float | None,
@@ -149,6 +179,8 @@ def plan_cmd(
     max_tiles: int | None,
     offline: bool | None,
     allow_missing: bool | None,
+    export_formats: str | None,
+    drone: str | None,
     config_path: Path | None,
     **planner_values: Any,
 ) -> None:
@@ -188,7 +220,16 @@ def plan_cmd(
         cache_dir=str(tile_cache or params.imagery.cache_dir or _user_cache("tiles")),
     )
     params = params.replace("mission", trigger=trigger)
+    params = params.replace(
+        "context",
+        source=context,
+        weight=context_weight,
+        overpass_url=overpass_url,
+        offline=offline or None,
+        cache_dir=params.context.cache_dir or str(_user_cache("osm")),
+    )
     params = apply_planner_options(params, planner_values)
+    params = apply_export_options(params, export_formats, drone)
     outcome = run_plan(
         plan_path,
         target,
@@ -197,6 +238,7 @@ def plan_cmd(
         prior=prior_path,
         launch_lonlat=parse_lat_lon(launch),
         services=_services(params, imagery),
+        context=params.context.source or None,
     )
     paths = write_outputs(outcome, out_dir, input_plan=plan_path)
     _report_done(outcome, paths)
@@ -237,6 +279,10 @@ def _report_done(outcome: Any, paths: dict[str, Path]) -> None:
     show_default=True,
     help="Town size WIDTHxHEIGHT in metres.",
 )
+@click.option(
+    "--export", "export_formats", default=None, help="Also write these formats, e.g. kmz,kml."
+)
+@drone_option
 @planner_options
 @config_option
 def demo_cmd(
@@ -244,6 +290,8 @@ def demo_cmd(
     layout: str,
     target: str,
     size_text: str,
+    export_formats: str | None,
+    drone: str | None,
     config_path: Path | None,
     **planner_values: Any,
 ) -> None:
@@ -257,16 +305,23 @@ def demo_cmd(
         # mission is the same on every machine (ten gain < 1 % on this scene).
         params = params.replace("planner", restarts=DEMO_RESTARTS)
     params = apply_planner_options(params, planner_values)
+    params = apply_export_options(params, export_formats, drone)
     # --seed seeds both the synthetic town and the planner: same seed, same scene, same mission.
     town = make_town(params.planner.seed, layout=layout, size_m=_parse_size(size_text))
     scene = write_town(town, out_dir / "scene")
+    # The town's own map (map.osm) is the map context, fused with the image prior.
     outcome = run_plan(
-        scene["plan"], target, params, imagery=str(scene["image"]), services=_services(params, None)
+        scene["plan"],
+        target,
+        params,
+        imagery=str(scene["image"]),
+        services=_services(params, None),
+        context=str(scene["map"]),
     )
     paths = write_outputs(outcome, out_dir, input_plan=scene["plan"])
     paths["report"] = _demo_report(outcome, town, out_dir / "report.html")
     _report_done(outcome, paths)
-    click.echo(f"scene (image, classes, cars, plan) in {out_dir / 'scene'}/")
+    click.echo(f"scene (image, classes, cars, plan, map.osm) in {out_dir / 'scene'}/")
     log.debug("summary: %s", json.dumps(outcome.stage_seconds))
 
 
@@ -311,4 +366,15 @@ def _demo_report(outcome: Any, town: Any, path: Path) -> Path:
         f"Targets: the {len(cars)} ground-truth cars of the synthetic town inside the searchable "
         "area (placement rule in lmpath.demo.cars), each searched for in turn.",
     )
-    return write_report(path, context=build_report_context(outcome, evaluation, notes))
+    ctx = build_report_context(outcome, evaluation, notes)
+    if outcome.image_prior is not None and outcome.map_prior is not None:
+        w = outcome.params.context.weight
+        ctx = dataclasses.replace(
+            ctx,
+            priors=(
+                ("image prior", outcome.image_prior),
+                ("map prior (map.osm)", outcome.map_prior),
+                (f"fused ({1 - w:g} image + {w:g} map)", outcome.heatmap),
+            ),
+        )
+    return write_report(path, context=ctx)
