@@ -84,6 +84,8 @@ def plan_mask(plan_path: Path, image: GeoRaster) -> np.ndarray:
 @click.option("--overlap", type=float, help="Window overlap in [0, 1) (default 0.75).")
 @click.option("--fusion", type=click.Choice([f.value for f in Fusion]), help="Label fusion rule.")
 @click.option("--workers", type=int, help="Processes for the default segmenter.")
+@click.option("--target-evidence", type=float,
+              help="Weight in [0, 1] of the target itself as evidence (default 0).")  # fmt: skip
 @click.option("--context", help="Map context: osm (Overpass) or a .osm/.osm.pbf/.geojson/.gpkg file; "
               "without IMAGE the grid covers --plan's fence.")  # fmt: skip
 @click.option("--context-weight", type=float,
@@ -108,6 +110,7 @@ def prior_command(
     overlap: float | None,
     fusion: str | None,
     workers: int | None,
+    target_evidence: float | None,
     context: str | None,
     context_weight: float | None,
     plan_path: Path | None,
@@ -130,7 +133,7 @@ def prior_command(
     params = Params.from_toml(config_path) if config_path else Params()
     params = params.replace(
         "prior", segmenter=segmenter, model=model, window_m=window_m, overlap=overlap,
-        fusion=fusion, workers=workers,
+        fusion=fusion, workers=workers, target_evidence=target_evidence,
     )  # fmt: skip
     if context is not None:
         from lmpath.cli.commands_core import _user_cache
