@@ -204,7 +204,7 @@ def perturb(seqs: list[np.ndarray], rng: np.random.Generator) -> list[np.ndarray
 def solve_multi_latency(
     times: np.ndarray,
     weights: np.ndarray,
-    starts: Sequence[int],
+    starts: Sequence[int] | np.ndarray,
     *,
     time_limit_s: float = 30.0,
     seed: int = 0,

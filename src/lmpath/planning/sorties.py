@@ -1,0 +1,205 @@
+"""Battery sorties: split each drone's latency-ordered tour into flights of at most ``battery_s``.
+
+A sortie takes off from its drone's launch node ``s``, visits a run of consecutive nodes of the
+drone's tour and flies home; it lasts at most ``battery_s`` seconds, home leg included. On the
+ground the battery swap takes ``swap_s``; the next sortie then takes off. Time is wall-clock time
+from the first take-off, so a node's arrival time counts every earlier sortie, its return leg and
+its swap, and the objective stays sum_i w_i t_i (all drones on one clock, each its own sorties).
+
+Split (as Prins' split for the VRP, 2004): cutting the tour v_1..v_n before v_i delays every later
+node by ``delta_i = t[v_{i-1}, s] + swap_s + t[s, v_i] - t[v_{i-1}, v_i]``, so the cost of a set of
+cuts is the uncut latency plus sum over cuts of ``delta_i * (weight from v_i on)``; with
+``f[0] = 0`` and ``f[j] = min_i f[i] + delta_i W_i`` over the i whose sortie v_i..v_{j-1} fits the
+battery, the best cuts of a given order come out of an O(n^2) dynamic programme
+(:func:`split_tour`). :func:`solve_sorties` plans the tours with
+:func:`~lmpath.planning.fleet.solve_multi_latency`, splits them, then runs an iterated local search
+on the tours that keeps a perturbed-and-descended tour set when its split costs less.
+
+Examples
+--------
+>>> t = np.array([[0, 2, 2], [2, 0, 4], [2, 4, 0]], float)
+>>> sp = split_tour(t, np.array([0, 1, 1.0]), np.array([1, 2]), 0, battery_s=5, swap_s=1)
+>>> [x.tolist() for x in sp.sorties], sp.cost  # 2 + (2 + 2 + 1 + 2)
+([[1], [2]], 9.0)
+"""
+
+from __future__ import annotations
+
+import itertools
+import time
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from lmpath.errors import ConfigError, PlanningError
+from lmpath.planning.fleet import (
+    _check,
+    _extended,
+    fleet_descend,
+    perturb,
+    solve_multi_latency,
+)
+from lmpath.planning.latency import Tour
+
+
+@dataclass(frozen=True, eq=False)
+class SortiePlan:
+    """One drone's sorties.
+
+    Attributes
+    ----------
+    start
+        The launch node.
+    sorties
+        Node indices of each sortie in visit order (launch excluded).
+    takeoff_s
+        Wall-clock take-off time of each sortie.
+    duration_s
+        Flight time of each sortie, the legs from and to the launch included.
+    cost
+        sum_i w_i t_i over this drone's nodes, t_i in wall-clock time.
+    """
+
+    start: int
+    sorties: tuple[np.ndarray, ...]
+    takeoff_s: np.ndarray
+    duration_s: np.ndarray
+    cost: float
+
+
+def sortie_times(
+    times: np.ndarray, start: int, sorties: Sequence[np.ndarray], swap_s: float
+) -> tuple[np.ndarray, np.ndarray, list[np.ndarray]]:
+    """Take-off times, flight times and wall-clock arrival times of a drone's sorties."""
+    takeoff, dur, arrive = [], [], []
+    clock = 0.0
+    for o in sorties:
+        seq = np.r_[start, np.asarray(o, dtype=np.int64), start]
+        legs = times[seq[:-1], seq[1:]]
+        takeoff.append(clock)
+        arrive.append(clock + np.cumsum(legs)[:-1])
+        dur.append(float(legs.sum()))
+        clock += dur[-1] + swap_s
+    return np.array(takeoff), np.array(dur), arrive
+
+
+def split_tour(
+    times: np.ndarray,
+    weights: np.ndarray,
+    order: np.ndarray,
+    start: int,
+    *,
+    battery_s: float,
+    swap_s: float,
+) -> SortiePlan:
+    """The cuts of ``order`` into sorties of at most ``battery_s`` that minimise sum w_i t_i.
+
+    Raises
+    ------
+    PlanningError
+        A node whose round trip from the launch alone exceeds the battery.
+    """
+    v = np.asarray(order, dtype=np.int64)
+    n = len(v)
+    if not n:
+        return SortiePlan(start, (), np.empty(0), np.empty(0), 0.0)
+    home = times[v, start]
+    out = times[start, v]
+    trip = out + home
+    if (trip > battery_s * (1 + 1e-12)).any():
+        k = int(np.argmax(trip > battery_s * (1 + 1e-12)))
+        raise PlanningError(
+            f"node {int(v[k])} needs {trip[k]:.1f} s to reach and fly home, more than the "
+            f"battery ({battery_s:g} s): raise battery_s or move the launch point"
+        )
+    legs = np.r_[out[0], times[v[:-1], v[1:]]]
+    arr = np.cumsum(legs)  # uncut arrival times
+    w = weights[v]
+    mass_from = np.cumsum(w[::-1])[::-1]
+    delta = np.zeros(n)
+    delta[1:] = home[:-1] + swap_s + out[1:] - legs[1:]
+    pen = delta * mass_from
+    pen[0] = 0.0
+    f = np.full(n + 1, np.inf)
+    f[0] = 0.0
+    arg = np.zeros(n + 1, dtype=np.int64)
+    lim = battery_s * (1 + 1e-12)
+    for j in range(n):
+        i = np.arange(j + 1)
+        dur = out[i] + (arr[j] - arr[i]) + home[j]
+        cand = np.where(dur <= lim, f[: j + 1] + pen[: j + 1], np.inf)
+        k = int(np.argmin(cand))
+        f[j + 1], arg[j + 1] = cand[k], k
+    cuts = []
+    j = n
+    while j > 0:
+        cuts.append(int(arg[j]))
+        j = int(arg[j])
+    bounds = [*reversed(cuts), n]
+    sorties = tuple(v[a:b].copy() for a, b in itertools.pairwise(bounds))
+    takeoff, dur_s, arrive = sortie_times(times, start, sorties, swap_s)
+    cost = float(sum(np.dot(weights[o], a) for o, a in zip(sorties, arrive, strict=True)))
+    return SortiePlan(start, sorties, takeoff, dur_s, cost)
+
+
+def _split_all(
+    t: np.ndarray,
+    w: np.ndarray,
+    starts: np.ndarray,
+    routes: Sequence[np.ndarray],
+    battery_s: float,
+    swap_s: float,
+) -> list[SortiePlan]:
+    return [
+        split_tour(t, w, r, int(s), battery_s=battery_s, swap_s=swap_s)
+        for s, r in zip(starts, routes, strict=True)
+    ]
+
+
+def solve_sorties(
+    times: np.ndarray,
+    weights: np.ndarray,
+    starts: Sequence[int] | np.ndarray,
+    *,
+    battery_s: float,
+    swap_s: float = 120.0,
+    time_limit_s: float = 30.0,
+    seed: int = 0,
+    restarts: int = 10,
+    improve_iterations: int = 30,
+) -> list[SortiePlan]:
+    """Sorties for N drones (one launch node each) minimising wall-clock sum w_i t_i.
+
+    Route first (:func:`~lmpath.planning.fleet.solve_multi_latency`, on 60 % of the time
+    limit), split each route (:func:`split_tour`), then ``improve_iterations`` rounds of
+    perturbation + descent on the tours, keeping a round whose split is cheaper.
+    """
+    if not battery_s > 0:
+        raise ConfigError(f"battery_s must be positive, got {battery_s}")
+    if not swap_s >= 0:
+        raise ConfigError(f"swap_s must be >= 0, got {swap_s}")
+    t0 = time.perf_counter()
+    t, w, st = _check(times, weights, starts)
+    w = w.copy()
+    w[st] = 0.0
+    first = solve_multi_latency(
+        t, w, st, time_limit_s=0.6 * time_limit_s, seed=seed, restarts=restarts
+    )
+    best = _split_all(t, w, st, first.routes, battery_s, swap_s)
+    best_cost = sum(p.cost for p in best)
+    deadline = t0 + time_limit_s
+    te, we = _extended(t, w, st)
+    sink = len(t)
+    rng = np.random.default_rng(seed + 1)
+    seqs = [np.r_[s, r, sink].astype(np.int64) for s, r in zip(st, first.routes, strict=True)]
+    for _ in range(improve_iterations):
+        if time.perf_counter() >= deadline:
+            break
+        tours = [Tour(te, we, s) for s in perturb(seqs, rng)]
+        fleet_descend(tours, rng, deadline)
+        cand = _split_all(t, w, st, [x.seq[1:-1] for x in tours], battery_s, swap_s)
+        cost = sum(p.cost for p in cand)
+        if cost < best_cost - 1e-9 * max(1.0, best_cost):
+            best, best_cost, seqs = cand, cost, [x.seq.copy() for x in tours]
+    return best
