@@ -1,0 +1,181 @@
+"""One call for search as teams fly it: N drones, battery sorties and imperfect detection together.
+
+:func:`plan_fleet` plans on a plain time matrix (node indices as in the matrix; the pipeline's
+:class:`~lmpath.planning.problem.PlanningProblem` has the launch at 0). Drones fly at the same
+time, each its sorties one after another with a battery swap between them, all on one clock; the
+objective is J of :mod:`lmpath.planning.detection` (sum_i p_i t_i when ``p_detect`` is 1).
+
+Examples
+--------
+>>> t = np.array([[0, 1, 1], [1, 0, 2], [1, 2, 0]], float)
+>>> fp = plan_fleet(t, np.array([0, 0.5, 0.5]), [0, 0])
+>>> fp.expected_time_s, [len(d) for d in fp.sorties]
+(1.0, [1, 1])
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from lmpath.planning.detection import (
+    check_p_detect,
+    expand_looks,
+    expected_time_looks,
+    prune_looks,
+)
+from lmpath.planning.fleet import _check, solve_multi_latency
+from lmpath.planning.sorties import solve_sorties, sortie_times
+
+
+@dataclass(frozen=True, eq=False)
+class FleetPlan:
+    """The missions of a fleet.
+
+    Attributes
+    ----------
+    starts
+        Launch node of each drone.
+    sorties
+        ``sorties[k][j]``: the nodes drone k photographs on its sortie j, in order (a node may
+        come back when ``p_detect < 1``).
+    takeoff_s, duration_s
+        ``[k][j]``: wall-clock take-off time and flight time (legs home included) of each sortie.
+    expected_time_s
+        J = E[min(T, end of the plan)] (sum_i p_i t_i with perfect detection).
+    p_detect, battery_s, swap_s
+        The settings it was planned for (``battery_s`` None: one sortie per drone).
+    """
+
+    starts: tuple[int, ...]
+    sorties: tuple[tuple[np.ndarray, ...], ...]
+    takeoff_s: tuple[np.ndarray, ...]
+    duration_s: tuple[np.ndarray, ...]
+    expected_time_s: float
+    p_detect: float
+    battery_s: float | None
+    swap_s: float
+
+    @property
+    def n_missions(self) -> int:
+        """Number of sorties over all drones (empty ones excluded)."""
+        return sum(len(d) for d in self.sorties)
+
+    def looks(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(cells, wall-clock times) of every photo of the plan."""
+        cells, when = [], []
+        for s, d in zip(self.starts, self.sorties, strict=True):
+            _, _, arrive = sortie_times(times, s, d, self.swap_s)
+            cells += list(d)
+            when += arrive
+        if not cells:
+            return np.empty(0, np.int64), np.empty(0)
+        return np.concatenate(cells).astype(np.int64), np.concatenate(when)
+
+
+def _evaluate(
+    t: np.ndarray,
+    p: np.ndarray,
+    starts: np.ndarray,
+    routes: list[list[np.ndarray]],
+    p_detect: float,
+    battery_s: float | None,
+    swap_s: float,
+) -> float:
+    """J of a plan given in original node indices; inf when a sortie breaks the battery."""
+    cells, when = [], []
+    for s, d0 in zip(starts, routes, strict=True):
+        d = [o for o in d0 if len(o)]  # an emptied sortie is not flown
+        for o in d:
+            if len(o) > 1 and (o[1:] == o[:-1]).any():
+                return float("inf")  # two looks in a row at one cell are one photo
+        _, dur, arrive = sortie_times(t, int(s), d, swap_s)
+        if battery_s is not None and len(dur) and dur.max() > battery_s * (1 + 1e-12):
+            return float("inf")
+        cells += list(d)
+        when += arrive
+    if not cells:
+        return 0.0
+    return expected_time_looks(np.concatenate(cells), np.concatenate(when), p, p_detect)
+
+
+def _solve(
+    t: np.ndarray,
+    w: np.ndarray,
+    starts: np.ndarray,
+    battery_s: float | None,
+    swap_s: float,
+    time_limit_s: float,
+    seed: int,
+    restarts: int,
+) -> list[list[np.ndarray]]:
+    if battery_s is None:
+        res = solve_multi_latency(
+            t, w, starts, time_limit_s=time_limit_s, seed=seed, restarts=restarts
+        )
+        return [[r] if len(r) else [] for r in res.routes]
+    plans = solve_sorties(
+        t, w, starts, battery_s=battery_s, swap_s=swap_s, time_limit_s=time_limit_s,
+        seed=seed, restarts=restarts,
+    )  # fmt: skip
+    return [list(sp.sorties) for sp in plans]
+
+
+def plan_fleet(
+    times: np.ndarray,
+    weights: np.ndarray,
+    starts: Sequence[int] | np.ndarray,
+    *,
+    battery_s: float | None = None,
+    swap_s: float = 120.0,
+    p_detect: float = 1.0,
+    max_looks: int = 3,
+    time_limit_s: float = 30.0,
+    seed: int = 0,
+    restarts: int = 10,
+) -> FleetPlan:
+    """Plan N drones (``starts``), optionally in sorties of ``battery_s``, for detection P.
+
+    With ``p_detect < 1`` two plans are made, each on half the time limit: the one with every
+    cell looked at once and the one with further looks (:mod:`lmpath.planning.detection`); the one
+    with the lower J is returned, so allowing further looks never makes the plan worse in J.
+    """
+    t, p, st = _check(times, weights, starts)
+    p = p.copy()
+    p[st] = 0.0
+    pd = check_p_detect(p_detect)
+
+    def cost(routes: list[list[np.ndarray]]) -> float:
+        return _evaluate(t, p, st, routes, pd, battery_s, swap_s)
+
+    share = time_limit_s if pd >= 1 else time_limit_s / 2
+    best = _solve(t, p, st, battery_s, swap_s, share, seed, restarts)
+    best_cost = cost(best)
+    if pd < 1:
+        tx, wx, cell_of = expand_looks(t, p, pd, st, max_looks=max_looks, extra=len(t) // 2)
+        raw = _solve(tx, wx, st, battery_s, swap_s, share, seed, restarts)
+
+        def cost_x(routes: list[list[np.ndarray]]) -> float:
+            return cost([[cell_of[o] for o in d] for d in routes])
+
+        pruned, val = prune_looks(raw, cost_x, cell_of)
+        if val < best_cost:
+            best, best_cost = [[cell_of[o] for o in d] for d in pruned], val
+    best = [[o for o in d if len(o)] for d in best]
+    take, dur = [], []
+    for s, d in zip(st, best, strict=True):
+        a, b, _ = sortie_times(t, int(s), d, swap_s)
+        take.append(a)
+        dur.append(b)
+    return FleetPlan(
+        starts=tuple(int(s) for s in st),
+        sorties=tuple(tuple(np.asarray(o, dtype=np.int64) for o in d) for d in best),
+        takeoff_s=tuple(take),
+        duration_s=tuple(dur),
+        expected_time_s=float(best_cost),
+        p_detect=pd,
+        battery_s=battery_s,
+        swap_s=float(swap_s),
+    )

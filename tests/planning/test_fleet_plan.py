@@ -1,0 +1,51 @@
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from lmpath.planning.detection import expected_time_looks
+from lmpath.planning.fleet_exact import exact_multi_latency
+from lmpath.planning.fleet_plan import plan_fleet
+
+
+def _points(seed: int, n: int, shape: float = 0.7) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    xy = rng.uniform(0, 1000, (n, 2))
+    xy[0] = 0
+    t = np.hypot(*(xy[:, None] - xy[None]).transpose(2, 0, 1)) / 10 + 2.0
+    np.fill_diagonal(t, 0)
+    w = rng.gamma(shape, size=n)
+    w[0] = 0
+    return t, w / w.sum()
+
+
+def test_perfect_detection_without_battery_is_multi_latency() -> None:
+    t, w = _points(0, 10)
+    fp = plan_fleet(t, w, [0, 0], seed=0)
+    assert fp.expected_time_s == pytest.approx(exact_multi_latency(t, w, [0, 0]).objective)
+    assert fp.n_missions == 2 and fp.battery_s is None
+
+
+def test_plan_objective_is_the_exact_one_and_sorties_fit() -> None:
+    t, w = _points(1, 50)
+    fp = plan_fleet(t, w, [0, 0], battery_s=400.0, swap_s=60.0, p_detect=0.8, restarts=2)
+    cells, when = fp.looks(t)
+    assert set(cells.tolist()) == set(range(1, 50))
+    assert fp.expected_time_s == pytest.approx(expected_time_looks(cells, when, w, 0.8))
+    for take, dur in zip(fp.takeoff_s, fp.duration_s, strict=True):
+        assert (dur <= 400.0 + 1e-9).all()
+        assert np.allclose(take[1:], np.cumsum(dur + 60.0)[:-1])
+    for d in fp.sorties:
+        for o in d:
+            assert len(o) and not (o[1:] == o[:-1]).any()
+
+
+def test_planning_for_misses_looks_again_where_it_pays() -> None:
+    t, w = _points(2, 60, shape=0.2)  # a peaked prior: a few cells hold most of the mass
+    aware = plan_fleet(t, w, [0], p_detect=0.6, restarts=2, time_limit_s=20)
+    unaware = plan_fleet(t, w, [0], p_detect=1.0, restarts=2, time_limit_s=10)
+    c_u, t_u = unaware.looks(t)
+    j_unaware = expected_time_looks(c_u, t_u, w, 0.6)
+    cells, _ = aware.looks(t)
+    assert len(cells) > 59  # some cells are photographed twice
+    assert aware.expected_time_s < 0.95 * j_unaware
