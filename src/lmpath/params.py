@@ -219,6 +219,37 @@ class MissionParams:
 
 
 @dataclass(frozen=True)
+class FleetParams:
+    """Search as teams fly it (issue 14): drones, battery sorties, detection probability."""
+
+    uavs: int = 1  # drones taking off together from the launch point
+    battery_s: float | None = None  # usable flight time per battery; None: one sortie each
+    swap_s: float = 120.0  # time on the ground to swap a battery
+    p_detect: float = 1.0  # probability that one photo of the target's cell finds it
+    max_looks: int = 3  # looks per cell the planner may take when p_detect < 1
+
+    def __post_init__(self) -> None:
+        _check(1 <= self.uavs <= 64, "fleet", f"uavs must be in [1, 64], got {self.uavs}")
+        _check(
+            self.battery_s is None or self.battery_s > 0,
+            "fleet",
+            f"battery_s must be positive, got {self.battery_s}",
+        )
+        _check(self.swap_s >= 0, "fleet", f"swap_s must be >= 0, got {self.swap_s}")
+        _check(0 < self.p_detect <= 1, "fleet", f"p_detect must be in (0, 1], got {self.p_detect}")
+        _check(
+            1 <= self.max_looks <= 10,
+            "fleet",
+            f"max_looks must be in [1, 10], got {self.max_looks}",
+        )
+
+    @property
+    def active(self) -> bool:
+        """True when the run needs the fleet planning mode (not one drone, one flight, P = 1)."""
+        return self.uavs > 1 or self.battery_s is not None or self.p_detect < 1
+
+
+@dataclass(frozen=True)
 class Params:
     """All settings of one run."""
 
@@ -228,6 +259,7 @@ class Params:
     prior: PriorParams = field(default_factory=PriorParams)
     planner: PlannerParams = field(default_factory=PlannerParams)
     mission: MissionParams = field(default_factory=MissionParams)
+    fleet: FleetParams = field(default_factory=FleetParams)
 
     @classmethod
     def from_toml_text(cls, text: str, *, source: str = "<toml>") -> Params:

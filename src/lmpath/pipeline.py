@@ -44,6 +44,7 @@ if TYPE_CHECKING:
     import httpx
 
     from lmpath.planning import PlanningProblem
+    from lmpath.planning.fleet_route import FleetRoutes
 
 log = logging.getLogger("lmpath")
 
@@ -81,6 +82,8 @@ class PlanOutcome:
     prior_info: dict[str, Any] = field(default_factory=dict)
     warnings: tuple[str, ...] = ()
     stage_seconds: dict[str, float] = field(default_factory=dict)
+    fleet: FleetRoutes | None = None  # the fleet mode's missions (issue 14), else None
+    missions: tuple[dict[str, Any], ...] = ()  # one .plan object per fleet mission
 
 
 class _Timer:
@@ -284,18 +287,32 @@ def run_plan(
             line_spacing_m=fp.line_spacing_m,
             footprint_m=(fp.side_m, fp.front_m),
         )
-        route = plan_route(problem, params.planner, progress=services.progress)
+        fleet = None
+        if params.fleet.active:
+            from lmpath.planning.fleet_route import plan_fleet_routes
+
+            fleet = plan_fleet_routes(
+                problem, params.planner, params.fleet, progress=services.progress
+            )
+            route = fleet.route
+        else:
+            route = plan_route(problem, params.planner, progress=services.progress)
     with timer.stage("mission"):
-        mission = build_mission(
-            plan_file,
-            area.frame.to_wgs84(route.path_xy),
-            route.path_is_waypoint,
-            altitude_m=params.survey.altitude_m,
-            speed_m_s=params.survey.speed_m_s,
-            trigger=params.mission.trigger,
-            photo_dwell_s=params.planner.dwell_s,
-            trigger_distance_m=fp.trigger_distance_m,
-        )
+
+        def _mission(r: Route) -> dict[str, Any]:
+            return build_mission(
+                plan_file,
+                area.frame.to_wgs84(r.path_xy),
+                r.path_is_waypoint,
+                altitude_m=params.survey.altitude_m,
+                speed_m_s=params.survey.speed_m_s,
+                trigger=params.mission.trigger,
+                photo_dwell_s=params.planner.dwell_s,
+                trigger_distance_m=fp.trigger_distance_m,
+            )
+
+        missions = () if fleet is None else tuple(_mission(m.route) for m in fleet.missions)
+        mission = missions[0] if missions else _mission(route)
     return PlanOutcome(
         plan=plan_file,
         area=area,
@@ -305,6 +322,8 @@ def run_plan(
         route=route,
         mission=mission,
         params=params,
+        fleet=fleet,
+        missions=missions,
         target=target,
         image=extra.get("image"),
         labels=extra.get("labels"),
@@ -320,6 +339,8 @@ def run_plan(
 
 def summary(outcome: PlanOutcome) -> dict[str, Any]:
     """The ``summary.json`` record of a run."""
+    from lmpath.outputs_fleet import fleet_summary
+
     r, fp, p = outcome.route, outcome.footprint, outcome.params
     labels = outcome.labels
 
@@ -370,6 +391,11 @@ def summary(outcome: PlanOutcome) -> dict[str, Any]:
         "prior": outcome.prior_info,
         "warnings": list(outcome.warnings),
         "stage_seconds": outcome.stage_seconds,
+        **(
+            {}
+            if outcome.fleet is None
+            else fleet_summary(outcome.fleet, p.fleet, outcome.waypoints.p)
+        ),
     }
 
 
@@ -386,19 +412,28 @@ def write_outputs(
 ) -> dict[str, Path]:
     """Write the mission and its layers into ``out_dir``; returns name -> path."""
     from lmpath.outputs import route_geojson, waypoints_geojson, write_geojson
+    from lmpath.outputs_fleet import fleet_geojson, write_fleet
     from lmpath.report import write_overview
 
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
     frame = outcome.area.frame
-    paths = {
-        "mission": write_plan(out / "mission.plan", outcome.mission, input_path=input_plan),
+    fleet = outcome.fleet
+    paths = (
+        {"mission": write_plan(out / "mission.plan", outcome.mission, input_path=input_plan)}
+        if fleet is None
+        else write_fleet(outcome, out, input_plan=input_plan)
+    )
+    paths |= {
         "heatmap": write_geotiff(out / "heatmap.tif", outcome.heatmap),
         "waypoints": write_geojson(
             out / "waypoints.geojson", waypoints_geojson(outcome.waypoints, frame, outcome.route)
         ),
-        "route": write_geojson(out / "route.geojson", route_geojson(outcome.route, frame)),
+        "route": write_geojson(
+            out / "route.geojson",
+            route_geojson(outcome.route, frame) if fleet is None else fleet_geojson(fleet, frame),
+        ),
         "overview": write_overview(
             out / "overview.png",
             area=outcome.area,
@@ -407,6 +442,7 @@ def write_outputs(
             waypoints=outcome.waypoints,
             route=outcome.route,
             title=f"lmpath: {outcome.target!r}, planner {outcome.route.planner}",
+            missions=None if fleet is None else [(m.uav, m.route) for m in fleet.missions],
         ),
     }
     from lmpath.atomic import write_json

@@ -134,3 +134,18 @@ def test_missions_from_every_shared_plan_import(
         out = write_plan(tmp_path / f.name, m, input_path=f)
         assert json.loads(out.read_text()) == m
         _check_import(importer, out, m)
+
+
+def test_every_fleet_mission_imports(
+    importer: tuple[Any, bool], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Issue 14: each ``missions/uav<k>_sortie<j>.plan`` of a 2-drone sortie plan imports."""
+    from tests.cli.runner import run_ok
+
+    out = tmp_path / "fleet"
+    args = ["demo", "--size", "300x220", "--time-limit", "3", "--restarts", "2"]
+    run_ok([*args, "--uavs", "2", "--battery-s", "90", "--out", str(out)], capsys)
+    files = sorted((out / "missions").glob("uav*_sortie*.plan"))
+    assert len(files) >= 3
+    for f in files:
+        _check_import(importer, f, json.loads(f.read_text()))

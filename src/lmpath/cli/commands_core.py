@@ -205,7 +205,7 @@ def _report_done(outcome: Any, paths: dict[str, Path]) -> None:
     for w in outcome.warnings:
         click.echo(f"warning: {w}", err=True)
     click.echo(
-        f"outputs in {paths['mission'].parent}/: " + ", ".join(p.name for p in paths.values())
+        f"outputs in {paths['summary'].parent}/: " + ", ".join(p.name for p in paths.values())
     )
 
 

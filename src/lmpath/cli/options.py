@@ -72,10 +72,45 @@ def planner_options(f: F) -> F:
             help="coverage-tsp/threshold tours: lkh (reproducible, non-commercial licence), "
             "fast-tsp, or auto (lkh when installed).",
         ),
+        *fleet_option_list(),
     ]
     for opt in reversed(opts):
         f = opt(f)
     return f
+
+
+def fleet_option_list() -> list[Callable[[F], F]]:
+    """``--uavs``, ``--battery-s``, ``--swap-s``, ``--p-detect`` (issue 14, the [fleet] table)."""
+    return [
+        click.option("--uavs", type=int, default=None, help="Drones flying at once (default 1)."),
+        click.option(
+            "--battery-s",
+            type=float,
+            default=None,
+            help="Usable flight time per battery (s): plan sorties that fly home within it.",
+        ),
+        click.option(
+            "--swap-s", type=float, default=None, help="Battery swap time on the ground (s, 120)."
+        ),
+        click.option(
+            "--p-detect",
+            "plan_p_detect",
+            type=float,
+            default=None,
+            help="Plan for a photo finding the target with this probability (may look again).",
+        ),
+    ]
+
+
+def apply_fleet_options(params: Params, values: dict[str, Any]) -> Params:
+    """Overlay the :func:`fleet_option_list` values onto ``params``."""
+    return params.replace(
+        "fleet",
+        uavs=values.get("uavs"),
+        battery_s=values.get("battery_s"),
+        swap_s=values.get("swap_s"),
+        p_detect=values.get("plan_p_detect"),
+    )
 
 
 def load_params(config_path: Path | None) -> Params:
@@ -98,7 +133,7 @@ def apply_planner_options(params: Params, values: dict[str, Any]) -> Params:
         "tsp_solver",
     )
     changes = {("name" if k == "planner" else k): values.get(k) for k in keys}
-    return params.replace("planner", **changes)
+    return apply_fleet_options(params.replace("planner", **changes), values)
 
 
 def parse_lat_lon(text: str | None) -> tuple[float, float] | None:

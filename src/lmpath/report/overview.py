@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 from matplotlib.figure import Figure
 
@@ -51,11 +52,39 @@ def write_overview(
     waypoints: Waypoints | None = None,
     route: Route | None = None,
     title: str = "",
+    missions: list[tuple[int, Route]] | None = None,
 ) -> Path:
-    """Render :func:`overview_figure` to a PNG, atomically."""
+    """Render :func:`overview_figure` to a PNG, atomically.
+
+    ``missions`` (drone number, route) draws each fleet mission instead of ``route``, one colour
+    per drone.
+    """
     fig = overview_figure(
-        area=area, heatmap=heatmap, image=image, waypoints=waypoints, route=route, title=title
+        area=area,
+        heatmap=heatmap,
+        image=image,
+        waypoints=waypoints,
+        route=None if missions else route,
+        title=title,
     )
+    if missions:
+        draw_missions(fig.axes[0], missions)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png", dpi=110)
     return Path(path)
+
+
+def draw_missions(ax: Any, missions: list[tuple[int, Route]]) -> None:
+    """Each mission's path on ``ax`` (local coordinates), coloured by drone, one legend entry each."""
+    colours = ("#1f77b4", "#d62728", "#2ca02c", "#9467bd", "#ff7f0e", "#8c564b", "#e377c2")
+    seen: set[int] = set()
+    for uav, r in missions:
+        c = colours[(uav - 1) % len(colours)]
+        path = r.path_xy
+        ax.plot(path[:, 0], path[:, 1], color="white", lw=2.4, alpha=0.9, zorder=2)
+        ax.plot(
+            path[:, 0], path[:, 1], color=c, lw=1.2, zorder=2,
+            label=None if uav in seen else f"uav {uav}",
+        )  # fmt: skip
+        seen.add(uav)
+    ax.legend(loc="upper right", fontsize=8, framealpha=0.85)

@@ -1,0 +1,145 @@
+"""The fleet planning mode of the pipeline: :func:`plan_fleet` on a :class:`PlanningProblem`.
+
+Every drone takes off from the problem's launch (node 0). Each sortie becomes one flown
+:class:`~lmpath.types.Route` (launch -> photos -> launch, corners routed around no-fly zones), its
+visit times in wall-clock time from the first take-off; the fleet as a whole is summed up in one
+combined Route (every mission's path one after another, each waypoint's first look, J as the
+expected time) so that the layers that read one route keep working.
+"""
+
+from __future__ import annotations
+
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+from lmpath.errors import ConfigError
+from lmpath.params import FleetParams, PlannerParams
+from lmpath.planning.fleet_plan import FleetPlan, plan_fleet
+from lmpath.planning.problem import PlanningProblem
+from lmpath.progress import ProgressFactory, get_progress
+from lmpath.types import Route
+
+
+@dataclass(frozen=True, eq=False)
+class FleetMission:
+    """One sortie of one drone (``uav`` and ``sortie`` count from 1)."""
+
+    uav: int
+    sortie: int
+    route: Route
+    takeoff_s: float
+    flight_time_s: float
+    probability_covered: float
+
+    @property
+    def name(self) -> str:
+        """``uav<k>_sortie<j>``."""
+        return f"uav{self.uav}_sortie{self.sortie}"
+
+
+@dataclass(frozen=True, eq=False)
+class FleetRoutes:
+    """The missions of a fleet run, the plan they came from and the combined route."""
+
+    plan: FleetPlan
+    missions: tuple[FleetMission, ...]
+    route: Route
+
+
+def _mission_route(
+    problem: PlanningProblem, cells: np.ndarray, takeoff_s: float, planner: str
+) -> Route:
+    nodes = np.r_[0, np.asarray(cells, dtype=np.int64) + 1, 0]
+    pts: list[np.ndarray] = [problem.nodes_xy[:1]]
+    flags: list[bool] = [False]
+    for a, b in itertools.pairwise(nodes):
+        corners = problem.leg_points(int(a), int(b))
+        pts.append(corners)
+        flags += [False] * len(corners)
+        pts.append(problem.nodes_xy[b : b + 1])
+        flags.append(bool(b != 0))
+    arrive = takeoff_s + np.cumsum(problem.time_s[nodes[:-1], nodes[1:]])[:-1]
+    visit = np.full(problem.m, np.inf)
+    np.minimum.at(visit, cells, arrive)
+    seen = np.isfinite(visit)
+    return Route(
+        planner=planner,
+        order=np.asarray(cells, dtype=np.int64),
+        path_xy=np.vstack(pts),
+        path_is_waypoint=np.array(flags),
+        visit_times_s=visit,
+        expected_time_s=float(np.dot(problem.waypoints.p[seen], visit[seen])),
+        path_length_m=float(np.sum(problem.dist_m[nodes[:-1], nodes[1:]])),
+    )
+
+
+def plan_fleet_routes(
+    problem: PlanningProblem,
+    planner: PlannerParams,
+    fleet: FleetParams,
+    *,
+    progress: ProgressFactory | None = None,
+) -> FleetRoutes:
+    """Plan ``fleet.uavs`` drones from the launch, in sorties and for ``fleet.p_detect``.
+
+    Raises
+    ------
+    ConfigError
+        A planner other than min-time (the fleet mode minimises the expected time only).
+    PlanningError
+        A waypoint whose round trip from the launch exceeds the battery.
+    """
+    if planner.name != "min-time":
+        raise ConfigError(
+            f"--uavs, --battery-s and --p-detect plan with the min-time planner; got planner "
+            f"{planner.name!r}"
+        )
+    bar = get_progress(progress)(None, "planning (fleet)")
+    try:
+        fp = plan_fleet(
+            problem.time_s,
+            problem.weights,
+            [0] * fleet.uavs,
+            battery_s=fleet.battery_s,
+            swap_s=fleet.swap_s,
+            p_detect=fleet.p_detect,
+            max_looks=fleet.max_looks,
+            time_limit_s=planner.time_limit_s,
+            seed=planner.seed,
+            restarts=planner.restarts,
+        )
+    finally:
+        bar.close()
+    p = problem.waypoints.p
+    name = f"fleet:{planner.name}"
+    missions = []
+    for k, (d, take, dur) in enumerate(zip(fp.sorties, fp.takeoff_s, fp.duration_s, strict=True)):
+        for j, o in enumerate(d):
+            cells = np.asarray(o, dtype=np.int64) - 1
+            r = _mission_route(problem, cells, float(take[j]), name)
+            missions.append(
+                FleetMission(
+                    k + 1, j + 1, r, float(take[j]), float(dur[j]), float(p[np.unique(cells)].sum())
+                )
+            )
+    visit = np.full(problem.m, np.inf)
+    for ms in missions:
+        visit = np.minimum(visit, ms.route.visit_times_s)
+    seen = np.flatnonzero(np.isfinite(visit))
+    combined = Route(
+        planner=name,
+        order=seen[np.argsort(visit[seen], kind="stable")],
+        path_xy=np.vstack([ms.route.path_xy for ms in missions])
+        if missions
+        else problem.nodes_xy[:1],
+        path_is_waypoint=np.concatenate([ms.route.path_is_waypoint for ms in missions])
+        if missions
+        else np.zeros(1, bool),
+        visit_times_s=visit,
+        expected_time_s=fp.expected_time_s,
+        path_length_m=float(sum(ms.route.path_length_m for ms in missions)),
+        objective=fp.expected_time_s,
+    )
+    return FleetRoutes(fp, tuple(missions), combined)

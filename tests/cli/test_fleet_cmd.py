@@ -1,0 +1,74 @@
+"""``--uavs``, ``--battery-s``, ``--swap-s``, ``--p-detect`` on the demo town (issue 14)."""
+
+from __future__ import annotations
+
+import itertools
+import json
+from pathlib import Path
+
+import pytest
+
+from lmpath.mission import read_plan
+from tests.cli.runner import run_cli, run_ok
+
+DEMO = ["demo", "--size", "300x220", "--time-limit", "3", "--restarts", "2"]
+
+
+def test_two_drones_in_sorties_write_one_plan_per_mission(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "fleet"
+    args = [*DEMO, "--uavs", "2", "--battery-s", "90", "--swap-s", "60", "--out", str(out)]
+    run_ok(args, capsys)
+    s = json.loads((out / "summary.json").read_text())
+    ms = s["missions"]
+    assert {m["uav"] for m in ms} == {1, 2}
+    assert max(m["sortie"] for m in ms) >= 2  # 90 s batteries force several sorties
+    assert not (out / "mission.plan").exists()  # several missions: only missions/
+    for m in ms:
+        f = out / m["file"]
+        assert f.name == f"uav{m['uav']}_sortie{m['sortie']}.plan"
+        read_plan(f)  # a valid .plan
+        items = json.loads(f.read_text())["mission"]["items"]
+        assert sum(it.get("command") == 2000 for it in items) == m["n_waypoints"]  # photos
+        assert items[-1]["command"] == 20  # return to launch
+        assert m["flight_time_s"] <= 90 + 1e-6
+    assert s["search"]["uavs"] == 2 and s["search"]["battery_s"] == 90
+    assert sum(m["n_waypoints"] for m in ms) == s["n_waypoints"]  # every cell photographed once
+    assert sum(m["probability_covered"] for m in ms) == pytest.approx(1.0, abs=1e-5)
+    geo = json.loads((out / "route.geojson").read_text())
+    assert len(geo["features"]) == len(ms)
+    assert [f["properties"]["mission"] for f in geo["features"]] == [
+        Path(m["file"]).stem for m in ms
+    ]
+    # wall clock: a drone's next sortie takes off after the last one landed and the swap
+    for uav in (1, 2):
+        own = sorted((m for m in ms if m["uav"] == uav), key=lambda m: m["sortie"])
+        for a, b in itertools.pairwise(own):
+            assert b["takeoff_s"] == pytest.approx(
+                a["takeoff_s"] + a["flight_time_s"] + 60, abs=1e-2
+            )
+
+
+def test_more_drones_find_sooner_and_one_drone_is_unchanged(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    run_ok([*DEMO, "--out", str(tmp_path / "one")], capsys)
+    run_ok([*DEMO, "--uavs", "3", "--out", str(tmp_path / "three")], capsys)
+    one = json.loads((tmp_path / "one" / "summary.json").read_text())
+    three = json.loads((tmp_path / "three" / "summary.json").read_text())
+    assert "missions" not in one and (tmp_path / "one" / "mission.plan").is_file()
+    assert not (tmp_path / "one" / "missions").exists()
+    assert three["expected_time_to_find_s"] < 0.5 * one["expected_time_to_find_s"]
+
+
+def test_fleet_options_are_checked(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    for extra, word in (
+        (["--p-detect", "1.5"], "p_detect"),
+        (["--uavs", "0"], "uavs"),
+        (["--battery-s", "-3"], "battery_s"),
+        (["--uavs", "2", "--planner", "lawnmower"], "min-time"),
+        (["--battery-s", "5"], "battery"),  # no waypoint is reachable and back in 5 s
+    ):
+        code, _, err = run_cli([*DEMO, *extra, "--out", str(tmp_path / "x")], capsys)
+        assert code == 2 and word in err and "Traceback" not in err, (extra, err)
