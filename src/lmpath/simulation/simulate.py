@@ -281,7 +281,35 @@ def _first_detection(
     half: tuple[float, float],
     speed: float,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """Time and distance of the ``need``-th look that sees each target.
+    """Time and distance of the ``need``-th look that sees each target."""
+    ti, t, d = seen_looks(path, tl, looks, q, half, speed)
+    return nth_look(ti, t, d, need)
+
+
+def nth_look(
+    ti: np.ndarray, t: np.ndarray, d: np.ndarray, need: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Time and distance of target i's ``need[i]``-th look, given looks sorted by (target, time)."""
+    n = len(need)
+    first = np.searchsorted(ti, np.arange(n))
+    n_seen = np.bincount(ti, minlength=n)
+    found = n_seen >= need
+    pick = first[found] + need[found] - 1
+    times = np.full(n, np.inf)
+    dists = np.full(n, np.inf)
+    times[found], dists[found] = t[pick], d[pick]
+    return times, dists
+
+
+def seen_looks(
+    path: np.ndarray,
+    tl: _Timeline,
+    looks: _Looks,
+    q: np.ndarray,
+    half: tuple[float, float],
+    speed: float,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(target, time, distance) of every look that sees a target, sorted by target then time.
 
     Candidate (target, look) pairs come from an R-tree over the looks' boxes, so the work grows
     with the pairs that can see each other, not with targets x looks.
@@ -310,15 +338,7 @@ def _first_detection(
     ti, look, t, d = ti[seen], look[seen], t[seen], d[seen]
     # Looks in path order (vertex j, leg j, vertex j+1, ...) are chronological for every target.
     order = np.lexsort((look, ti))
-    ti, t, d = ti[order], t[order], d[order]
-    first = np.searchsorted(ti, np.arange(len(q)))
-    n_seen = np.bincount(ti, minlength=len(q))
-    found = n_seen >= need
-    pick = first[found] + need[found] - 1
-    times = np.full(len(q), np.inf)
-    dists = np.full(len(q), np.inf)
-    times[found], dists[found] = t[pick], d[pick]
-    return times, dists
+    return ti[order], t[order], d[order]
 
 
 def _leg_entry(
