@@ -112,8 +112,12 @@ def plan_fleet_routes(
         )
     finally:
         bar.close()
+    return routes_from_plan(problem, fp, f"fleet:{planner.name}")
+
+
+def routes_from_plan(problem: PlanningProblem, fp: FleetPlan, name: str) -> FleetRoutes:
+    """The flown missions and the combined route of a :class:`FleetPlan` on ``problem``."""
     p = problem.waypoints.p
-    name = f"fleet:{planner.name}"
     missions = []
     for k, (d, take, dur) in enumerate(zip(fp.sorties, fp.takeoff_s, fp.duration_s, strict=True)):
         for j, o in enumerate(d):
