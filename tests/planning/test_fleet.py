@@ -123,3 +123,24 @@ def test_bad_inputs_are_config_errors() -> None:
         solve_multi_latency(t, w[:2], [0])
     with pytest.raises(ConfigError, match="at most"):
         exact_multi_latency(*_instance(0, 15), [0])
+
+
+@pytest.mark.parametrize("starts", [[0], [0, 0]])
+def test_end_weight_charges_each_route_end(starts: list[int]) -> None:
+    t, w = _instance(21, 7)
+    e = 0.7
+    w0 = w.copy()
+    w0[starts] = 0
+    nodes = [i for i in range(7) if i not in starts]
+    best = np.inf
+    for perm in itertools.permutations(nodes):
+        for c in range(len(nodes) + 1) if len(starts) == 2 else [len(nodes)]:
+            parts = [np.array(perm[:c], dtype=np.int64), np.array(perm[c:], dtype=np.int64)]
+            parts = parts[: len(starts)] if len(starts) == 2 else [np.array(perm)]
+            ends = 0.0
+            for s, r in zip(starts, parts, strict=True):
+                seq = np.r_[s, r]
+                ends += float(np.sum(t[seq[:-1], seq[1:]]))
+            best = min(best, fleet_cost(t, w0, starts, parts) + e * ends)
+    got = solve_multi_latency(t, w, starts, seed=0, end_weight=e)
+    assert got.objective == pytest.approx(best)

@@ -97,3 +97,18 @@ def test_a_node_beyond_the_battery_is_a_planning_error() -> None:
         solve_sorties(t, w, [0], battery_s=0.0)
     with pytest.raises(ConfigError, match="swap_s"):
         solve_sorties(t, w, [0], battery_s=100.0, swap_s=-1.0)
+
+
+def test_tail_weight_is_charged_at_the_last_arrival() -> None:
+    t, w = _points(8, 9)
+    order = np.random.default_rng(8).permutation(np.arange(1, 9))
+    battery, swap, tail = 350.0, 60.0, 0.4
+
+    def total(c: list[np.ndarray]) -> float:
+        _, _, arrive = sortie_times(t, 0, c, swap)
+        return _cost(t, w, 0, c, swap) + tail * float(arrive[-1][-1])
+
+    sp = split_tour(t, w, order, 0, battery_s=battery, swap_s=swap, tail_weight=tail)
+    best = min(total(c) for c in _all_splits(order) if _fits(t, 0, c, battery))
+    assert sp.cost == pytest.approx(best)
+    assert sp.cost == pytest.approx(total(list(sp.sorties)))

@@ -96,12 +96,14 @@ def _check(
     return t, w, st
 
 
-def _extended(t: np.ndarray, w: np.ndarray, starts: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """The matrix with a zero-time sink appended; start weights zeroed."""
+def _extended(
+    t: np.ndarray, w: np.ndarray, starts: np.ndarray, end_weight: float = 0.0
+) -> tuple[np.ndarray, np.ndarray]:
+    """The matrix with a zero-time sink of weight ``end_weight`` appended; start weights zeroed."""
     n = len(t)
     te = np.zeros((n + 1, n + 1))
     te[:n, :n] = t
-    we = np.r_[w, 0.0]
+    we = np.r_[w, float(end_weight)]
     we[starts] = 0.0
     return te, we
 
@@ -210,6 +212,7 @@ def solve_multi_latency(
     seed: int = 0,
     restarts: int = 10,
     ils_iterations: int | None = None,
+    end_weight: float = 0.0,
 ) -> MultiLatencyResult:
     """Minimise sum_i w_i t_i over N simultaneous routes, drone k from ``starts[k]``.
 
@@ -228,6 +231,10 @@ def solve_multi_latency(
     restarts, ils_iterations
         GRASP restarts, and ILS iterations without improvement before a restart ends
         (default min(100, number of nodes)).
+    end_weight
+        Added weight on each route's last arrival (its end): the cost becomes sum_i w_i t_i +
+        end_weight * sum_k end_k. :mod:`lmpath.planning.detection` charges the target's miss
+        there; 0 (the default) is the plain objective.
     """
     t0 = time.perf_counter()
     if not time_limit_s > 0:
@@ -236,7 +243,7 @@ def solve_multi_latency(
         raise ConfigError(f"restarts must be >= 1, got {restarts}")
     t, w, st = _check(times, weights, starts)
     movable = np.setdiff1d(np.arange(len(t)), st)
-    if len(st) == 1 or not len(movable):
+    if (len(st) == 1 and end_weight == 0) or not len(movable):
         routes0 = construct_fleet(t, w, st, movable, 0.0, np.random.default_rng(seed))
         if len(st) == 1 and len(movable):
             from lmpath.planning.solve import solve_min_latency
@@ -251,7 +258,7 @@ def solve_multi_latency(
             arr, fleet_cost(t, w, st, arr), time.perf_counter() - t0, "gils-rvnd"
         )
     deadline = t0 + time_limit_s
-    te, we = _extended(t, w, st)
+    te, we = _extended(t, w, st, end_weight)
     sink = len(t)
     rng = np.random.default_rng(seed)
     n_ils = ils_iterations if ils_iterations is not None else min(100, len(movable))
@@ -283,5 +290,6 @@ def solve_multi_latency(
     assert best is not None
     routes = tuple(s[1:-1].copy() for s in best)
     return MultiLatencyResult(
-        routes, fleet_cost(t, w, st, routes), time.perf_counter() - t0, "gils-rvnd"
-    )
+        routes, float(best_cost) if end_weight else fleet_cost(t, w, st, routes),
+        time.perf_counter() - t0, "gils-rvnd",
+    )  # fmt: skip

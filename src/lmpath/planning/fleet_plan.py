@@ -110,15 +110,19 @@ def _solve(
     time_limit_s: float,
     seed: int,
     restarts: int,
+    miss: float = 0.0,
 ) -> list[list[np.ndarray]]:
+    """Routes minimising sum w t + miss * (the search's end), the end taken as the drones' mean."""
+    end_weight = miss / len(starts)
     if battery_s is None:
         res = solve_multi_latency(
-            t, w, starts, time_limit_s=time_limit_s, seed=seed, restarts=restarts
-        )
+            t, w, starts, time_limit_s=time_limit_s, seed=seed, restarts=restarts,
+            end_weight=end_weight,
+        )  # fmt: skip
         return [[r] if len(r) else [] for r in res.routes]
     plans = solve_sorties(
         t, w, starts, battery_s=battery_s, swap_s=swap_s, time_limit_s=time_limit_s,
-        seed=seed, restarts=restarts,
+        seed=seed, restarts=restarts, end_weight=end_weight,
     )  # fmt: skip
     return [list(sp.sorties) for sp in plans]
 
@@ -151,11 +155,15 @@ def plan_fleet(
         return _evaluate(t, p, st, routes, pd, battery_s, swap_s)
 
     share = time_limit_s if pd >= 1 else time_limit_s / 2
-    best = _solve(t, p, st, battery_s, swap_s, share, seed, restarts)
+    # one look per cell: weights p P, the miss sum p (1 - P) charged at the end (scaling all
+    # weights by P does not change the P = 1 problem)
+    miss1 = float(p.sum()) * (1.0 - pd)
+    best = _solve(t, p * pd, st, battery_s, swap_s, share, seed, restarts, miss1)
     best_cost = cost(best)
     if pd < 1:
         tx, wx, cell_of = expand_looks(t, p, pd, st, max_looks=max_looks, extra=len(t) // 2)
-        raw = _solve(tx, wx, st, battery_s, swap_s, share, seed, restarts)
+        miss = float(p.sum()) - float(wx.sum())  # with every further look taken
+        raw = _solve(tx, wx, st, battery_s, swap_s, share, seed, restarts, miss)
 
         def cost_x(routes: list[list[np.ndarray]]) -> float:
             return cost([[cell_of[o] for o in d] for d in routes])

@@ -92,8 +92,12 @@ def split_tour(
     *,
     battery_s: float,
     swap_s: float,
+    tail_weight: float = 0.0,
 ) -> SortiePlan:
     """The cuts of ``order`` into sorties of at most ``battery_s`` that minimise sum w_i t_i.
+
+    ``tail_weight`` adds that weight on the last node's arrival (the end of the search) to the
+    cost, as :func:`~lmpath.planning.fleet.solve_multi_latency`'s ``end_weight``.
 
     Raises
     ------
@@ -116,7 +120,7 @@ def split_tour(
     legs = np.r_[out[0], times[v[:-1], v[1:]]]
     arr = np.cumsum(legs)  # uncut arrival times
     w = weights[v]
-    mass_from = np.cumsum(w[::-1])[::-1]
+    mass_from = np.cumsum(w[::-1])[::-1] + tail_weight
     delta = np.zeros(n)
     delta[1:] = home[:-1] + swap_s + out[1:] - legs[1:]
     pen = delta * mass_from
@@ -140,6 +144,7 @@ def split_tour(
     sorties = tuple(v[a:b].copy() for a, b in itertools.pairwise(bounds))
     takeoff, dur_s, arrive = sortie_times(times, start, sorties, swap_s)
     cost = float(sum(np.dot(weights[o], a) for o, a in zip(sorties, arrive, strict=True)))
+    cost += tail_weight * float(arrive[-1][-1])
     return SortiePlan(start, sorties, takeoff, dur_s, cost)
 
 
@@ -150,9 +155,10 @@ def _split_all(
     routes: Sequence[np.ndarray],
     battery_s: float,
     swap_s: float,
+    tail: float = 0.0,
 ) -> list[SortiePlan]:
     return [
-        split_tour(t, w, r, int(s), battery_s=battery_s, swap_s=swap_s)
+        split_tour(t, w, r, int(s), battery_s=battery_s, swap_s=swap_s, tail_weight=tail)
         for s, r in zip(starts, routes, strict=True)
     ]
 
@@ -168,12 +174,14 @@ def solve_sorties(
     seed: int = 0,
     restarts: int = 10,
     improve_iterations: int = 30,
+    end_weight: float = 0.0,
 ) -> list[SortiePlan]:
     """Sorties for N drones (one launch node each) minimising wall-clock sum w_i t_i.
 
     Route first (:func:`~lmpath.planning.fleet.solve_multi_latency`, on 60 % of the time
     limit), split each route (:func:`split_tour`), then ``improve_iterations`` rounds of
-    perturbation + descent on the tours, keeping a round whose split is cheaper.
+    perturbation + descent on the tours, keeping a round whose split is cheaper. ``end_weight``
+    weighs each drone's last arrival as in :func:`~lmpath.planning.fleet.solve_multi_latency`.
     """
     if not battery_s > 0:
         raise ConfigError(f"battery_s must be positive, got {battery_s}")
@@ -184,12 +192,13 @@ def solve_sorties(
     w = w.copy()
     w[st] = 0.0
     first = solve_multi_latency(
-        t, w, st, time_limit_s=0.6 * time_limit_s, seed=seed, restarts=restarts
-    )
-    best = _split_all(t, w, st, first.routes, battery_s, swap_s)
+        t, w, st, time_limit_s=0.6 * time_limit_s, seed=seed, restarts=restarts,
+        end_weight=end_weight,
+    )  # fmt: skip
+    best = _split_all(t, w, st, first.routes, battery_s, swap_s, end_weight)
     best_cost = sum(p.cost for p in best)
     deadline = t0 + time_limit_s
-    te, we = _extended(t, w, st)
+    te, we = _extended(t, w, st, end_weight)
     sink = len(t)
     rng = np.random.default_rng(seed + 1)
     seqs = [np.r_[s, r, sink].astype(np.int64) for s, r in zip(st, first.routes, strict=True)]
@@ -198,7 +207,7 @@ def solve_sorties(
             break
         tours = [Tour(te, we, s) for s in perturb(seqs, rng)]
         fleet_descend(tours, rng, deadline)
-        cand = _split_all(t, w, st, [x.seq[1:-1] for x in tours], battery_s, swap_s)
+        cand = _split_all(t, w, st, [x.seq[1:-1] for x in tours], battery_s, swap_s, end_weight)
         cost = sum(p.cost for p in cand)
         if cost < best_cost - 1e-9 * max(1.0, best_cost):
             best, best_cost, seqs = cand, cost, [x.seq.copy() for x in tours]

@@ -1,0 +1,199 @@
+"""Search as teams fly it (issue 14): N drones, battery sorties and P < 1 against the split baseline.
+
+For every scene the pipeline runs once with ``coverage-tsp`` (which gives the lattice, the travel
+model and the coverage tour); then, on that same problem, for N = 1..4 drones, with and without
+battery sorties and for P in {1, 0.8, 0.6}:
+
+- ``lmpath``: :func:`~lmpath.planning.fleet_plan.plan_fleet` planned for that P;
+- ``unaware``: the plan made for P = 1 (same N and battery), flown with detection P;
+- ``split-cov``: the coverage tour cut into N equal-time parts, each split into battery sorties by
+  the same optimal split and flown in its better direction
+  (:func:`~lmpath.planning.fleet_baseline.split_coverage`).
+
+Figures: ``J`` is the model's expected time (E[min(T, end of the search)], all drones and sorties on
+one clock; sum p_i t_i when P = 1). ``sim`` is the simulator's mean time to find over the scene's
+real targets (:func:`~lmpath.simulation.fleet_sim.simulate_fleet`, detection draws shared by the
+three plans), counting a missed target at the latest search end of the three plans compared
+(one horizon for all), with the share found.
+
+Scenes: the synthetic towns (their cars) and the real scenes of ``../shared/data/scenes`` (prior
+from the default offline segmenter on ``image_context.tif``, the scene's first target word, its
+labelled targets). One rule sets every scene's altitude (about 120 photo cells, 10-120 m) and
+battery (35 % of one drone's coverage tour, at least 1.2x the farthest round trip): the same for
+all methods, not tuned per scene.
+
+Usage::
+
+    nice python bench/fleet.py --data ../shared/data [--towns grid:0,suburb:0] [--scenes all]
+        [--time-limit 2] [--json OUT.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from lmpath.params import Params
+from lmpath.pipeline import run_plan
+from lmpath.planning.fleet_baseline import split_coverage
+from lmpath.planning.fleet_plan import FleetPlan, _evaluate, plan_fleet
+from lmpath.planning.fleet_route import routes_from_plan
+from lmpath.simulation.fleet_sim import simulate_fleet
+from lmpath.simulation.scenarios import town_scenario, write_scenario
+from lmpath.simulation.targets import inside_area, load_target_points
+from lmpath.waypoints import footprint, get_camera
+from lmpath.waypoints.lattice import lattice_angle
+
+CELLS = 120
+PS = (1.0, 0.8, 0.6)
+
+
+def _altitude(area_m2: float, camera: str) -> float:
+    fp = footprint(get_camera(camera), altitude_m=40.0)
+    a = 40.0 * np.sqrt(area_m2 / (CELLS * fp.side_m * fp.front_m))
+    return float(np.clip(a, 10.0, 120.0))
+
+
+def _scenes(args: argparse.Namespace, work: Path) -> list[dict[str, Any]]:
+    out: list[dict[str, Any]] = []
+    for spec in filter(None, args.towns.split(",")):
+        layout, _, seed = spec.partition(":")
+        s = town_scenario(int(seed or 0), layout=layout)
+        f = write_scenario(s, work / s.name)
+        out.append({"name": s.name, "plan": f.plan, "imagery": f.image, "targets": f.cars,
+                    "word": "car", "altitude": None})  # fmt: skip
+    root = Path(args.data) / "scenes"
+    if args.scenes and not root.is_dir():
+        print(f"{root} absent: real scenes skipped", file=sys.stderr)
+        return out
+    names = (
+        sorted(p.name for p in root.iterdir() if (p / "scene.json").is_file())
+        if args.scenes
+        else []
+    )
+    if args.scenes and args.scenes != "all":
+        names = [n for n in names if n in args.scenes.split(",")]
+    for n in names:
+        meta = json.loads((root / n / "scene.json").read_text())
+        out.append({"name": n, "plan": root / n / "plan.plan", "imagery": root / n / "image_context.tif",
+                    "targets": root / n / "targets.geojson", "word": next(iter(meta["target_words"])),
+                    "altitude": "rule"})  # fmt: skip
+    return out
+
+
+def _sim(problem: Any, outcome: Any, fp: FleetPlan, targets: np.ndarray, p: float) -> Any:
+    fr = routes_from_plan(problem, fp, "x")
+    f = outcome.footprint
+    return simulate_fleet(
+        [(m.route, m.takeoff_s) for m in fr.missions],
+        targets,
+        speed_m_s=outcome.params.survey.speed_m_s,
+        footprint_m=(f.side_m, f.front_m),
+        dwell_s=outcome.params.planner.dwell_s,
+        p_detect=p,
+        rng=0,
+        line_angle_rad=lattice_angle(outcome.area.area),
+    )
+
+
+def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, Any]]:
+    from lmpath.geo.area import build_search_area
+    from lmpath.mission import read_plan
+
+    params = Params().replace("planner", name="coverage-tsp", time_limit_s=args.time_limit,
+                              restarts=2, tsp_solver="fast-tsp")  # fmt: skip
+    if sc["altitude"] == "rule":
+        area = build_search_area(read_plan(sc["plan"]))
+        params = params.replace(
+            "survey", altitude_m=_altitude(area.area.area, params.survey.camera)
+        )
+    outcome = run_plan(sc["plan"], sc["word"], params, imagery=str(sc["imagery"]))
+    problem = outcome.problem
+    frame = outcome.area.frame
+    targets = load_target_points(sc["targets"], frame)
+    targets = targets[inside_area(outcome.area, targets)]
+    t, w = problem.time_s, problem.weights
+    cycle = outcome.route.order + 1
+    tour_s = float(np.sum(t[np.r_[0, cycle], np.r_[cycle, 0]]))
+    battery = max(0.35 * tour_s, 1.2 * float((t[0] + t[:, 0]).max()))
+    rows = []
+    for s in (None, battery):
+        unaware: dict[int, FleetPlan] = {}
+        for n in (1, 2, 3, 4):
+            for p in PS if n <= 2 else (1.0,):
+                t0 = time.perf_counter()
+                fp = plan_fleet(t, w, [0] * n, battery_s=s, swap_s=args.swap_s, p_detect=p,
+                                time_limit_s=args.time_limit, seed=0, restarts=2)  # fmt: skip
+                secs = time.perf_counter() - t0
+                if p == 1.0:
+                    unaware[n] = fp
+                base = split_coverage(t, w, cycle, n, battery_s=s, swap_s=args.swap_s, p_detect=p)
+                un = unaware[n]
+                j_un = _evaluate(
+                    t, w, np.zeros(n, int), [list(d) for d in un.sorties], p, s, args.swap_s
+                )
+                sims = {k: _sim(problem, outcome, x, targets, p)
+                        for k, x in (("lmpath", fp), ("unaware", un), ("split-cov", base))}  # fmt: skip
+                horizon = max(r.mission_s for r in sims.values())
+                row = {
+                    "scene": sc["name"], "m": problem.m, "targets": len(targets), "uavs": n,
+                    "battery_s": None if s is None else round(s, 1), "p_detect": p,
+                    "J_lmpath": fp.expected_time_s, "J_unaware": j_un, "J_split_cov": base.expected_time_s,
+                    "sorties": fp.n_missions, "plan_s": round(secs, 2),
+                    "max_sortie_s": float(max((d.max() for d in fp.duration_s if len(d)), default=0.0)),
+                }  # fmt: skip
+                for k, r in sims.items():
+                    tt = np.where(np.isfinite(r.times_s), r.times_s, horizon)
+                    row[f"sim_{k}"] = float(tt.mean())
+                    row[f"found_{k}"] = float(np.isfinite(r.times_s).mean())
+                rows.append(row)
+                print(_line(row), flush=True)
+    return rows
+
+
+def _line(r: dict[str, Any]) -> str:
+    s = "-" if r["battery_s"] is None else f"{r['battery_s']:.0f}"
+    return (
+        f"| {r['scene']} | {r['m']} | {r['uavs']} | {s} | {r['p_detect']} | {r['sorties']} | "
+        f"{r['J_lmpath']:.0f} | {r['J_unaware']:.0f} | {r['J_split_cov']:.0f} | "
+        f"{r['J_lmpath'] / r['J_split_cov']:.3f} | {r['sim_lmpath']:.0f} | {r['sim_unaware']:.0f} | "
+        f"{r['sim_split-cov']:.0f} | {r['found_lmpath']:.2f} |"
+    )
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--data", default="../shared/data")
+    ap.add_argument("--towns", default="grid:0,suburb:0")
+    ap.add_argument("--scenes", default="all", help="all, none, or scene names (comma-separated)")
+    ap.add_argument("--time-limit", type=float, default=2.0)
+    ap.add_argument("--swap-s", type=float, default=120.0)
+    ap.add_argument("--json", default=None)
+    args = ap.parse_args()
+    if args.scenes == "none":
+        args.scenes = ""
+    print(f"# bench/fleet.py on {platform.node()}, python {platform.python_version()}")
+    print("| scene | m | N | battery s | P | sorties | J lmpath | J unaware | J split-cov | "
+          "lmpath/split | sim lmpath | sim unaware | sim split-cov | found lmpath |")  # fmt: skip
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    rows: list[dict[str, Any]] = []
+    with tempfile.TemporaryDirectory() as tmp:
+        for sc in _scenes(args, Path(tmp)):
+            try:
+                rows += run_scene(sc, args)
+            except Exception as exc:  # a scene that fails is reported, the others still run
+                print(f"| {sc['name']} | failed: {type(exc).__name__}: {exc} |", flush=True)
+    if args.json:
+        Path(args.json).write_text(json.dumps(rows, indent=1))
+
+
+if __name__ == "__main__":
+    main()
