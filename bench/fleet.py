@@ -125,6 +125,7 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
     tour_s = float(np.sum(t[np.r_[0, cycle], np.r_[cycle, 0]]))
     battery = max(0.35 * tour_s, 1.2 * float((t[0] + t[:, 0]).max()))
     rows = []
+    unlimited: dict[int, float] = {}
     for s in (None, battery):
         unaware: dict[int, FleetPlan] = {}
         for n in (1, 2, 3, 4):
@@ -135,6 +136,8 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
                 secs = time.perf_counter() - t0
                 if p == 1.0:
                     unaware[n] = fp
+                    if s is None:
+                        unlimited[n] = fp.expected_time_s
                 base = split_coverage(t, w, cycle, n, battery_s=s, swap_s=args.swap_s, p_detect=p)
                 un = unaware[n]
                 j_un = _evaluate(
@@ -149,6 +152,7 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
                     "J_lmpath": fp.expected_time_s, "J_unaware": j_un, "J_split_cov": base.expected_time_s,
                     "sorties": fp.n_missions, "plan_s": round(secs, 2),
                     "max_sortie_s": float(max((d.max() for d in fp.duration_s if len(d)), default=0.0)),
+                    "sortie_ref": _sortie_ref(fp, w, unlimited[n], args.swap_s) if s and p == 1 else None,
                 }  # fmt: skip
                 for k, r in sims.items():
                     tt = np.where(np.isfinite(r.times_s), r.times_s, horizon)
@@ -159,13 +163,24 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
     return rows
 
 
+def _sortie_ref(fp: FleetPlan, w: np.ndarray, unlimited: float, swap_s: float) -> float:
+    """The unlimited plan's J plus the swap time the sorties force: swap_s * E[swaps before the find]."""
+    swaps = 0.0
+    for d in fp.sorties:
+        mass = np.array([w[o].sum() for o in d])
+        swaps += float(np.sum(np.cumsum(mass[::-1])[::-1][1:]))  # mass found after swap j
+    return unlimited + swap_s * swaps
+
+
 def _line(r: dict[str, Any]) -> str:
     s = "-" if r["battery_s"] is None else f"{r['battery_s']:.0f}"
     return (
         f"| {r['scene']} | {r['m']} | {r['uavs']} | {s} | {r['p_detect']} | {r['sorties']} | "
         f"{r['J_lmpath']:.0f} | {r['J_unaware']:.0f} | {r['J_split_cov']:.0f} | "
         f"{r['J_lmpath'] / r['J_split_cov']:.3f} | {r['sim_lmpath']:.0f} | {r['sim_unaware']:.0f} | "
-        f"{r['sim_split-cov']:.0f} | {r['found_lmpath']:.2f} |"
+        f"{r['sim_split-cov']:.0f} | {r['found_lmpath']:.2f} | "
+        + ("-" if r["sortie_ref"] is None else f"{r['J_lmpath'] / r['sortie_ref']:.3f}")
+        + f" | {r['max_sortie_s']:.0f} |"
     )
 
 
@@ -182,8 +197,9 @@ def main() -> None:
         args.scenes = ""
     print(f"# bench/fleet.py on {platform.node()}, python {platform.python_version()}")
     print("| scene | m | N | battery s | P | sorties | J lmpath | J unaware | J split-cov | "
-          "lmpath/split | sim lmpath | sim unaware | sim split-cov | found lmpath |")  # fmt: skip
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+          "lmpath/split | sim lmpath | sim unaware | sim split-cov | found lmpath | J / (J unlimited + swaps) "
+          "| longest sortie s |")  # fmt: skip
+    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     rows: list[dict[str, Any]] = []
     with tempfile.TemporaryDirectory() as tmp:
         for sc in _scenes(args, Path(tmp)):

@@ -166,3 +166,28 @@ def test_user_errors_are_one_line_exit_2(
     )
     assert code == 2
     assert needle in err and len(err.strip().splitlines()) == 1
+
+
+def test_simulate_fleet_mode_flies_every_mission_against_the_split_baseline(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Issue 14: --uavs/--battery-s fly the fleet plan and the split coverage tour on one clock."""
+    plan, heat = write_field(tmp_path)
+    out = tmp_path / "fleet"
+    args = [
+        "simulate", str(plan), "--prior", str(heat), "--target-raster", str(_classes(tmp_path)),
+        "--target-class", "5", "--n-targets", "40", "--uavs", "2", "--battery-s", "200",
+        "--swap-s", "30", "--p-detect", "0.8", "--out", str(out), *FAST,
+    ]  # fmt: skip
+    code, stdout, err = run_cli(args, capsys)
+    assert code == 0, err
+    rec = json.loads((out / "simulation.json").read_text())
+    assert rec["baseline"] == "split:coverage-tsp"
+    assert set(rec["planners"]) == {"fleet:min-time", "split:coverage-tsp"}
+    assert rec["fleet"]["uavs"] == 2 and rec["fleet"]["p_detect"] == 0.8
+    assert rec["flight"]["p_detect"] == 0.8
+    for p in rec["planners"].values():
+        assert {m["uav"] for m in p["missions"]} == {1, 2}
+        assert all(m["flight_time_s"] <= 200 + 1e-6 for m in p["missions"])
+        assert p["n_targets"] == 40 and 0 < p["found_fraction"] <= 1
+    assert "fleet:min-time" in stdout and not (out / "report.html").exists()

@@ -7,6 +7,7 @@ budget); the others re-plan on the same waypoints and travel model. Writes
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 from pathlib import Path
 from typing import Any
@@ -17,7 +18,7 @@ import numpy as np
 from lmpath.cli.app import cli
 from lmpath.cli.options import apply_planner_options, config_option, load_params
 from lmpath.errors import ConfigError, SimulationError
-from lmpath.params import Params
+from lmpath.params import FleetParams, Params
 from lmpath.simulation.runner import (
     DEFAULT_KEEP_MASS,
     DEFAULT_PLANNERS,
@@ -165,6 +166,11 @@ def _sample_raster(area: Any, path: Path, class_id: int, per: str, n: int, seed:
     "--budget-s", type=float, default=None, help="budget planner: flight-time budget (s)."
 )
 @click.option("--dwell-s", type=float, default=None, help="Hover time at each waypoint (s).")
+@click.option("--uavs", type=int, default=None, help="Drones flying at once (fleet mode).")
+@click.option(
+    "--battery-s", type=float, default=None, help="Flight time per battery (s, fleet mode)."
+)
+@click.option("--swap-s", type=float, default=None, help="Battery swap time (s, default 120).")
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path))
 @config_option
 def simulate_cmd(
@@ -202,8 +208,16 @@ def simulate_cmd(
         raise ConfigError(f"--n-targets must be >= 1, got {n_targets}")
     if not 0 < p_detect <= 1:
         raise ConfigError(f"--p-detect must be in (0, 1], got {p_detect}")
+    fleet_values = {k: planner_values.pop(k) for k in ("uavs", "battery_s", "swap_s")}
     params = _params(config_path, altitude_m, speed_m_s, camera, seed, planner_values)
-    names = parse_planners(planners_text, baseline)
+    params = params.replace("fleet", **fleet_values)
+    fleet = params.fleet
+    if fleet.uavs > 1 or fleet.battery_s is not None:
+        # fleet mode: min-time's fleet plan against the split coverage baseline (issue 14)
+        names = ["coverage-tsp"]
+        params = dataclasses.replace(params, fleet=FleetParams())
+    else:
+        names = parse_planners(planners_text, baseline)
     # Targets first (cheap, and user errors surface before any planning).
     area = build_search_area(read_plan(plan_path))
     xy, info = load_targets(
@@ -227,6 +241,9 @@ def simulate_cmd(
     if params.planner.turn_penalty_s > 0:
         log.warning("the simulator does not model the planners' turn penalty")
     flight = flight_model(planned.outcome, mode=mode, p_detect=p_detect, yaw=yaw)
+    if names == ["coverage-tsp"] and (fleet.uavs > 1 or fleet.battery_s is not None):
+        _fleet_done(planned.outcome, fleet, xy, flight, seed, out_dir, info)
+        return
     ev = evaluate_routes(planned.routes, xy, flight, baseline=baseline, seed=seed)
     record = ev.to_dict() | {
         "targets": info,
@@ -247,6 +264,24 @@ def simulate_cmd(
             f"win rate vs {baseline} {rec['win_rate_vs_baseline']:.0%}"
         )
     click.echo(f"outputs in {out_dir}/: simulation.json, report.html")
+
+
+def _fleet_done(
+    outcome: Any, fleet: Any, xy: Any, flight: Any, seed: int, out_dir: Path, info: Any
+) -> None:
+    from lmpath.atomic import write_json
+    from lmpath.simulation.fleet_eval import evaluate_fleet
+
+    record = evaluate_fleet(outcome, fleet, xy, flight, seed=seed) | {"targets": info}
+    write_json(out_dir / "simulation.json", record)
+    base = record["baseline"]
+    for name, rec in record["planners"].items():
+        click.echo(
+            f"{name:>18}: mean {_s(rec['mean_time_s'])}, found {rec['found_fraction']:.0%}, "
+            f"penalised mean {_s(rec['penalised_mean_time_s'])}, "
+            f"win rate vs {base} {rec['win_rate_vs_baseline']:.0%}"
+        )
+    click.echo(f"outputs in {out_dir}/: simulation.json (fleet mode writes no report.html)")
 
 
 def _params(
