@@ -18,6 +18,7 @@ from lmpath.cli import tiles  # noqa: F401  isort: skip
 from lmpath.cli import simulate  # noqa: F401  isort: skip
 from lmpath.cli import prior  # noqa: F401  isort: skip
 from lmpath.cli import labels  # noqa: F401  isort: skip
+from lmpath.cli import replan  # noqa: F401  isort: skip
 
 
 def main(argv: list[str] | None = None) -> None:
