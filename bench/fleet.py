@@ -130,15 +130,16 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
         unaware: dict[int, FleetPlan] = {}
         for n in (1, 2, 3, 4):
             for p in PS if n <= 2 else (1.0,):
+                base = split_coverage(t, w, cycle, n, battery_s=s, swap_s=args.swap_s, p_detect=p)
                 t0 = time.perf_counter()
                 fp = plan_fleet(t, w, [0] * n, battery_s=s, swap_s=args.swap_s, p_detect=p,
-                                time_limit_s=args.time_limit, seed=0, restarts=2)  # fmt: skip
+                                time_limit_s=args.time_limit, seed=0, restarts=2,
+                                candidates=[list(map(list, base.sorties))])  # fmt: skip
                 secs = time.perf_counter() - t0
                 if p == 1.0:
                     unaware[n] = fp
                     if s is None:
                         unlimited[n] = fp.expected_time_s
-                base = split_coverage(t, w, cycle, n, battery_s=s, swap_s=args.swap_s, p_detect=p)
                 un = unaware[n]
                 j_un = _evaluate(
                     t, w, np.zeros(n, int), [list(d) for d in un.sorties], p, s, args.swap_s
@@ -150,7 +151,7 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
                     "scene": sc["name"], "m": problem.m, "targets": len(targets), "uavs": n,
                     "battery_s": None if s is None else round(s, 1), "p_detect": p,
                     "J_lmpath": fp.expected_time_s, "J_unaware": j_un, "J_split_cov": base.expected_time_s,
-                    "sorties": fp.n_missions, "plan_s": round(secs, 2),
+                    "sorties": fp.n_missions, "plan_s": round(secs, 2), "source": fp.source,
                     "max_sortie_s": float(max((d.max() for d in fp.duration_s if len(d)), default=0.0)),
                     "sortie_ref": _sortie_ref(fp, w, unlimited[n], args.swap_s) if s and p == 1 else None,
                 }  # fmt: skip
@@ -176,6 +177,7 @@ def _line(r: dict[str, Any]) -> str:
     s = "-" if r["battery_s"] is None else f"{r['battery_s']:.0f}"
     return (
         f"| {r['scene']} | {r['m']} | {r['uavs']} | {s} | {r['p_detect']} | {r['sorties']} | "
+        f"{'search' if r['source'] == 'search' else 'split-cov'} | "
         f"{r['J_lmpath']:.0f} | {r['J_unaware']:.0f} | {r['J_split_cov']:.0f} | "
         f"{r['J_lmpath'] / r['J_split_cov']:.3f} | {r['sim_lmpath']:.0f} | {r['sim_unaware']:.0f} | "
         f"{r['sim_split-cov']:.0f} | {r['found_lmpath']:.2f} | "
@@ -196,10 +198,10 @@ def main() -> None:
     if args.scenes == "none":
         args.scenes = ""
     print(f"# bench/fleet.py on {platform.node()}, python {platform.python_version()}")
-    print("| scene | m | N | battery s | P | sorties | J lmpath | J unaware | J split-cov | "
+    print("| scene | m | N | battery s | P | sorties | lmpath from | J lmpath | J unaware | J split-cov | "
           "lmpath/split | sim lmpath | sim unaware | sim split-cov | found lmpath | J / (J unlimited + swaps) "
           "| longest sortie s |")  # fmt: skip
-    print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     rows: list[dict[str, Any]] = []
     with tempfile.TemporaryDirectory() as tmp:
         for sc in _scenes(args, Path(tmp)):

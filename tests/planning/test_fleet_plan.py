@@ -49,3 +49,22 @@ def test_planning_for_misses_looks_again_where_it_pays() -> None:
     cells, _ = aware.looks(t)
     assert len(cells) > 59  # some cells are photographed twice
     assert aware.expected_time_s < 0.95 * j_unaware
+
+
+def test_a_cheaper_candidate_is_returned_and_a_bad_one_ignored() -> None:
+    t, w = _points(3, 30)
+    fp = plan_fleet(t, w, [0], restarts=1, time_limit_s=0.05)
+    # the best order here is the plan itself; a reversed one is worse and must not be taken
+    worse = [[fp.sorties[0][0][::-1]]]
+    again = plan_fleet(t, w, [0], restarts=1, time_limit_s=0.05, candidates=[worse])
+    assert again.source == "search" and again.expected_time_s == fp.expected_time_s
+    # an exact optimum on a small instance beats any short search: it is taken as is
+    t2, w2 = _points(4, 9)
+    best = exact_multi_latency(t2, w2, [0, 0])
+    cand = [[r] for r in best.routes]
+    got = plan_fleet(t2, w2, [0, 0], restarts=1, time_limit_s=0.01, candidates=[cand])
+    assert got.expected_time_s == pytest.approx(best.objective)
+    # a candidate that breaks the battery is not taken
+    long = [[np.arange(1, 30)]]
+    tight = plan_fleet(t, w, [0], battery_s=300.0, restarts=1, time_limit_s=1, candidates=[long])
+    assert tight.source == "search" and all((d <= 300 + 1e-9).all() for d in tight.duration_s)

@@ -57,6 +57,7 @@ class FleetPlan:
     p_detect: float
     battery_s: float | None
     swap_s: float
+    source: str = "search"  # "search", or "candidate" when a given candidate plan was better
 
     @property
     def n_missions(self) -> int:
@@ -139,12 +140,16 @@ def plan_fleet(
     time_limit_s: float = 30.0,
     seed: int = 0,
     restarts: int = 10,
+    candidates: Sequence[Sequence[Sequence[np.ndarray]]] = (),
 ) -> FleetPlan:
     """Plan N drones (``starts``), optionally in sorties of ``battery_s``, for detection P.
 
     With ``p_detect < 1`` two plans are made, each on half the time limit: the one with every
     cell looked at once and the one with further looks (:mod:`lmpath.planning.detection`); the one
     with the lower J is returned, so allowing further looks never makes the plan worse in J.
+    ``candidates`` (``[drone][sortie] -> nodes``, e.g. the split coverage tour) are priced by the
+    same J and returned instead when cheaper (``source == "candidate"``); one that breaks the
+    battery is ignored.
     """
     t, p, st = _check(times, weights, starts)
     p = p.copy()
@@ -171,6 +176,11 @@ def plan_fleet(
         pruned, val = prune_looks(raw, cost_x, cell_of)
         if val < best_cost:
             best, best_cost = [[cell_of[o] for o in d] for d in pruned], val
+    source = "search"
+    for cand in candidates:
+        c = [[np.asarray(o, dtype=np.int64) for o in d] for d in cand]
+        if len(c) == len(st) and (val := cost(c)) < best_cost:
+            best, best_cost, source = c, val, "candidate"
     best = [[o for o in d if len(o)] for d in best]
     take, dur = [], []
     for s, d in zip(st, best, strict=True):
@@ -186,4 +196,5 @@ def plan_fleet(
         p_detect=pd,
         battery_s=battery_s,
         swap_s=float(swap_s),
+        source=source,
     )

@@ -98,6 +98,7 @@ def plan_fleet_routes(
         )
     bar = get_progress(progress)(None, "planning (fleet)")
     try:
+        cand = _split_coverage_candidate(problem, planner, fleet)
         fp = plan_fleet(
             problem.time_s,
             problem.weights,
@@ -109,10 +110,37 @@ def plan_fleet_routes(
             time_limit_s=planner.time_limit_s,
             seed=planner.seed,
             restarts=planner.restarts,
+            candidates=[list(map(list, cand.sorties))],
         )
     finally:
         bar.close()
     return routes_from_plan(problem, fp, f"fleet:{planner.name}")
+
+
+def _split_coverage_candidate(
+    problem: PlanningProblem, planner: PlannerParams, fleet: FleetParams
+) -> FleetPlan:
+    """The split coverage tour (the fair baseline), which the fleet plan must not lose to."""
+    from lmpath.planning.fleet_baseline import split_coverage
+    from lmpath.planning.tsp import tsp_tour
+
+    nodes = np.arange(1, problem.m + 1)
+    cycle = tsp_tour(
+        problem.dist_m,
+        nodes,
+        time_limit_s=min(planner.time_limit_s, 10.0),
+        solver=planner.tsp_solver,  # type: ignore[arg-type]
+        seed=planner.seed,
+    )
+    return split_coverage(
+        problem.time_s,
+        problem.weights,
+        cycle,
+        fleet.uavs,
+        battery_s=fleet.battery_s,
+        swap_s=fleet.swap_s,
+        p_detect=fleet.p_detect,
+    )
 
 
 def routes_from_plan(problem: PlanningProblem, fp: FleetPlan, name: str) -> FleetRoutes:
