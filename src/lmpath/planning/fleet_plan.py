@@ -144,9 +144,10 @@ def plan_fleet(
 ) -> FleetPlan:
     """Plan N drones (``starts``), optionally in sorties of ``battery_s``, for detection P.
 
-    With ``p_detect < 1`` two plans are made, each on half the time limit: the one with every
-    cell looked at once and the one with further looks (:mod:`lmpath.planning.detection`); the one
-    with the lower J is returned, so allowing further looks never makes the plan worse in J.
+    With ``p_detect < 1`` three plans are made, each on a third of the time limit: the plan for
+    P = 1, the one with every cell looked at once and the miss charged at the end, and the one
+    with further looks (:mod:`lmpath.planning.detection`); the one with the lower J is returned,
+    so planning for P never makes the plan worse in J than planning for P = 1 (same search).
     ``candidates`` (``[drone][sortie] -> nodes``, e.g. the split coverage tour) are priced by the
     same J and returned instead when cheaper (``source == "candidate"``); one that breaks the
     battery is ignored.
@@ -159,13 +160,17 @@ def plan_fleet(
     def cost(routes: list[list[np.ndarray]]) -> float:
         return _evaluate(t, p, st, routes, pd, battery_s, swap_s)
 
-    share = time_limit_s if pd >= 1 else time_limit_s / 2
+    share = time_limit_s if pd >= 1 else time_limit_s / 3
     # one look per cell: weights p P, the miss sum p (1 - P) charged at the end (scaling all
     # weights by P does not change the P = 1 problem)
     miss1 = float(p.sum()) * (1.0 - pd)
     best = _solve(t, p * pd, st, battery_s, swap_s, share, seed, restarts, miss1)
     best_cost = cost(best)
     if pd < 1:
+        # the plan for P = 1 (no miss term), priced by the same J: the search above may miss it
+        plain = _solve(t, p, st, battery_s, swap_s, share, seed, restarts)
+        if (val := cost(plain)) < best_cost:
+            best, best_cost = plain, val
         tx, wx, cell_of = expand_looks(t, p, pd, st, max_looks=max_looks, extra=len(t) // 2)
         miss = float(p.sum()) - float(wx.sum())  # with every further look taken
         raw = _solve(tx, wx, st, battery_s, swap_s, share, seed, restarts, miss)
