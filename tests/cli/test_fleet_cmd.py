@@ -72,3 +72,14 @@ def test_fleet_options_are_checked(tmp_path: Path, capsys: pytest.CaptureFixture
     ):
         code, _, err = run_cli([*DEMO, *extra, "--out", str(tmp_path / "x")], capsys)
         assert code == 2 and word in err and "Traceback" not in err, (extra, err)
+
+
+def test_export_formats_are_written_per_mission(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "fleet"
+    run_ok([*DEMO, "--uavs", "2", "--export", "kml,waypoints", "--out", str(out)], capsys)
+    for k in (1, 2):
+        for suffix in (".kml", ".waypoints"):
+            assert (out / "missions" / f"uav{k}_sortie1{suffix}").is_file()
+    assert not (out / "mission.kml").exists()
