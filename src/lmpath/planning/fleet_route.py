@@ -9,7 +9,9 @@ expected time) so that the layers that read one route keep working.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
+import time
 from dataclasses import dataclass
 
 import numpy as np
@@ -81,8 +83,12 @@ def plan_fleet_routes(
     fleet: FleetParams,
     *,
     progress: ProgressFactory | None = None,
+    started: float | None = None,
 ) -> FleetRoutes:
     """Plan ``fleet.uavs`` drones from the launch, in sorties and for ``fleet.p_detect``.
+
+    ``started`` (a :func:`time.perf_counter` reading): when the route stage began; the search
+    then gets what is left of the time limit (at least a fifth of it), as ``plan_route`` does.
 
     Raises
     ------
@@ -96,6 +102,10 @@ def plan_fleet_routes(
             f"--uavs, --battery-s and --p-detect plan with the min-time planner; got planner "
             f"{planner.name!r}"
         )
+    if started is not None:
+        problem.time_s, problem.dist_m  # noqa: B018  built now, inside the stage's time limit
+        left = planner.time_limit_s - (time.perf_counter() - started)
+        planner = dataclasses.replace(planner, time_limit_s=max(left, 0.2 * planner.time_limit_s))
     bar = get_progress(progress)(None, "planning (fleet)")
     try:
         cand = _split_coverage_candidate(problem, planner, fleet)

@@ -33,19 +33,35 @@ def latency_cost(
     5.0
     """
     seq = np.r_[start, np.asarray(order, dtype=np.int64)]
-    arrive = np.cumsum(times[seq[:-1], seq[1:]])
+    arrive = np.cumsum(times[seq[:-1], seq[1:]], dtype=np.float64)
     return float(np.dot(weights[seq[1:]], arrive))
 
 
 def extend(
     times: np.ndarray, weights: np.ndarray, start: int, count_return: bool
 ) -> tuple[np.ndarray, np.ndarray, int]:
-    """The matrix and weights with the ``end`` node appended (its index is returned)."""
+    """The matrix and weights with the ``end`` node appended (its index is returned).
+
+    Without the return, a ``times`` that is the top-left block of a buffer whose extra last row
+    and column are zero (:attr:`PlanningProblem.time_s`) is extended by that buffer, not copied.
+    """
     n = len(times)
-    t = np.zeros((n + 1, n + 1))
-    t[:n, :n] = times
     w = np.r_[np.asarray(weights, dtype=float), 0.0]
     w[start] = 0.0
+    base = times.base
+    if (
+        not count_return
+        and isinstance(base, np.ndarray)
+        and base.shape == (n + 1, n + 1)
+        and base.dtype == times.dtype
+        and times.strides == base.strides
+        and times.__array_interface__["data"][0] == base.__array_interface__["data"][0]
+        and not base[n].any()
+        and not base[:, n].any()
+    ):
+        return base, w, n
+    t = np.zeros((n + 1, n + 1), dtype=np.result_type(times, np.float32))
+    t[:n, :n] = times
     if count_return:
         t[:n, n] = times[:, start]
         w[n] = 1.0
@@ -66,8 +82,8 @@ class Tour:
         s = self.seq
         self.pos = np.empty(len(self.t), dtype=np.int64)
         self.pos[s] = np.arange(len(s))
-        fw = np.r_[0.0, np.cumsum(self.t[s[:-1], s[1:]])]
-        bw = np.r_[0.0, np.cumsum(self.t[s[1:], s[:-1]])]
+        fw = np.r_[0.0, np.cumsum(self.t[s[:-1], s[1:]], dtype=np.float64)]
+        bw = np.r_[0.0, np.cumsum(self.t[s[1:], s[:-1]], dtype=np.float64)]
         ws = self.w[s]
         self.F, self.B = fw, bw
         # cumulative sums with a leading 0 so that index i - 1 = -1 maps to entry 0

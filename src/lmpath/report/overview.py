@@ -21,6 +21,7 @@ def overview_figure(
     waypoints: Waypoints | None = None,
     route: Route | None = None,
     title: str = "",
+    attribution: str | None = None,
 ) -> Figure:
     """Image, heatmap, fence, no-fly zones, waypoints (size ~ p), route with its order, launch."""
     ctx = ReportContext(
@@ -40,6 +41,8 @@ def overview_figure(
     fig = map_figure(ctx)
     if title:
         fig.axes[0].set_title(title)
+    if attribution:  # imagery and map credits (OSM data: "© OpenStreetMap contributors")
+        fig.text(0.99, 0.005, attribution, ha="right", va="bottom", fontsize=7, color="0.3")
     return fig
 
 
@@ -52,6 +55,7 @@ def write_overview(
     waypoints: Waypoints | None = None,
     route: Route | None = None,
     title: str = "",
+    attribution: str | None = None,
     missions: list[tuple[int, Route]] | None = None,
 ) -> Path:
     """Render :func:`overview_figure` to a PNG, atomically.
@@ -66,6 +70,7 @@ def write_overview(
         waypoints=waypoints,
         route=None if missions else route,
         title=title,
+        attribution=attribution,
     )
     if missions:
         draw_missions(fig.axes[0], missions)
