@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import sys
 
 import click
 
@@ -20,7 +21,23 @@ def cli(verbose: int, quiet: bool) -> None:
     )
     logger = logging.getLogger("lmpath")
     logger.setLevel(level)
+    # off a terminal the progress bars become log lines (lmpath.progress), shown unless -q
+    off_tty = not sys.stderr.isatty()
+    logging.getLogger("lmpath.progress").setLevel(
+        logging.ERROR if quiet else (logging.INFO if off_tty else logging.NOTSET)
+    )
     if not logger.handlers:
-        handler = logging.StreamHandler()
+        handler = _StderrHandler()
         handler.setFormatter(logging.Formatter("lmpath: %(levelname)s: %(message)s"))
         logger.addHandler(handler)
+
+
+class _StderrHandler(logging.Handler):
+    """Log lines to whatever ``sys.stderr`` is when they are emitted (in-process runs and tests
+    swap it; a handler holding the first stream would write into a closed one)."""
+
+    def emit(self, record: logging.LogRecord) -> None:
+        try:
+            sys.stderr.write(self.format(record) + "\n")
+        except Exception:  # pragma: no cover - logging must never raise
+            self.handleError(record)

@@ -28,6 +28,7 @@ from lmpath.progress import tqdm_progress
 log = logging.getLogger("lmpath")
 
 DEMO_RESTARTS = 3
+DEMO_GSD_M = 0.5  # make_town's default resolution, which the demo uses
 
 
 def _services(params: Params, imagery: str | None) -> Any:
@@ -177,8 +178,9 @@ def plan_cmd(
     **planner_values: Any,
 ) -> None:
     """Plan a search mission for TARGET over the geofence of PLAN."""
-    from lmpath.pipeline import run_plan, write_outputs
+    from lmpath.pipeline import check_outputs, run_plan, write_outputs
 
+    check_outputs(out_dir, input_plan=plan_path)  # before any work
     params = load_params(config_path)
     params = params.replace("survey", altitude_m=altitude_m, speed_m_s=speed_m_s, camera=camera)
     params = params.replace(
@@ -268,7 +270,7 @@ def _report_done(outcome: Any, paths: dict[str, Path]) -> None:
     "size_text",
     default="600x400",
     show_default=True,
-    help="Town size WIDTHxHEIGHT in metres.",
+    help="Town size WIDTHxHEIGHT in metres: each side 200-4000 m, at most 10 km^2 in all.",
 )
 @click.option(
     "--export", "export_formats", default=None, help="Also write these formats, e.g. kmz,kml."
@@ -288,10 +290,15 @@ def demo_cmd(
 ) -> None:
     """Plan a search over the embedded synthetic town (no network, no downloads)."""
     from lmpath.demo import make_town, write_town
-    from lmpath.pipeline import run_plan, write_outputs
+    from lmpath.pipeline import check_outputs, run_plan, write_outputs
 
+    check_outputs(out_dir)  # before any work
     params = load_params(config_path)
-    if planner_values.get("restarts") is None and config_path is None:
+    if (
+        planner_values.get("restarts") is None
+        and config_path is None
+        and planner_values.get("planner") in (None, "min-time", "budget")
+    ):
         # Three restarts finish on the iteration limit well inside the time limit, so the demo's
         # mission is the same on every machine (ten gain < 1 % on this scene).
         params = params.replace("planner", restarts=DEMO_RESTARTS)
@@ -309,8 +316,12 @@ def demo_cmd(
         services=_services(params, None),
         context=str(scene["map"]),
     )
-    paths = write_outputs(outcome, out_dir, input_plan=scene["plan"])
-    paths["report"] = _demo_report(outcome, town, out_dir / "report.html")
+    paths = write_outputs(
+        outcome,
+        out_dir,
+        input_plan=scene["plan"],
+        extra=lambda folder: {"report": _demo_report(outcome, town, folder / "report.html")},
+    )
     _report_done(outcome, paths)
     click.echo(f"scene (image, classes, cars, plan, map.osm) in {out_dir / 'scene'}/")
     log.debug("summary: %s", json.dumps(outcome.stage_seconds))
@@ -323,6 +334,16 @@ def _parse_size(text: str) -> tuple[float, float]:
         raise ConfigError(
             f"--size must be WIDTHxHEIGHT in metres, e.g. 600x400, got {text!r}"
         ) from None
+    from lmpath.demo.scene import MAX_PIXELS
+
+    # the demo has no resolution option, so the pixel cap is a cap on the town's area
+    max_m2 = MAX_PIXELS * DEMO_GSD_M**2
+    if w * h > max_m2:
+        raise ConfigError(
+            f"--size {text} is too large: the demo town is drawn at {DEMO_GSD_M:g} m/px and holds "
+            f"at most {MAX_PIXELS:,} pixels, so WIDTH x HEIGHT must stay within "
+            f"{max_m2 / 1e6:g} km^2 (e.g. 4000x2500)"
+        )
     return w, h
 
 
