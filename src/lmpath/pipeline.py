@@ -44,6 +44,7 @@ if TYPE_CHECKING:
     import httpx
 
     from lmpath.planning import PlanningProblem
+    from lmpath.planning.fleet_route import FleetRoutes
 
 log = logging.getLogger("lmpath")
 
@@ -83,6 +84,8 @@ class PlanOutcome:
     stage_seconds: dict[str, float] = field(default_factory=dict)
     image_prior: GeoRaster | None = None  # with --context: the two priors before fusion
     map_prior: GeoRaster | None = None
+    fleet: FleetRoutes | None = None  # the fleet mode's missions (issue 14), else None
+    missions: tuple[dict[str, Any], ...] = ()  # one .plan object per fleet mission
 
 
 class _Timer:
@@ -423,18 +426,32 @@ def run_plan(
             line_spacing_m=fp.line_spacing_m,
             footprint_m=(fp.side_m, fp.front_m),
         )
-        route = plan_route(problem, params.planner, progress=services.progress, started=started)
+        fleet = None
+        if params.fleet.active:
+            from lmpath.planning.fleet_route import plan_fleet_routes
+
+            fleet = plan_fleet_routes(
+                problem, params.planner, params.fleet, progress=services.progress, started=started
+            )
+            route = fleet.route
+        else:
+            route = plan_route(problem, params.planner, progress=services.progress, started=started)
     with timer.stage("mission"):
-        mission = build_mission(
-            plan_file,
-            area.frame.to_wgs84(route.path_xy),
-            route.path_is_waypoint,
-            altitude_m=params.survey.altitude_m,
-            speed_m_s=params.survey.speed_m_s,
-            trigger=params.mission.trigger,
-            photo_dwell_s=params.planner.dwell_s,
-            trigger_distance_m=fp.trigger_distance_m,
-        )
+
+        def _mission(r: Route) -> dict[str, Any]:
+            return build_mission(
+                plan_file,
+                area.frame.to_wgs84(r.path_xy),
+                r.path_is_waypoint,
+                altitude_m=params.survey.altitude_m,
+                speed_m_s=params.survey.speed_m_s,
+                trigger=params.mission.trigger,
+                photo_dwell_s=params.planner.dwell_s,
+                trigger_distance_m=fp.trigger_distance_m,
+            )
+
+        missions = () if fleet is None else tuple(_mission(m.route) for m in fleet.missions)
+        mission = missions[0] if missions else _mission(route)
     return PlanOutcome(
         plan=plan_file,
         area=area,
@@ -444,6 +461,8 @@ def run_plan(
         route=route,
         mission=mission,
         params=params,
+        fleet=fleet,
+        missions=missions,
         target=target,
         image=extra.get("image"),
         labels=extra.get("labels"),
@@ -461,6 +480,8 @@ def run_plan(
 
 def summary(outcome: PlanOutcome) -> dict[str, Any]:
     """The ``summary.json`` record of a run."""
+    from lmpath.outputs_fleet import fleet_summary
+
     r, fp, p = outcome.route, outcome.footprint, outcome.params
     labels = outcome.labels
 
@@ -516,6 +537,11 @@ def summary(outcome: PlanOutcome) -> dict[str, Any]:
         "prior": outcome.prior_info,
         "warnings": list(outcome.warnings),
         "stage_seconds": outcome.stage_seconds,
+        **(
+            {}
+            if outcome.fleet is None
+            else fleet_summary(outcome.fleet, p.fleet, outcome.waypoints.p)
+        ),
     }
 
 
@@ -542,6 +568,7 @@ def write_outputs(
     """
     from lmpath.atomic import output_set
     from lmpath.outputs import route_geojson, waypoints_geojson, write_geojson
+    from lmpath.outputs_fleet import fleet_geojson, write_fleet
     from lmpath.report import write_overview
 
     final = Path(out_dir)
@@ -550,15 +577,25 @@ def write_outputs(
     frame = outcome.area.frame
     # before writing anything: a refused format stops here
     exports = _render_exports(outcome, final)
+    fleet = outcome.fleet
     with output_set(final) as out:
-        paths = {
-            "mission": write_plan(out / "mission.plan", outcome.mission),
+        paths = (
+            {"mission": write_plan(out / "mission.plan", outcome.mission)}
+            if fleet is None
+            else write_fleet(outcome, out)
+        )
+        paths |= {
             "heatmap": write_geotiff(out / "heatmap.tif", outcome.heatmap),
             "waypoints": write_geojson(
                 out / "waypoints.geojson",
                 waypoints_geojson(outcome.waypoints, frame, outcome.route),
             ),
-            "route": write_geojson(out / "route.geojson", route_geojson(outcome.route, frame)),
+            "route": write_geojson(
+                out / "route.geojson",
+                route_geojson(outcome.route, frame)
+                if fleet is None
+                else fleet_geojson(fleet, frame),
+            ),
             "overview": write_overview(
                 out / "overview.png",
                 area=outcome.area,
@@ -568,6 +605,7 @@ def write_outputs(
                 route=outcome.route,
                 title=f"lmpath: {outcome.target!r}, planner {outcome.route.planner}",
                 attribution=outcome.attribution,
+                missions=None if fleet is None else [(m.uav, m.route) for m in fleet.missions],
             ),
         }
         from lmpath.atomic import write_json
@@ -616,7 +654,14 @@ def _render_exports(outcome: PlanOutcome, out: Path) -> list[tuple[Path, bytes]]
     from lmpath.export import ExportOptions, mission_from_objects, render_exports
     from lmpath.outputs import waypoints_geojson
 
+    options = ExportOptions(drone=ex.drone, rc_lost_action=ex.rc_lost_action)
+    if outcome.fleet is not None:  # issue 14: missions/uav<k>_sortie<j>.kmz ... beside each .plan
+        pending = []
+        for m, obj in zip(outcome.fleet.missions, outcome.missions, strict=True):
+            layer = waypoints_geojson(outcome.waypoints, outcome.area.frame, m.route)
+            one = mission_from_objects(obj, layer, name=m.name)
+            pending += render_exports([one], out / "missions", ex.formats, options, stem=m.name)
+        return pending
     layer = waypoints_geojson(outcome.waypoints, outcome.area.frame, outcome.route)
     mission = mission_from_objects(outcome.mission, layer, name="mission")
-    options = ExportOptions(drone=ex.drone, rc_lost_action=ex.rc_lost_action)
     return render_exports([mission], out, ex.formats, options)
