@@ -219,6 +219,46 @@ class MissionParams:
 
 
 @dataclass(frozen=True)
+class SubjectParams:
+    """Lost-person search (issue 16): the subject profile and the distance ring around the IPP.
+
+    ``name`` "" means no subject unless the target word names one (``"lost hiker"``).
+    """
+
+    name: str = ""
+    terrain: str = "flat"  # flat | mountainous (ISRID)
+    eco: str = "temperate"  # temperate | dry | urban (ISRID eco-region domain)
+    ipp: tuple[float, float] | None = None  # (lat, lon) of the IPP; None: the plan's launch point
+    ring_model: str = "rings"  # rings (MapScore's) | lognormal (fitted to the percentiles)
+    context_weight: float = 1.0  # H = ring x ((1 - w) + w x context / mean(context))
+
+    def __post_init__(self) -> None:
+        _check(
+            self.terrain in ("flat", "mountainous"),
+            "subject",
+            f"terrain must be flat or mountainous, got {self.terrain!r}",
+        )
+        _check(
+            self.eco in ("temperate", "dry", "urban"),
+            "subject",
+            f"eco must be temperate, dry or urban, got {self.eco!r}",
+        )
+        _check(
+            self.ring_model in ("rings", "lognormal"),
+            "subject",
+            f"ring_model must be rings or lognormal, got {self.ring_model!r}",
+        )
+        _check(
+            0 <= self.context_weight <= 1,
+            "subject",
+            f"context_weight must be in [0, 1], got {self.context_weight}",
+        )
+        if self.ipp is not None:
+            ok = len(self.ipp) == 2 and -90 <= self.ipp[0] <= 90 and -180 <= self.ipp[1] <= 180
+            _check(ok, "subject", f"ipp must be [lat, lon] in degrees, got {self.ipp!r}")
+
+
+@dataclass(frozen=True)
 class Params:
     """All settings of one run."""
 
@@ -228,6 +268,7 @@ class Params:
     prior: PriorParams = field(default_factory=PriorParams)
     planner: PlannerParams = field(default_factory=PlannerParams)
     mission: MissionParams = field(default_factory=MissionParams)
+    subject: SubjectParams = field(default_factory=SubjectParams)
 
     @classmethod
     def from_toml_text(cls, text: str, *, source: str = "<toml>") -> Params:

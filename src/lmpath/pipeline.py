@@ -154,7 +154,13 @@ def _prior_from_file(path: Path, area: SearchArea) -> tuple[GeoRaster, np.ndarra
 
 
 def _image_prior(
-    source: str, target: str, area: SearchArea, params: Params, services: Services, timer: _Timer
+    source: str,
+    target: str,
+    area: SearchArea,
+    params: Params,
+    services: Services,
+    timer: _Timer,
+    subject_labels: LabelSet | None = None,
 ) -> dict[str, Any]:
     from lmpath.imagery import load_imagery
     from lmpath.labels import get_labels
@@ -171,7 +177,7 @@ def _image_prior(
         )
         image = to_local_grid(imagery.raster, area)
     with timer.stage("labels"):
-        labels = get_labels(
+        labels = subject_labels or get_labels(
             target, params.labels, client=services.llm_http, api_key=services.llm_api_key
         )
     with timer.stage("prior"):
@@ -231,9 +237,14 @@ def run_plan(
         Injected clients and credentials.
     """
     services = services or Services()
-    if (imagery is None) == (prior is None):
+    from lmpath.subjects.prior import resolve_subject
+
+    subject = resolve_subject(target, params.subject)
+    both = imagery is not None and prior is not None
+    if both or (imagery is None and prior is None and subject is None):
         raise ConfigError(
             "give exactly one of --imagery (a raster, provider or URL) or --prior HEATMAP.tif"
+            " (or neither with --subject, for the distance ring alone)"
         )
     timer = _Timer()
     with timer.stage("plan"):
@@ -242,7 +253,12 @@ def run_plan(
             plan_file, launch_lonlat=None if launch_lonlat is None else np.asarray(launch_lonlat)
         )
     extra: dict[str, Any]
-    if prior is not None:
+    if imagery is None and prior is None:
+        from lmpath.subjects.prior import blank_grid
+
+        grid, grid_mask = blank_grid(area)
+        extra = {"heatmap": grid, "mask": grid_mask, "warnings": [], "prior_info": {}}
+    elif prior is not None:
         with timer.stage("prior"):
             heat, mask, warnings = _prior_from_file(Path(prior), area)
         extra = {
@@ -253,7 +269,24 @@ def run_plan(
         }
     else:
         assert imagery is not None
-        extra = _image_prior(imagery, target, area, params, services, timer)
+        extra = _image_prior(
+            imagery, target, area, params, services, timer, _subject_labels(subject, params)
+        )
+    if subject is not None:
+        from lmpath.subjects.prior import subject_prior
+
+        with timer.stage("subject"):
+            heat, info, warn = subject_prior(
+                subject,
+                extra["heatmap"],
+                extra["mask"],
+                area,
+                params.subject,
+                use_context=imagery is not None or prior is not None,
+            )
+        extra["heatmap"] = heat
+        extra["warnings"] = [*extra["warnings"], *warn]
+        extra["prior_info"] = {**extra["prior_info"], "subject": info}
     if params.prior.uniform_share > 0:
         from lmpath.prior.fusion import mix_uniform
 
@@ -316,6 +349,15 @@ def run_plan(
         warnings=tuple(extra["warnings"]),
         stage_seconds=timer.seconds,
     )
+
+
+def _subject_labels(subject: Any, params: Params) -> LabelSet | None:
+    """The subject's find-location labels, unless labels are overridden or come from an LLM."""
+    if subject is None or params.labels.override or params.labels.llm != "offline":
+        return None
+    from lmpath.subjects import find_labels, get_profile
+
+    return find_labels(get_profile(subject.name).find_shares(), target=subject.name)
 
 
 def summary(outcome: PlanOutcome) -> dict[str, Any]:

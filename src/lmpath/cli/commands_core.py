@@ -12,12 +12,14 @@ import click
 from lmpath.cli.app import cli
 from lmpath.cli.options import (
     apply_planner_options,
+    apply_subject_options,
     config_option,
     env,
     load_params,
     parse_lat_lon,
     planner_options,
     split_labels,
+    subject_options,
 )
 from lmpath.errors import ConfigError
 from lmpath.params import Params
@@ -115,6 +117,7 @@ def _user_cache(kind: str) -> Path:
     "--allow-missing", is_flag=True, default=None, help="Web tiles: leave failures as nodata."
 )
 @planner_options
+@subject_options
 @config_option
 def plan_cmd(
     plan_path: Path,
@@ -180,6 +183,7 @@ def plan_cmd(
     )
     params = params.replace("mission", trigger=trigger)
     params = apply_planner_options(params, planner_values)
+    params = apply_subject_options(params, planner_values)
     outcome = run_plan(
         plan_path,
         target,

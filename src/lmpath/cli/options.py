@@ -78,6 +78,57 @@ def planner_options(f: F) -> F:
     return f
 
 
+def subject_options(f: F) -> F:
+    """The lost-person options of issue 16: ``--subject --terrain --eco --ipp --ring-model``."""
+    opts = [
+        click.option(
+            "--subject",
+            "subject_name",
+            default=None,
+            help="Lost-person profile (hiker, child, dementia, ...): H = distance ring x context.",
+        ),
+        click.option(
+            "--terrain",
+            type=click.Choice(["flat", "mountainous"]),
+            default=None,
+            help="ISRID terrain for --subject (default flat).",
+        ),
+        click.option(
+            "--eco",
+            type=click.Choice(["temperate", "dry", "urban"]),
+            default=None,
+            help="ISRID eco-region for --subject (default temperate).",
+        ),
+        click.option(
+            "--ipp",
+            default=None,
+            help="Initial planning point LAT,LON (default: the plan's launch point).",
+        ),
+        click.option(
+            "--ring-model",
+            type=click.Choice(["rings", "lognormal"]),
+            default=None,
+            help="Distance ring: rings (MapScore's, default) or a lognormal fitted to them.",
+        ),
+    ]
+    for opt in reversed(opts):
+        f = opt(f)
+    return f
+
+
+def apply_subject_options(params: Params, values: dict[str, Any]) -> Params:
+    """Overlay the :func:`subject_options` values onto ``params``."""
+    ipp = parse_lat_lon(values.get("ipp"), option="--ipp")
+    return params.replace(
+        "subject",
+        name=values.get("subject_name"),
+        terrain=values.get("terrain"),
+        eco=values.get("eco"),
+        ring_model=values.get("ring_model"),
+        ipp=None if ipp is None else (ipp[1], ipp[0]),
+    )
+
+
 def load_params(config_path: Path | None) -> Params:
     """Params from ``--config`` or the defaults."""
     return Params() if config_path is None else Params.from_toml(config_path)
@@ -101,7 +152,7 @@ def apply_planner_options(params: Params, values: dict[str, Any]) -> Params:
     return params.replace("planner", **changes)
 
 
-def parse_lat_lon(text: str | None) -> tuple[float, float] | None:
+def parse_lat_lon(text: str | None, *, option: str = "--launch") -> tuple[float, float] | None:
     """``"LAT,LON"`` -> (lon, lat)."""
     if text is None:
         return None
@@ -109,9 +160,9 @@ def parse_lat_lon(text: str | None) -> tuple[float, float] | None:
         lat_s, lon_s = text.split(",")
         lat, lon = float(lat_s), float(lon_s)
     except ValueError:
-        raise ConfigError(f"--launch must be LAT,LON in degrees, got {text!r}") from None
+        raise ConfigError(f"{option} must be LAT,LON in degrees, got {text!r}") from None
     if not (-90 <= lat <= 90 and -180 <= lon <= 180):
-        raise ConfigError(f"--launch out of range: {text!r}")
+        raise ConfigError(f"{option} out of range: {text!r}")
     return lon, lat
 
 

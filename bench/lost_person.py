@@ -1,0 +1,185 @@
+"""The distance-ring prior scored on real lost-person cases, as MapScore scored it.
+
+For each case (IPP and find location, ISRID subject category, eco-region, terrain) the bench draws
+the subject's prior on a square box around the IPP (MapScore: 25 km, 5 m cells; IPP at the centre
+cell) and takes MapScore's rank score R of the find cell (:func:`lmpath.simulation.prior_scores.
+rank_scores`: r = (n + m / 2) / N, R = (0.5 - r) / 0.5). Models: ``ring`` (MapScore's Euclidean
+distance rings from the ISRID 25/50/75/95 % distances, :mod:`lmpath.subjects.ring` ``rings``),
+``lognormal`` (a log-normal fitted to the same four distances) and ``uniform`` (0 by construction:
+the check). Cases whose find lies outside the box are listed and left out of the means.
+
+Category names are mapped with :data:`lmpath.subjects.isrid.ISRID_NAMES`; a name without a table
+(``Child`` without an age band, ``Vehicle``, ``Vehicle-4wd``, blank) gets the ``other`` row, as
+MapScore's own lookup (``gettif``) does. No map context is available offline for these cases, so
+ring x context is not scored here.
+
+Run: ``nice python bench/lost_person.py --cases ../shared/data/lostperson/arizona_cases.csv
+--model ring --json out.json [--cell-m 5] [--box-km 25]``; one record per case (``case``,
+``subject_category``, ``R``) and the mean, per category/terrain, go to ``--json``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import sys
+import time
+from collections import defaultdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pyproj import Geod
+
+from lmpath.simulation.prior_scores import rank_scores
+from lmpath.subjects import get_profile, ring_density
+from lmpath.subjects.isrid import ISRID_NAMES
+
+MODELS = ("ring", "lognormal", "uniform")
+_GEOD = Geod(ellps="WGS84")
+PUBLISHED_R = 0.78  # MapScore, distance rings, 376 ISRID cases (95 % CI 0.74-0.82)
+
+
+def read_cases(path: Path) -> list[dict[str, Any]]:
+    """The cases of a CSV with MapScore's columns (see ../shared/data/lostperson/README.md)."""
+    need = {"case", "ipp_lat", "ipp_lon", "find_lat", "find_lon", "subject_category"}
+    with path.open(newline="", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    if not rows or not need <= set(rows[0]):
+        sys.exit(f"{path}: needs the columns {sorted(need)}")
+    cases = []
+    for row in rows:
+        cat = row["subject_category"].strip()
+        eco = (row.get("eco_region") or "temperate").strip().lower()
+        terrain = (row.get("terrain") or "flat").strip().lower()
+        lon0, lat0 = float(row["ipp_lon"]), float(row["ipp_lat"])
+        az, _, dist = _GEOD.inv(lon0, lat0, float(row["find_lon"]), float(row["find_lat"]))
+        cases.append(
+            {
+                "case": row["case"],
+                "subject_category": cat,
+                "profile": ISRID_NAMES.get(cat.lower(), "other"),
+                "eco": eco,
+                "terrain": terrain,
+                "dx_m": dist * math.sin(math.radians(az)),
+                "dy_m": dist * math.cos(math.radians(az)),
+                "distance_m": dist,
+            }
+        )
+    return cases
+
+
+def score_cases(
+    cases: list[dict[str, Any]], model: str, *, cell_m: float, box_km: float
+) -> list[dict[str, Any]]:
+    """R per case: cases sharing one table row share one prior grid (one sort per group)."""
+    half = round(box_km * 500.0 / cell_m)
+    n = 2 * half + 1
+    axis = (np.arange(n, dtype=np.float32) - half) * np.float32(cell_m)
+    dist = np.hypot(axis[None, :], axis[:, None])  # row 0 is the south edge here
+    mask = np.ones((n, n), bool)
+    groups: dict[str, list[dict[str, Any]]] = defaultdict(list)
+    records = []
+    for c in cases:
+        ring = get_profile(c["profile"]).ring(c["terrain"], c["eco"])
+        band = int(np.searchsorted(ring.edges_m, c["distance_m"], side="right"))  # 1-5; 6: beyond
+        c = {**c, "row": ring.source, "ring_km": list(ring.quartiles_km), "ring": band}
+        col = half + round(c["dx_m"] / cell_m)
+        row = half + round(c["dy_m"] / cell_m)
+        if not (0 <= row < n and 0 <= col < n):
+            records.append({**c, "R": None, "note": "find outside the box"})
+            continue
+        groups[ring.source].append({**c, "rc": (row, col), "_ring": ring})
+    for items in groups.values():
+        if model == "uniform":
+            prior = np.ones((n, n), np.float32)
+        else:
+            name = "rings" if model == "ring" else "lognormal"
+            prior = ring_density(dist, items[0]["_ring"], name, r_min_m=cell_m / 2).astype(
+                np.float32
+            )
+        rc = np.array([it["rc"] for it in items])
+        r_values = rank_scores(prior, mask, rc)
+        for it, r in zip(items, r_values, strict=True):
+            records.append({**it, "R": round(float(r), 4)})
+    for rec in records:
+        rec.pop("_ring", None)
+        rec.pop("rc", None)
+    order = {c["case"]: i for i, c in enumerate(cases)}
+    return sorted(records, key=lambda r: order[r["case"]])
+
+
+def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
+    """Mean R overall and by category/terrain (scored cases only)."""
+    scored = [r for r in records if r["R"] is not None]
+    by: dict[str, list[float]] = defaultdict(list)
+    for r in scored:
+        by[f"{r['subject_category'] or '(blank)'} / {r['terrain']}"].append(r["R"])
+    rs = np.array([r["R"] for r in scored])
+    bands = np.bincount([min(r["ring"], 6) for r in records], minlength=7)[1:]
+    se = float(rs.std(ddof=1) / math.sqrt(len(rs))) if len(rs) > 1 else float("nan")
+    return {
+        "n_cases": len(records),
+        "n_scored": len(scored),
+        "mean_R": round(float(rs.mean()), 4),
+        "ci95": [round(float(rs.mean() - 1.96 * se), 4), round(float(rs.mean() + 1.96 * se), 4)],
+        # share of all cases whose find lies in ring 1-5 (0-25-50-75-95-190 %) and beyond
+        "find_ring_shares": [round(float(b) / len(records), 3) for b in bands],
+        "by_category_terrain": {
+            k: {"n": len(v), "mean_R": round(float(np.mean(v)), 4)}
+            for k, v in sorted(by.items(), key=lambda kv: -len(kv[1]))
+        },
+    }
+
+
+def main(argv: list[str] | None = None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--cases", type=Path, required=True, help="CSV of cases (MapScore columns)")
+    ap.add_argument("--model", choices=MODELS, action="append", help="repeatable; default all")
+    ap.add_argument("--json", type=Path, default=None, help="write records and means here")
+    ap.add_argument("--cell-m", type=float, default=5.0, help="cell size (MapScore: 5 m)")
+    ap.add_argument("--box-km", type=float, default=25.0, help="box side (MapScore: 25 km)")
+    args = ap.parse_args(argv)
+    if not args.cases.exists():
+        sys.exit(f"{args.cases}: not found (../shared/data/lostperson holds the Arizona cases)")
+    cases = read_cases(args.cases)
+    out: dict[str, Any] = {
+        "cases": str(args.cases),
+        "cell_m": args.cell_m,
+        "box_km": args.box_km,
+        "published_mean_R_ring": PUBLISHED_R,
+        "models": {},
+    }
+    print(f"{len(cases)} cases, {args.box_km:g} km box, {args.cell_m:g} m cells")
+    print(f"{'model':<10} {'scored':>6} {'mean R':>7} {'95 % CI':>15} {'seconds':>8}")
+    for model in args.model or list(MODELS):
+        t0 = time.perf_counter()
+        records = score_cases(cases, model, cell_m=args.cell_m, box_km=args.box_km)
+        s = summarise(records)
+        sec = time.perf_counter() - t0
+        out["models"][model] = {**s, "records": records, "seconds": round(sec, 1)}
+        ci = f"{s['ci95'][0]:.3f}-{s['ci95'][1]:.3f}"
+        print(f"{model:<10} {s['n_scored']:>6} {s['mean_R']:>7.3f} {ci:>15} {sec:>8.1f}")
+    print(f"published (MapScore, 376 ISRID cases, distance rings): {PUBLISHED_R}")
+    first = next(iter(out["models"].values()))
+    print("\nper category / terrain (" + ", ".join(out["models"]) + "):")
+    for key, v in first["by_category_terrain"].items():
+        vals = " ".join(
+            f"{m['by_category_terrain'][key]['mean_R']:>7.3f}" for m in out["models"].values()
+        )
+        print(f"  {key:<32} n={v['n']:>2} {vals}")
+    shares = " / ".join(f"{100 * v:.0f}" for v in first["find_ring_shares"])
+    print(f"finds per ring (0-25-50-75-95-190 %, beyond), % of cases: {shares}")
+    print("  (the ring model expects 25 / 25 / 25 / 20 / 5 / 0)")
+    skipped = [r["case"] for r in first["records"] if r["R"] is None]
+    if skipped:
+        print(f"left out (find outside the box): {', '.join(skipped)}")
+    if args.json is not None:
+        args.json.write_text(json.dumps(out, indent=1) + "\n", encoding="utf-8")
+        print(f"wrote {args.json}")
+
+
+if __name__ == "__main__":
+    main()
