@@ -28,6 +28,8 @@ from lmpath.progress import tqdm_progress
 log = logging.getLogger("lmpath")
 
 DEMO_RESTARTS = 3
+#: Survey altitude of the wilderness demo (m AGL).
+WILDERNESS_ALTITUDE_M = 80.0
 
 
 def _services(params: Params, imagery: str | None) -> Any:
@@ -224,28 +226,42 @@ def _report_done(outcome: Any, paths: dict[str, Path]) -> None:
 @click.option(
     "--layout", default="grid", show_default=True, help="Town layout (grid, suburb, industrial)."
 )
-@click.option("--target", default="car", show_default=True)
+@click.option(
+    "--scene",
+    type=click.Choice(["town", "wilderness"]),
+    default="town",
+    show_default=True,
+    help="town: cars in a synthetic town; wilderness: lost hikers in a park (--subject hiker).",
+)
+@click.option(
+    "--target", default=None, help="What is searched for (town: car, wilderness: lost hiker)."
+)
 @click.option(
     "--size",
     "size_text",
-    default="600x400",
-    show_default=True,
-    help="Town size WIDTHxHEIGHT in metres.",
+    default=None,
+    help="Scene size WIDTHxHEIGHT in metres (town 600x400, wilderness 2400x1800).",
 )
 @planner_options
 @config_option
 def demo_cmd(
     out_dir: Path,
     layout: str,
-    target: str,
-    size_text: str,
+    scene: str,
+    target: str | None,
+    size_text: str | None,
     config_path: Path | None,
     **planner_values: Any,
 ) -> None:
-    """Plan a search over the embedded synthetic town (no network, no downloads)."""
+    """Plan a search over an embedded synthetic scene (no network, no downloads)."""
     from lmpath.demo import make_town, write_town
     from lmpath.pipeline import run_plan, write_outputs
 
+    if scene == "wilderness":
+        _demo_wilderness(out_dir, target or "lost hiker", size_text, config_path, planner_values)
+        return
+    target = target or "car"
+    size_text = size_text or "600x400"
     params = load_params(config_path)
     if planner_values.get("restarts") is None and config_path is None:
         # Three restarts finish on the iteration limit well inside the time limit, so the demo's
@@ -254,12 +270,17 @@ def demo_cmd(
     params = apply_planner_options(params, planner_values)
     # --seed seeds both the synthetic town and the planner: same seed, same scene, same mission.
     town = make_town(params.planner.seed, layout=layout, size_m=_parse_size(size_text))
-    scene = write_town(town, out_dir / "scene")
+    files = write_town(town, out_dir / "scene")
     outcome = run_plan(
-        scene["plan"], target, params, imagery=str(scene["image"]), services=_services(params, None)
+        files["plan"], target, params, imagery=str(files["image"]), services=_services(params, None)
     )
-    paths = write_outputs(outcome, out_dir, input_plan=scene["plan"])
-    paths["report"] = _demo_report(outcome, town, out_dir / "report.html")
+    paths = write_outputs(outcome, out_dir, input_plan=files["plan"])
+    note = (
+        "Targets: the {n} ground-truth cars of the synthetic town inside the searchable "
+        "area (placement rule in lmpath.demo.cars), each searched for in turn."
+    )
+    cars = town.frame.to_wgs84(town.cars_xy)
+    paths["report"] = _demo_report(outcome, cars, note, out_dir / "report.html")
     _report_done(outcome, paths)
     click.echo(f"scene (image, classes, cars, plan) in {out_dir / 'scene'}/")
     log.debug("summary: %s", json.dumps(outcome.stage_seconds))
@@ -279,8 +300,52 @@ def _parse_size(text: str) -> tuple[float, float]:
 DEMO_COMPARED = ("coverage-tsp", "lawnmower", "threshold")
 
 
-def _demo_report(outcome: Any, town: Any, path: Path) -> Path:
-    """Fly the demo's route and the baselines over the town's cars; write ``report.html``."""
+def _demo_wilderness(
+    out_dir: Path,
+    target: str,
+    size_text: str | None,
+    config_path: Path | None,
+    planner_values: dict[str, Any],
+) -> None:
+    """``lmpath demo --scene wilderness``: lost hikers around the trailhead (issue 16)."""
+    from lmpath.demo.wilderness import ECO, TERRAIN, make_wilderness, write_wilderness
+    from lmpath.pipeline import run_plan, write_outputs
+
+    params = load_params(config_path)
+    if planner_values.get("restarts") is None and config_path is None:
+        params = params.replace("planner", restarts=DEMO_RESTARTS)
+    params = apply_planner_options(params, planner_values)
+    size = _parse_size(size_text) if size_text else (2400.0, 1800.0)
+    wild = make_wilderness(params.planner.seed, size_m=size)
+    files = write_wilderness(wild, out_dir / "scene")
+    # the find-location shares weigh the context labels; the ring is centred on the car park
+    params = params.replace("prior", fusion="weighted")
+    if config_path is None:  # 80 m AGL: a 2.4 km park in ~450 photo cells (40 m: ~1,800)
+        params = params.replace("survey", altitude_m=WILDERNESS_ALTITUDE_M)
+    params = params.replace(
+        "subject",
+        name=params.subject.name or "hiker",
+        terrain=TERRAIN,
+        eco=ECO,
+        ipp=params.subject.ipp or wild.ipp_latlon,
+    )
+    outcome = run_plan(
+        files["plan"], target, params, imagery=str(files["image"]), services=_services(params, None)
+    )
+    paths = write_outputs(outcome, out_dir, input_plan=files["plan"])
+    note = (
+        "Targets: the {n} lost hikers of the wilderness scene inside the searchable area, placed "
+        "by ISRID's hiker distance rings and find-location shares around the car park (rule in "
+        "lmpath.demo.wilderness), each searched for in turn."
+    )
+    hikers = wild.frame.to_wgs84(wild.hikers_xy)
+    paths["report"] = _demo_report(outcome, hikers, note, out_dir / "report.html")
+    _report_done(outcome, paths)
+    click.echo(f"scene (image, classes, hikers, plan, map.osm) in {out_dir / 'scene'}/")
+
+
+def _demo_report(outcome: Any, targets_lonlat: Any, note: str, path: Path) -> Path:
+    """Fly the demo's route and the baselines over the targets; write ``report.html``."""
     from lmpath.planning import plan_route
     from lmpath.report import write_report
     from lmpath.simulation.evaluate import evaluate_routes
@@ -293,7 +358,7 @@ def _demo_report(outcome: Any, town: Any, path: Path) -> Path:
             settings = planner_settings(outcome.params, name, outcome.route.path_length_m)
             routes[name] = plan_route(outcome.problem, settings.planner)
     frame = outcome.area.frame
-    cars = frame.to_local(town.frame.to_wgs84(town.cars_xy))
+    cars = frame.to_local(targets_lonlat)
     cars = cars[inside_area(outcome.area, cars)]
     evaluation = evaluate_routes(
         routes,
@@ -302,8 +367,5 @@ def _demo_report(outcome: Any, town: Any, path: Path) -> Path:
         baseline="coverage-tsp",
         seed=outcome.params.planner.seed,
     )
-    notes = (
-        f"Targets: the {len(cars)} ground-truth cars of the synthetic town inside the searchable "
-        "area (placement rule in lmpath.demo.cars), each searched for in turn.",
-    )
+    notes = (note.format(n=len(cars)),)
     return write_report(path, context=build_report_context(outcome, evaluation, notes))
