@@ -81,6 +81,7 @@ class Wilderness:
     ipp_xy: np.ndarray
     osm: list[tuple[BaseGeometry, dict[str, str]]]
     seed: int
+    features: Features  # in scene metres: subtract WILDERNESS_ORIGIN from CRS coordinates
 
     @property
     def frame(self) -> LocalFrame:
@@ -217,6 +218,7 @@ def make_wilderness(
         ipp_xy=ipp,
         osm=_osm(feats, to_lonlat),
         seed=int(seed),
+        features=feats,
     )
 
 
