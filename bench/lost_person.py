@@ -71,8 +71,24 @@ def read_cases(path: Path) -> list[dict[str, Any]]:
     return cases
 
 
+def expected_r(prior: np.ndarray) -> float:
+    """Mean R of finds drawn from ``prior`` itself inside the box: what R the model scores where
+    the published table holds exactly (MapScore's tie rule, so rings cap it below 1)."""
+    flat = prior.ravel().astype(np.float64)
+    v = np.sort(flat)
+    hi = np.searchsorted(v, flat, side="right")
+    lo = np.searchsorted(v, flat, side="left")
+    r = ((len(v) - hi) + (hi - lo) / 2.0) / len(v)
+    return float(((0.5 - r) / 0.5 * flat).sum() / flat.sum())
+
+
 def score_cases(
-    cases: list[dict[str, Any]], model: str, *, cell_m: float, box_km: float
+    cases: list[dict[str, Any]],
+    model: str,
+    *,
+    cell_m: float,
+    box_km: float,
+    expected: bool = False,
 ) -> list[dict[str, Any]]:
     """R per case: cases sharing one table row share one prior grid (one sort per group)."""
     half = round(box_km * 500.0 / cell_m)
@@ -102,8 +118,9 @@ def score_cases(
             )
         rc = np.array([it["rc"] for it in items])
         r_values = rank_scores(prior, mask, rc)
+        extra = {"R_if_table_holds": round(expected_r(prior), 4)} if expected else {}
         for it, r in zip(items, r_values, strict=True):
-            records.append({**it, "R": round(float(r), 4)})
+            records.append({**it, "R": round(float(r), 4), **extra})
     for rec in records:
         rec.pop("_ring", None)
         rec.pop("rc", None)
@@ -118,12 +135,15 @@ def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
     for r in scored:
         by[f"{r['subject_category'] or '(blank)'} / {r['terrain']}"].append(r["R"])
     rs = np.array([r["R"] for r in scored])
+    table = [r["R_if_table_holds"] for r in scored if "R_if_table_holds" in r]
     bands = np.bincount([min(r["ring"], 6) for r in records], minlength=7)[1:]
     se = float(rs.std(ddof=1) / math.sqrt(len(rs))) if len(rs) > 1 else float("nan")
     return {
         "n_cases": len(records),
         "n_scored": len(scored),
         "mean_R": round(float(rs.mean()), 4),
+        # the same cases' mean R if their finds followed the published table (--expected)
+        "mean_R_if_table_holds": round(float(np.mean(table)), 4) if table else None,
         "ci95": [round(float(rs.mean() - 1.96 * se), 4), round(float(rs.mean() + 1.96 * se), 4)],
         # share of all cases whose find lies in ring 1-5 (0-25-50-75-95-190 %) and beyond
         "find_ring_shares": [round(float(b) / len(records), 3) for b in bands],
@@ -141,6 +161,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--json", type=Path, default=None, help="write records and means here")
     ap.add_argument("--cell-m", type=float, default=5.0, help="cell size (MapScore: 5 m)")
     ap.add_argument("--box-km", type=float, default=25.0, help="box side (MapScore: 25 km)")
+    ap.add_argument(
+        "--expected", action="store_true", help="also the R each model scores if the table holds"
+    )
     args = ap.parse_args(argv)
     if not args.cases.exists():
         sys.exit(f"{args.cases}: not found (../shared/data/lostperson holds the Arizona cases)")
@@ -156,12 +179,16 @@ def main(argv: list[str] | None = None) -> None:
     print(f"{'model':<10} {'scored':>6} {'mean R':>7} {'95 % CI':>15} {'seconds':>8}")
     for model in args.model or list(MODELS):
         t0 = time.perf_counter()
-        records = score_cases(cases, model, cell_m=args.cell_m, box_km=args.box_km)
+        records = score_cases(
+            cases, model, cell_m=args.cell_m, box_km=args.box_km, expected=args.expected
+        )
         s = summarise(records)
         sec = time.perf_counter() - t0
         out["models"][model] = {**s, "records": records, "seconds": round(sec, 1)}
         ci = f"{s['ci95'][0]:.3f}-{s['ci95'][1]:.3f}"
-        print(f"{model:<10} {s['n_scored']:>6} {s['mean_R']:>7.3f} {ci:>15} {sec:>8.1f}")
+        tab = s["mean_R_if_table_holds"]
+        tab_s = "" if tab is None else f"   (R if the table held: {tab:.3f})"
+        print(f"{model:<10} {s['n_scored']:>6} {s['mean_R']:>7.3f} {ci:>15} {sec:>8.1f}{tab_s}")
     print(f"published (MapScore, 376 ISRID cases, distance rings): {PUBLISHED_R}")
     first = next(iter(out["models"].values()))
     print("\nper category / terrain (" + ", ".join(out["models"]) + "):")

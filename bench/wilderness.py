@@ -6,8 +6,8 @@ planned three ways, every route flown over the scene's hikers inside the searcha
 - ``ring x image``: the demo's prior (``--subject hiker``, IPP at the car park, the image prior with
   ISRID's find-location labels, weighted fusion);
 - ``ring alone``: the same with ``[subject] context_weight = 0``;
-- ``oracle``: the hikers' true density under the placement rule, estimated from 100,000 more draws
-  of the same rule (another seed) on 20 m cells: the bound for any prior at this lattice.
+- ``oracle``: the hikers' true density under the placement rule, estimated from 20,000 more draws
+  of the same rule (another seed) on 25 m cells, smoothed over 1.5 cells: the bound for any prior at this lattice.
 
 Run: ``nice python bench/wilderness.py --seeds 0 1 2``; prints the mean time-to-find ratio to
 coverage-tsp and the win rate of min-time and lawnmower per seed and prior.
@@ -47,7 +47,7 @@ ALTITUDE_M = 80.0  # as the demo
 COMPARED = ("coverage-tsp", "lawnmower")
 
 
-def oracle_prior(wild: object, out: Path, *, n: int = 100_000, cell_m: float = 20.0) -> Path:
+def oracle_prior(wild: object, out: Path, *, n: int = 20_000, cell_m: float = 25.0) -> Path:
     """The rule's hiker density from ``n`` fresh draws, as a GeoTIFF in the scene's CRS."""
     f = wild.features  # type: ignore[attr-defined]
     x0, y0, x1, y1 = wild.image.bounds  # type: ignore[attr-defined]
@@ -59,7 +59,7 @@ def oracle_prior(wild: object, out: Path, *, n: int = 100_000, cell_m: float = 2
     hist, _, _ = np.histogram2d(
         h - xy[:, 1], xy[:, 0], bins=(ny, nx), range=((0, ny * cell_m), (0, nx * cell_m))
     )
-    dens = ndimage.gaussian_filter(hist, 1.0).astype(np.float32)
+    dens = ndimage.gaussian_filter(hist, 1.5).astype(np.float32)
     t = Affine(cell_m, 0, WILDERNESS_ORIGIN[0], 0, -cell_m, WILDERNESS_ORIGIN[1] + ny * cell_m)
     return write_geotiff(out, GeoRaster(dens, t, wild.image.crs))  # type: ignore[attr-defined]
 

@@ -5,7 +5,8 @@ IPP at the trailhead car park. The layout is :mod:`lmpath.demo.wilderness_layout
 ``.plan`` and the GeoTIFFs reuse the town machinery (:mod:`lmpath.demo.render`,
 :mod:`lmpath.demo.plan`); the map is written as ``map.osm`` by :func:`lmpath.demo.osm_writer.write_osm`.
 
-Hiker placement rule (from the published statistics alone; never tuned to a method). Both of
+Hiker placement rule (from the published statistics alone; each change in the history below had a
+statistical reason, stated there, not a planner's score as its aim). Both of
 ISRID's published hiker marginals are kept, drawn independently, conditioned on the find lying in
 the scene:
 
@@ -24,12 +25,13 @@ the scene:
    road, 8 m of the stream, 12 m of the hut, 6 m of the lake shore; the field, wood, scrub and
    rock patches) inside the band and the scene; where they do not meet, everything is drawn again.
 
-History, for honesty: a first rule (density share / feature area x ring, by rejection) was
-dropped before any planner comparison because it turned ISRID's 13 % road share into 72 % of the
-hikers. A second rule lacked step 3 and crowded the 50-75 % band's quarter of the hikers into the
-scene's far corners (denser there than by the car park, against the published ring); it was
-replaced after one planner comparison on it (min-time 1.19 x coverage-tsp's mean, see
-bench/RESULTS.md).
+History, for honesty (figures in bench/RESULTS.md): the scene first had 60 hikers on 1.2 x 0.9 km
+flown at 40 m with a rule lacking step 3 (min-time 0.85 x coverage-tsp's mean). At 2.4 x 1.8 km and
+80 m a second rule (density share / feature area x ring, by rejection) gave 0.20 x on 35 hikers but
+was dropped because it turned ISRID's 13 % road share into 72 % of the hikers (the tiny road by
+the car park took every accepted draw). The rule without step 3, with 200 hikers, gave 1.19 x: it
+crowded the 50-75 % band's quarter of the hikers into the scene's far corners, denser there than by
+the car park, against the published ring; step 3 mends that and is the rule since.
 
 Same seed and arguments, same bytes.
 """
@@ -116,7 +118,7 @@ def place_hikers(
     inside = [r.intersection(scene).area / r.area for r in rings]
     xy: list[np.ndarray] = []
     feats: list[str] = []
-    for _ in range(_MAX_DRAWS):
+    for _ in range(max(_MAX_DRAWS, 50 * n)):
         if len(xy) == n:
             break
         band = int(rng.choice(len(RING_SHARES), p=np.asarray(RING_SHARES)))
