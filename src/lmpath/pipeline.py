@@ -30,6 +30,7 @@ from lmpath.mission.model import PlanFile
 from lmpath.params import Params
 from lmpath.progress import ProgressFactory
 from lmpath.raster_io import read_geotiff, write_geotiff
+from lmpath.subjects.prior import blank_grid, resolve_subject, subject_labels, subject_prior
 from lmpath.types import GeoRaster, LabelSet, Route, SearchArea, Waypoints
 from lmpath.waypoints import (
     Footprint,
@@ -160,7 +161,7 @@ def _image_prior(
     params: Params,
     services: Services,
     timer: _Timer,
-    subject_labels: LabelSet | None = None,
+    given_labels: LabelSet | None = None,
 ) -> dict[str, Any]:
     from lmpath.imagery import load_imagery
     from lmpath.labels import get_labels
@@ -177,7 +178,7 @@ def _image_prior(
         )
         image = to_local_grid(imagery.raster, area)
     with timer.stage("labels"):
-        labels = subject_labels or get_labels(
+        labels = given_labels or get_labels(
             target, params.labels, client=services.llm_http, api_key=services.llm_api_key
         )
     with timer.stage("prior"):
@@ -237,8 +238,6 @@ def run_plan(
         Injected clients and credentials.
     """
     services = services or Services()
-    from lmpath.subjects.prior import resolve_subject
-
     subject = resolve_subject(target, params.subject)
     both = imagery is not None and prior is not None
     if both or (imagery is None and prior is None and subject is None):
@@ -254,8 +253,6 @@ def run_plan(
         )
     extra: dict[str, Any]
     if imagery is None and prior is None:
-        from lmpath.subjects.prior import blank_grid
-
         grid, grid_mask = blank_grid(area)
         extra = {"heatmap": grid, "mask": grid_mask, "warnings": [], "prior_info": {}}
     elif prior is not None:
@@ -270,11 +267,9 @@ def run_plan(
     else:
         assert imagery is not None
         extra = _image_prior(
-            imagery, target, area, params, services, timer, _subject_labels(subject, params)
+            imagery, target, area, params, services, timer, subject_labels(subject, params.labels)
         )
     if subject is not None:
-        from lmpath.subjects.prior import subject_prior
-
         with timer.stage("subject"):
             heat, info, warn = subject_prior(
                 subject,
@@ -349,15 +344,6 @@ def run_plan(
         warnings=tuple(extra["warnings"]),
         stage_seconds=timer.seconds,
     )
-
-
-def _subject_labels(subject: Any, params: Params) -> LabelSet | None:
-    """The subject's find-location labels, unless labels are overridden or come from an LLM."""
-    if subject is None or params.labels.override or params.labels.llm != "offline":
-        return None
-    from lmpath.subjects import find_labels, get_profile
-
-    return find_labels(get_profile(subject.name).find_shares(), target=subject.name)
 
 
 def summary(outcome: PlanOutcome) -> dict[str, Any]:

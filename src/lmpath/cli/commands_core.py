@@ -258,6 +258,8 @@ def demo_cmd(
     from lmpath.pipeline import run_plan, write_outputs
 
     if scene == "wilderness":
+        if layout != "grid":
+            log.warning("--layout %s is ignored with --scene wilderness (towns only)", layout)
         _demo_wilderness(out_dir, target or "lost hiker", size_text, config_path, planner_values)
         return
     target = target or "car"

@@ -20,11 +20,11 @@ from lmpath.errors import ConfigError
 from lmpath.geo.rasterize import area_mask
 from lmpath.subjects.base import get_profile
 from lmpath.subjects.ring import fence_mass, fuse_ring, ring_density, ring_grid
-from lmpath.subjects.words import profile_for_target
-from lmpath.types import GeoRaster, SearchArea
+from lmpath.subjects.words import find_labels, profile_for_target
+from lmpath.types import GeoRaster, LabelSet, SearchArea
 
 if TYPE_CHECKING:
-    from lmpath.params import SubjectParams
+    from lmpath.params import LabelParams, SubjectParams
 
 #: The ring-alone grid: at most this many pixels over the fence's bounding box, never finer than 2 m.
 MAX_BLANK_PIXELS = 4_000_000
@@ -54,6 +54,13 @@ def resolve_subject(target: str, params: SubjectParams) -> Subject | None:
         return Subject(params.name.strip().lower(), "--subject")
     found = profile_for_target(target)
     return None if found is None else Subject(found, "target word")
+
+
+def subject_labels(subject: Subject | None, params: LabelParams) -> LabelSet | None:
+    """The subject's find-location labels, unless ``--labels`` or an LLM gives the labels."""
+    if subject is None or params.override or params.llm != "offline":
+        return None
+    return find_labels(get_profile(subject.name).find_shares(), target=subject.name)
 
 
 def blank_grid(area: SearchArea) -> tuple[GeoRaster, np.ndarray]:
