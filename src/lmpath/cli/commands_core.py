@@ -10,6 +10,7 @@ from typing import Any
 import click
 
 from lmpath.cli.app import cli
+from lmpath.cli.export import apply_export_options, drone_option
 from lmpath.cli.options import (
     apply_planner_options,
     apply_subject_options,
@@ -118,6 +119,14 @@ def _user_cache(kind: str) -> Path:
 @click.option(
     "--allow-missing", is_flag=True, default=None, help="Web tiles: leave failures as nodata."
 )
+@click.option(
+    "--export",
+    "export_formats",
+    default=None,
+    help="Also write the mission as these formats beside mission.plan, e.g. kmz,waypoints,kml "
+    "(kmz: DJI WPML, waypoints: Mission Planner, kml: Google Earth, geojson).",
+)
+@drone_option
 @planner_options
 @subject_options
 @config_option
@@ -146,6 +155,8 @@ def plan_cmd(
     max_tiles: int | None,
     offline: bool | None,
     allow_missing: bool | None,
+    export_formats: str | None,
+    drone: str | None,
     config_path: Path | None,
     **planner_values: Any,
 ) -> None:
@@ -186,6 +197,7 @@ def plan_cmd(
     params = params.replace("mission", trigger=trigger)
     params = apply_planner_options(params, planner_values)
     params = apply_subject_options(params, planner_values)
+    params = apply_export_options(params, export_formats, drone)
     outcome = run_plan(
         plan_path,
         target,
@@ -242,6 +254,10 @@ def _report_done(outcome: Any, paths: dict[str, Path]) -> None:
     default=None,
     help="Scene size WIDTHxHEIGHT in metres (town 600x400, wilderness 2400x1800).",
 )
+@click.option(
+    "--export", "export_formats", default=None, help="Also write these formats, e.g. kmz,kml."
+)
+@drone_option
 @planner_options
 @config_option
 def demo_cmd(
@@ -250,6 +266,8 @@ def demo_cmd(
     scene: str,
     target: str | None,
     size_text: str | None,
+    export_formats: str | None,
+    drone: str | None,
     config_path: Path | None,
     **planner_values: Any,
 ) -> None:
@@ -260,6 +278,7 @@ def demo_cmd(
     if scene == "wilderness":
         if layout != "grid":
             log.warning("--layout %s is ignored with --scene wilderness (towns only)", layout)
+        planner_values = {**planner_values, "export_formats": export_formats, "drone": drone}
         _demo_wilderness(out_dir, target or "lost hiker", size_text, config_path, planner_values)
         return
     target = target or "car"
@@ -270,6 +289,7 @@ def demo_cmd(
         # mission is the same on every machine (ten gain < 1 % on this scene).
         params = params.replace("planner", restarts=DEMO_RESTARTS)
     params = apply_planner_options(params, planner_values)
+    params = apply_export_options(params, export_formats, drone)
     # --seed seeds both the synthetic town and the planner: same seed, same scene, same mission.
     town = make_town(params.planner.seed, layout=layout, size_m=_parse_size(size_text))
     files = write_town(town, out_dir / "scene")
@@ -317,6 +337,9 @@ def _demo_wilderness(
     if planner_values.get("restarts") is None and config_path is None:
         params = params.replace("planner", restarts=DEMO_RESTARTS)
     params = apply_planner_options(params, planner_values)
+    params = apply_export_options(
+        params, planner_values.get("export_formats"), planner_values.get("drone")
+    )
     size = _parse_size(size_text) if size_text else (2400.0, 1800.0)
     wild = make_wilderness(params.planner.seed, size_m=size)
     files = write_wilderness(wild, out_dir / "scene")
