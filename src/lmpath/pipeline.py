@@ -82,6 +82,8 @@ class PlanOutcome:
     prior_info: dict[str, Any] = field(default_factory=dict)
     warnings: tuple[str, ...] = ()
     stage_seconds: dict[str, float] = field(default_factory=dict)
+    image_prior: GeoRaster | None = None  # with --context: the two priors before fusion
+    map_prior: GeoRaster | None = None
 
 
 class _Timer:
@@ -208,6 +210,75 @@ def _image_prior(
     }
 
 
+def _context_prior(
+    spec: str,
+    target: str,
+    area: SearchArea,
+    params: Params,
+    services: Services,
+    timer: _Timer,
+    image_extra: dict[str, Any] | None,
+    given_labels: LabelSet | None = None,
+) -> dict[str, Any]:
+    """The map prior of ``--context`` alone, or fused with the image prior in ``image_extra``."""
+    from lmpath.context import fence_grid, fuse_priors, map_prior
+
+    if image_extra is None:
+        with timer.stage("labels"):
+            from lmpath.labels import get_labels
+
+            labels = given_labels or get_labels(
+                target, params.labels, client=services.llm_http, api_key=services.llm_api_key
+            )
+        grid = fence_grid(area, params.context.gsd_m)
+        mask = area_mask(grid, area.area)
+    else:
+        labels, grid, mask = image_extra["labels"], image_extra["heatmap"], image_extra["mask"]
+    with timer.stage("context"):
+        prior = map_prior(  # the labels combine by the image prior's rule
+            spec, labels, params.context, grid=grid, mask=mask, client=services.http,
+            fusion=params.prior.fusion,
+        )  # fmt: skip
+        heat, warn = normalise_heatmap(prior.heatmap, mask)
+    weight = params.context.weight if image_extra is not None else 1.0
+    info = {
+        "source": spec,
+        "features": prior.source,
+        "feature_counts": prior.feature_counts,
+        "unsupported_labels": list(prior.unsupported),
+        "fusion": params.prior.fusion,
+        "weight": weight,
+        "combination": "(1 - weight) * image prior + weight * map prior"
+        if image_extra is not None
+        else "map prior alone",
+        "gsd_m": round(grid.pixel_size[0], 4),
+        "attribution": prior.attribution,
+    }
+    warnings = [*prior.warnings, *warn]
+    if image_extra is None:
+        return {
+            "labels": labels,
+            "heatmap": heat,
+            "mask": mask,
+            "warnings": warnings,
+            "attribution": prior.attribution,
+            "prior_info": {"context": info},
+            "map_prior": heat,
+        }
+    image_heat = image_extra["heatmap"]
+    fused = fuse_priors(np.asarray(image_heat.data), np.asarray(heat.data), weight, mask)
+    credits = [c for c in (image_extra.get("attribution"), prior.attribution) if c]
+    return {
+        **image_extra,
+        "heatmap": image_heat.with_data(fused.astype(np.float32)),
+        "warnings": [*image_extra["warnings"], *warnings],
+        "attribution": "; ".join(credits) or None,
+        "prior_info": {**image_extra["prior_info"], "context": info},
+        "image_prior": image_heat,
+        "map_prior": heat,
+    }
+
+
 def run_plan(
     plan: str | Path | PlanFile,
     target: str,
@@ -217,6 +288,7 @@ def run_plan(
     prior: str | Path | None = None,
     launch_lonlat: tuple[float, float] | None = None,
     services: Services | None = None,
+    context: str | None = None,
 ) -> PlanOutcome:
     """Plan a search mission for ``target`` over ``plan``'s fence.
 
@@ -236,14 +308,18 @@ def run_plan(
         Override of the plan's home position (lon, lat).
     services
         Injected clients and credentials.
+    context
+        Map context: ``"osm"`` (Overpass) or a map/vector file; alone (no imagery needed) or
+        fused with the image prior by ``params.context.weight``.
     """
     services = services or Services()
     subject = resolve_subject(target, params.subject)
-    both = imagery is not None and prior is not None
-    if both or (imagery is None and prior is None and subject is None):
+    image_like = imagery is not None or context is not None
+    if (image_like and prior is not None) or not (image_like or prior or subject):
         raise ConfigError(
-            "give exactly one of --imagery (a raster, provider or URL) or --prior HEATMAP.tif"
-            " (or neither with --subject, for the distance ring alone)"
+            "give exactly one prior source: --imagery (a raster, provider or URL) and/or "
+            "--context (osm or a map file), or --prior HEATMAP.tif alone"
+            " (or none with --subject, for the distance ring alone)"
         )
     timer = _Timer()
     with timer.stage("plan"):
@@ -252,7 +328,7 @@ def run_plan(
             plan_file, launch_lonlat=None if launch_lonlat is None else np.asarray(launch_lonlat)
         )
     extra: dict[str, Any]
-    if imagery is None and prior is None:
+    if not image_like and prior is None:
         grid, grid_mask = blank_grid(area)
         extra = {"heatmap": grid, "mask": grid_mask, "warnings": [], "prior_info": {}}
     elif prior is not None:
@@ -265,10 +341,16 @@ def run_plan(
             "prior_info": {"source": str(prior)},
         }
     else:
-        assert imagery is not None
-        extra = _image_prior(
-            imagery, target, area, params, services, timer, subject_labels(subject, params.labels)
+        given = subject_labels(subject, params.labels)
+        extra = (
+            {}
+            if imagery is None
+            else _image_prior(imagery, target, area, params, services, timer, given)
         )
+        if context is not None:
+            extra = _context_prior(
+                context, target, area, params, services, timer, extra if imagery else None, given
+            )
     if subject is not None:
         with timer.stage("subject"):
             heat, info, warn = subject_prior(
@@ -277,7 +359,7 @@ def run_plan(
                 extra["mask"],
                 area,
                 params.subject,
-                use_context=imagery is not None or prior is not None,
+                use_context=image_like or prior is not None,
             )
         extra["heatmap"] = heat
         extra["warnings"] = [*extra["warnings"], *warn]
@@ -343,6 +425,8 @@ def run_plan(
         prior_info=extra.get("prior_info", {}),
         warnings=tuple(extra["warnings"]),
         stage_seconds=timer.seconds,
+        image_prior=extra.get("image_prior"),
+        map_prior=extra.get("map_prior"),
     )
 
 
@@ -360,7 +444,12 @@ def summary(outcome: PlanOutcome) -> dict[str, Any]:
         "labels": []
         if labels is None
         else [
-            {"label": lab.label, "weight": lab.weight, "rationale": lab.rationale}
+            {
+                "label": lab.label,
+                "weight": lab.weight,
+                "rationale": lab.rationale,
+                **({"osm_tags": list(lab.osm_tags)} if lab.osm_tags else {}),
+            }
             for lab in labels.labels
         ],
         "label_source": None if labels is None else labels.source,
@@ -436,6 +525,7 @@ def write_outputs(
             waypoints=outcome.waypoints,
             route=outcome.route,
             title=f"lmpath: {outcome.target!r}, planner {outcome.route.planner}",
+            attribution=outcome.attribution,
         ),
     }
     from lmpath.atomic import write_json

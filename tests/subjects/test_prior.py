@@ -161,3 +161,19 @@ def test_cli_plan_with_subject(tmp_path: Path, capsys: pytest.CaptureFixture[str
     )
     assert code == 2 and "--ipp out of range" in err and "Traceback" not in err
     assert np.isfinite(s["expected_time_to_find_s"])
+
+
+def test_ring_times_map_context(tmp_path: Path) -> None:
+    """The subject ring fuses with the map context alone (``--context map.osm``, no imagery)."""
+    from lmpath.demo.wilderness import make_wilderness, write_wilderness
+
+    wild = make_wilderness(2, size_m=(800.0, 600.0), gsd_m=2.0)
+    files = write_wilderness(wild, tmp_path / "w")
+    params = GREEDY.replace("survey", altitude_m=80.0).replace("subject", ipp=wild.ipp_latlon)
+    outcome = run_plan(files["plan"], "lost hiker", params, context=str(files["map"]))
+    s = summary(outcome)
+    assert s["label_source"] == "isrid-find-locations"
+    assert "context" in s["prior"] and s["prior"]["subject"]["context"] == "prior"
+    assert s["prior"]["subject"]["ipp_from"] == "--ipp"
+    h = np.asarray(outcome.heatmap.data)
+    assert h.sum() == pytest.approx(1.0, abs=1e-4) and not h[~outcome.mask].any()

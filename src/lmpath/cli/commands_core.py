@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import logging
 from pathlib import Path
@@ -66,6 +67,21 @@ def _user_cache(kind: str) -> Path:
     default=None,
     help="Plan on this probability GeoTIFF instead (skips imagery, labels, segmentation).",
 )
+@click.option(
+    "--context",
+    default=None,
+    help="Map context: osm (the Overpass API) or a .osm/.osm.pbf/.osm.bz2 map or a "
+    ".geojson/.gpkg layer with a 'label' property; works without --imagery.",
+)
+@click.option(
+    "--context-weight",
+    type=float,
+    default=None,
+    help="With --imagery: fused = (1 - W) * image prior + W * map prior (default 0.5).",
+)
+@click.option(
+    "--overpass-url", default=None, help="--context osm: the Overpass interpreter endpoint."
+)
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path))
 @click.option("--altitude", "altitude_m", type=float, default=None, help="Flight altitude (m AGL).")
 @click.option("--speed", "speed_m_s", type=float, default=None, help="Cruise speed (m/s).")
@@ -115,7 +131,9 @@ def _user_cache(kind: str) -> Path:
     help="Web tiles: cache folder (default ~/.cache/lmpath/tiles).",
 )
 @click.option("--max-tiles", type=int, default=None, help="Web tiles: refuse mosaics needing more.")
-@click.option("--offline", is_flag=True, default=None, help="Web tiles: use the cache alone.")
+@click.option(
+    "--offline", is_flag=True, default=None, help="Web tiles and Overpass: use the cache alone."
+)
 @click.option(
     "--allow-missing", is_flag=True, default=None, help="Web tiles: leave failures as nodata."
 )
@@ -135,6 +153,9 @@ def plan_cmd(
     target: str,
     imagery: str | None,
     prior_path: Path | None,
+    context: str | None,
+    context_weight: float | None,
+    overpass_url: str | None,
     out_dir: Path,
     altitude_m: float | None,
     speed_m_s: float | None,
@@ -195,6 +216,14 @@ def plan_cmd(
         cache_dir=str(tile_cache or params.imagery.cache_dir or _user_cache("tiles")),
     )
     params = params.replace("mission", trigger=trigger)
+    params = params.replace(
+        "context",
+        source=context,
+        weight=context_weight,
+        overpass_url=overpass_url,
+        offline=offline or None,
+        cache_dir=params.context.cache_dir or str(_user_cache("osm")),
+    )
     params = apply_planner_options(params, planner_values)
     params = apply_subject_options(params, planner_values)
     params = apply_export_options(params, export_formats, drone)
@@ -206,6 +235,7 @@ def plan_cmd(
         prior=prior_path,
         launch_lonlat=parse_lat_lon(launch),
         services=_services(params, imagery),
+        context=params.context.source or None,
     )
     paths = write_outputs(outcome, out_dir, input_plan=plan_path)
     _report_done(outcome, paths)
@@ -293,8 +323,14 @@ def demo_cmd(
     # --seed seeds both the synthetic town and the planner: same seed, same scene, same mission.
     town = make_town(params.planner.seed, layout=layout, size_m=_parse_size(size_text))
     files = write_town(town, out_dir / "scene")
+    # The town's own map (map.osm) is the map context, fused with the image prior.
     outcome = run_plan(
-        files["plan"], target, params, imagery=str(files["image"]), services=_services(params, None)
+        files["plan"],
+        target,
+        params,
+        imagery=str(files["image"]),
+        services=_services(params, None),
+        context=str(files["map"]),
     )
     paths = write_outputs(outcome, out_dir, input_plan=files["plan"])
     note = (
@@ -304,7 +340,7 @@ def demo_cmd(
     cars = town.frame.to_wgs84(town.cars_xy)
     paths["report"] = _demo_report(outcome, cars, note, out_dir / "report.html")
     _report_done(outcome, paths)
-    click.echo(f"scene (image, classes, cars, plan) in {out_dir / 'scene'}/")
+    click.echo(f"scene (image, classes, cars, plan, map.osm) in {out_dir / 'scene'}/")
     log.debug("summary: %s", json.dumps(outcome.stage_seconds))
 
 
@@ -393,4 +429,15 @@ def _demo_report(outcome: Any, targets_lonlat: Any, note: str, path: Path) -> Pa
         seed=outcome.params.planner.seed,
     )
     notes = (note.format(n=len(cars)),)
-    return write_report(path, context=build_report_context(outcome, evaluation, notes))
+    ctx = build_report_context(outcome, evaluation, notes)
+    if outcome.image_prior is not None and outcome.map_prior is not None:
+        w = outcome.params.context.weight
+        ctx = dataclasses.replace(
+            ctx,
+            priors=(
+                ("image prior", outcome.image_prior),
+                ("map prior (map.osm)", outcome.map_prior),
+                (f"fused ({1 - w:g} image + {w:g} map)", outcome.heatmap),
+            ),
+        )
+    return write_report(path, context=ctx)
