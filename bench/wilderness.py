@@ -6,6 +6,8 @@ planned three ways, every route flown over the scene's hikers inside the searcha
 - ``ring x image``: the demo's prior (``--subject hiker``, IPP at the car park, the image prior with
   ISRID's find-location labels, weighted fusion);
 - ``ring alone``: the same with ``[subject] context_weight = 0``;
+- ``ring x image+map``: the demo's prior with the scene's ``map.osm`` as map context too
+  (``--context``, fused by ``[context] weight``);
 - ``oracle``: the hikers' true density under the placement rule, estimated from 20,000 more draws
   of the same rule (another seed) on 25 m cells, smoothed over 1.5 cells: the bound for any prior at this lattice.
 
@@ -86,6 +88,9 @@ def evaluate(outcome: object, hikers_lonlat: np.ndarray) -> dict[str, tuple[floa
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
+    ap.add_argument(
+        "--only-map", action="store_true", help="only ring x (image + the scene's map.osm)"
+    )
     args = ap.parse_args()
     print(f"{'seed':>4} {'prior':<13} {'hikers':>6} {'min-time/cov':>12} {'win':>5} "
           f"{'lawnm/cov':>9} {'win':>5} {'s':>5}")  # fmt: skip
@@ -106,8 +111,15 @@ def main() -> None:
                     demo.replace("subject", context_weight=0.0),
                     {"imagery": str(files["image"])},
                 ),
-                "oracle": (base, {"prior": oracle_prior(wild, Path(tmp) / "oracle.tif")}),
             }
+            if not args.only_map:
+                runs["oracle"] = (base, {"prior": oracle_prior(wild, Path(tmp) / "oracle.tif")})
+            runs["ring x image+map"] = (
+                demo,
+                {"imagery": str(files["image"]), "context": str(files["map"])},
+            )
+            if args.only_map:
+                runs = {"ring x image+map": runs["ring x image+map"]}
             for name, (params, source) in runs.items():
                 t0 = time.perf_counter()
                 target = "person" if name == "oracle" else "lost hiker"
@@ -119,8 +131,10 @@ def main() -> None:
                       f"{r['min-time'][1]:>5.2f} {r['lawnmower'][0]:>9.3f} "
                       f"{r['lawnmower'][1]:>5.2f} {sec:>5.0f}", flush=True)  # fmt: skip
     print("\nmean over seeds (min-time / coverage-tsp mean time, win rate):")
-    for name in ("ring x image", "ring alone", "oracle"):
+    for name in ("ring x image", "ring alone", "oracle", "ring x image+map"):
         sel = [r for _, n, r in rows if n == name]
+        if not sel:
+            continue
         ratio = np.mean([r["min-time"][0] for r in sel])
         win = np.mean([r["min-time"][1] for r in sel])
         print(f"  {name:<13} {ratio:.3f}  {win:.2f}   (goal: <= 0.6, >= 0.80)")
