@@ -390,8 +390,14 @@ def _demo_wilderness(
         eco=ECO,
         ipp=params.subject.ipp or wild.ipp_latlon,
     )
+    # the scene's own map (map.osm) is the map context, fused with the image prior (as the town)
     outcome = run_plan(
-        files["plan"], target, params, imagery=str(files["image"]), services=_services(params, None)
+        files["plan"],
+        target,
+        params,
+        imagery=str(files["image"]),
+        services=_services(params, None),
+        context=str(files["map"]),
     )
     paths = write_outputs(outcome, out_dir, input_plan=files["plan"])
     note = (
