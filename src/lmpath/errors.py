@@ -35,6 +35,12 @@ class ConfigError(LmpathError):
     stage = "config"
 
 
+class OutputError(LmpathError):
+    """An output location that cannot be written (checked before any work is done)."""
+
+    stage = "outputs"
+
+
 class PlanFileError(LmpathError):
     """A QGroundControl ``.plan`` file that cannot be read or does not describe a searchable area."""
 
@@ -79,6 +85,10 @@ class PlanningError(LmpathError):
     """A planner could not produce a route (infeasible budget, unreachable waypoint, ...)."""
 
     stage = "planning"
+
+
+class ResourceLimitError(PlanningError):
+    """A problem whose estimated memory exceeds the limit; refused before the work starts."""
 
 
 class SimulationError(LmpathError):

@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import logging
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -28,7 +28,7 @@ from lmpath.geo.rasterize import area_mask
 from lmpath.mission import build_mission, read_plan, write_plan
 from lmpath.mission.model import PlanFile
 from lmpath.params import Params
-from lmpath.progress import ProgressFactory
+from lmpath.progress import ProgressFactory, log_stage
 from lmpath.raster_io import read_geotiff, write_geotiff
 from lmpath.subjects.prior import blank_grid, resolve_subject, subject_labels, subject_prior
 from lmpath.types import GeoRaster, LabelSet, Route, SearchArea, Waypoints
@@ -98,12 +98,16 @@ class _Timer:
             yield
         finally:
             self.seconds[name] = round(time.perf_counter() - t0, 3)
+        log_stage(name, self.seconds[name])  # off a terminal: a line for a long stage
 
 
 def fence_bounds_lonlat(area: SearchArea) -> tuple[float, float, float, float]:
-    """(min lon, min lat, max lon, max lat) of the fence."""
+    """(min lon, min lat, max lon, max lat) of the fence; across the antimeridian max lon runs past
+    180 (see :func:`lmpath.imagery.mercator.check_bounds_lonlat`)."""
     ring = np.asarray(shapely.get_coordinates(area.fence))
     ll = area.frame.to_wgs84(ring)
+    if np.ptp(ll[:, 0]) > 180:  # a fence a few km wide spans 360 degrees only across 180
+        ll[:, 0] = np.where(ll[:, 0] < 0, ll[:, 0] + 360, ll[:, 0])
     return (
         float(ll[:, 0].min()),
         float(ll[:, 1].min()),
@@ -117,6 +121,12 @@ def to_local_grid(raster: GeoRaster, area: SearchArea) -> GeoRaster:
     if raster.crs == area.frame.crs:
         return raster
     from lmpath.imagery import reproject_raster
+    from lmpath.imagery.mercator import MERCATOR_180, across_antimeridian
+
+    if raster.crs == "EPSG:3857":
+        shifted = across_antimeridian(raster.transform, raster.width)
+        if shifted is not None:  # a web mosaic across 180 degrees: warp it from a seamless CRS
+            raster = GeoRaster(raster.data, shifted, MERCATOR_180, raster.valid)
 
     return reproject_raster(raster, area.frame.crs)
 
@@ -136,17 +146,47 @@ def normalise_heatmap(heat: GeoRaster, mask: np.ndarray) -> tuple[GeoRaster, lis
     return heat.with_data((data / total).astype(np.float32)), warnings
 
 
+def check_prior_values(data: np.ndarray, valid: np.ndarray | None, path: Path) -> list[str]:
+    """Refuse infinite or negative probabilities; NaN reads as no probability, with a warning.
+
+    >>> check_prior_values(np.array([[0.0, np.nan], [1.0, 2.0]]), None, Path("h.tif"))
+    ['1 of 4 prior pixels (25 %) are NaN: read as no probability (h.tif)']
+    """
+    data = data if valid is None else data[valid]
+    n_inf = int(np.isinf(data).sum())
+    n_neg = int((data < 0).sum()) - int(np.isneginf(data).sum())
+    if n_inf or n_neg:
+        what = [f"{n} {word}" for n, word in ((n_inf, "infinite"), (n_neg, "negative")) if n]
+        raise ConfigError(
+            f"the prior holds {' and '.join(what)} pixel value(s) of {data.size}; a probability "
+            "raster needs finite values >= 0 (NaN or nodata for no data)",
+            path=path,
+        )
+    n_nan = int(np.isnan(data).sum())
+    if n_nan:
+        share = 100 * n_nan / data.size
+        return [f"{n_nan} of {data.size} prior pixels ({share:.2g} %) are NaN: read as no "
+                f"probability ({path})"]  # fmt: skip
+    return []
+
+
 def _prior_from_file(path: Path, area: SearchArea) -> tuple[GeoRaster, np.ndarray, list[str]]:
     raw = read_geotiff(path)
     if raw.data.ndim != 2:
         raise ConfigError(
             f"a prior heatmap must have one band, found {raw.data.shape[2]}", path=path
         )
+    warnings = check_prior_values(np.asarray(raw.data, dtype=np.float64), raw.valid, path)
     heat = to_local_grid(raw.with_data(raw.data.astype(np.float32)), area)
     mask = area_mask(heat, area.area)
-    warnings = []
     if heat.valid is not None:
         mask &= heat.valid
+    if not mask.any():
+        raise ConfigError(
+            "the prior raster holds no valid pixel inside the searchable area: it does not "
+            "overlap the plan's fence",
+            path=path,
+        )
     covered = mask.sum() * heat.pixel_area / area.area.area
     if covered < 0.99:
         warnings.append(
@@ -187,6 +227,12 @@ def _image_prior(
         mask = area_mask(image, area.area)
         if image.valid is not None:
             mask &= image.valid
+        if not mask.any():
+            from lmpath.errors import ImageryError
+
+            raise ImageryError(
+                "the imagery holds no valid pixel inside the searchable area", path=source
+            )
         prior = build_prior(image, labels, params.prior, mask=mask, progress=services.progress)
         heat, warn = normalise_heatmap(prior.heatmap, mask)
     info = {
@@ -203,7 +249,7 @@ def _image_prior(
         "labels": labels,
         "heatmap": heat,
         "mask": mask,
-        "warnings": [*prior.warnings, *warn],
+        "warnings": [*labels.warnings, *prior.warnings, *warn],
         "attribution": imagery.attribution,
         "imagery_source": imagery.source,
         "prior_info": info,
@@ -321,6 +367,13 @@ def run_plan(
             "--context (osm or a map file), or --prior HEATMAP.tif alone"
             " (or none with --subject, for the distance ring alone)"
         )
+    ignored = [
+        f"--{key.replace('_', '-')} ([planner] {key}) is ignored by the {params.planner.name} "
+        f"planner"
+        for key in params.planner.ignored()
+    ]
+    for w in ignored:
+        log.info("%s", w)  # the CLI prints the run's warnings with its result
     timer = _Timer()
     with timer.stage("plan"):
         plan_file = plan if isinstance(plan, PlanFile) else read_plan(plan)
@@ -380,12 +433,16 @@ def run_plan(
             side_overlap=params.survey.side_overlap,
         )
         xy = waypoint_lattice(area.area, along_m=fp.trigger_distance_m, across_m=fp.line_spacing_m)
+        from lmpath.planning.estimate import check_memory
+
+        check_memory(len(xy), params.planner)  # refuse before the Voronoi cells and matrices
         waypoints = cell_probabilities(
             xy, extra["heatmap"], extra["mask"], weighting=params.survey.cell_weighting
         )
     with timer.stage("route"):
         from lmpath.planning import build_problem, plan_route
 
+        started = time.perf_counter()  # --time-limit covers the whole stage
         problem = build_problem(
             waypoints,
             area,
@@ -394,7 +451,7 @@ def run_plan(
             line_spacing_m=fp.line_spacing_m,
             footprint_m=(fp.side_m, fp.front_m),
         )
-        route = plan_route(problem, params.planner, progress=services.progress)
+        route = plan_route(problem, params.planner, progress=services.progress, started=started)
     with timer.stage("mission"):
         mission = build_mission(
             plan_file,
@@ -423,7 +480,7 @@ def run_plan(
         attribution=extra.get("attribution"),
         imagery_source=extra.get("imagery_source"),
         prior_info=extra.get("prior_info", {}),
-        warnings=tuple(extra["warnings"]),
+        warnings=(*ignored, *extra["warnings"]),
         stage_seconds=timer.seconds,
         image_prior=extra.get("image_prior"),
         map_prior=extra.get("map_prior"),
@@ -499,47 +556,84 @@ def _flight_time(route: Route, outcome: PlanOutcome) -> float:
 
 
 def write_outputs(
-    outcome: PlanOutcome, out_dir: str | Path, *, input_plan: str | Path | None = None
+    outcome: PlanOutcome,
+    out_dir: str | Path,
+    *,
+    input_plan: str | Path | None = None,
+    extra: Callable[[Path], dict[str, Path]] | None = None,
 ) -> dict[str, Path]:
-    """Write the mission and its layers into ``out_dir``; returns name -> path."""
+    """Write the mission and its layers into ``out_dir`` as one set; returns name -> path.
+
+    The set is staged beside ``out_dir`` and swapped in whole (:func:`lmpath.atomic.output_set`):
+    an interrupted run leaves the old set, a rerun never mixes old and new files. ``extra(folder)``
+    writes more outputs (the demo's report) into the staging folder before the swap.
+    """
+    from lmpath.atomic import output_set
     from lmpath.outputs import route_geojson, waypoints_geojson, write_geojson
     from lmpath.report import write_overview
 
-    out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
+    final = Path(out_dir)
+    check_outputs(final, input_plan=input_plan)
     t0 = time.perf_counter()
     frame = outcome.area.frame
-    exports = _render_exports(outcome, out)  # before writing anything: a refused format stops here
-    paths = {
-        "mission": write_plan(out / "mission.plan", outcome.mission, input_path=input_plan),
-        "heatmap": write_geotiff(out / "heatmap.tif", outcome.heatmap),
-        "waypoints": write_geojson(
-            out / "waypoints.geojson", waypoints_geojson(outcome.waypoints, frame, outcome.route)
-        ),
-        "route": write_geojson(out / "route.geojson", route_geojson(outcome.route, frame)),
-        "overview": write_overview(
-            out / "overview.png",
-            area=outcome.area,
-            heatmap=outcome.heatmap,
-            image=outcome.image,
-            waypoints=outcome.waypoints,
-            route=outcome.route,
-            title=f"lmpath: {outcome.target!r}, planner {outcome.route.planner}",
-            attribution=outcome.attribution,
-        ),
-    }
-    from lmpath.atomic import write_json
-    from lmpath.export import write_rendered
+    # before writing anything: a refused format stops here
+    exports = _render_exports(outcome, final)
+    with output_set(final) as out:
+        paths = {
+            "mission": write_plan(out / "mission.plan", outcome.mission),
+            "heatmap": write_geotiff(out / "heatmap.tif", outcome.heatmap),
+            "waypoints": write_geojson(
+                out / "waypoints.geojson",
+                waypoints_geojson(outcome.waypoints, frame, outcome.route),
+            ),
+            "route": write_geojson(out / "route.geojson", route_geojson(outcome.route, frame)),
+            "overview": write_overview(
+                out / "overview.png",
+                area=outcome.area,
+                heatmap=outcome.heatmap,
+                image=outcome.image,
+                waypoints=outcome.waypoints,
+                route=outcome.route,
+                title=f"lmpath: {outcome.target!r}, planner {outcome.route.planner}",
+                attribution=outcome.attribution,
+            ),
+        }
+        from lmpath.atomic import write_json
+        from lmpath.export import write_rendered
 
-    for path in write_rendered(exports):
-        paths[f"export {path.name}"] = path
-    record = summary(outcome)  # the outcome stays as run_plan made it; the record adds the outputs
-    record["stage_seconds"] = {
-        **outcome.stage_seconds,
-        "outputs": round(time.perf_counter() - t0, 3),
-    }
-    paths["summary"] = write_json(out / "summary.json", record)
-    return paths
+        for path in write_rendered([(out / p.relative_to(final), d) for p, d in exports]):
+            paths[f"export {path.name}"] = path
+        record = summary(outcome)  # the outcome stays as run_plan made it; the record adds outputs
+        record["stage_seconds"] = {
+            **outcome.stage_seconds,
+            "outputs": round(time.perf_counter() - t0, 3),
+        }
+        paths["summary"] = write_json(out / "summary.json", record)
+        if extra is not None:
+            paths.update(extra(out))
+    return {name: final / p.relative_to(out) for name, p in paths.items()}
+
+
+def check_outputs(out_dir: str | Path, *, input_plan: str | Path | None = None) -> None:
+    """Refuse, before any work, an ``--out`` that cannot be written or would replace the input.
+
+    Raises
+    ------
+    OutputError
+        ``out_dir`` is a file, or a folder lmpath cannot write in.
+    PlanFileError
+        ``out_dir/mission.plan`` is the input plan.
+    """
+    from lmpath.atomic import check_output_dir
+    from lmpath.errors import PlanFileError
+    from lmpath.mission.writer import same_file
+
+    out = check_output_dir(out_dir)
+    if input_plan is not None and same_file(out / "mission.plan", Path(input_plan)):
+        raise PlanFileError(
+            f"refusing to overwrite the input plan {input_plan}; choose another --out",
+            path=out / "mission.plan",
+        )
 
 
 def _render_exports(outcome: PlanOutcome, out: Path) -> list[tuple[Path, bytes]]:

@@ -32,6 +32,7 @@ log = logging.getLogger("lmpath")
 DEMO_RESTARTS = 3
 #: Survey altitude of the wilderness demo (m AGL).
 WILDERNESS_ALTITUDE_M = 80.0
+DEMO_GSD_M = 0.5  # make_town's default resolution, which the demo uses
 
 
 def _services(params: Params, imagery: str | None) -> Any:
@@ -182,8 +183,9 @@ def plan_cmd(
     **planner_values: Any,
 ) -> None:
     """Plan a search mission for TARGET over the geofence of PLAN."""
-    from lmpath.pipeline import run_plan, write_outputs
+    from lmpath.pipeline import check_outputs, run_plan, write_outputs
 
+    check_outputs(out_dir, input_plan=plan_path)  # before any work
     params = load_params(config_path)
     params = params.replace("survey", altitude_m=altitude_m, speed_m_s=speed_m_s, camera=camera)
     params = params.replace(
@@ -282,7 +284,8 @@ def _report_done(outcome: Any, paths: dict[str, Path]) -> None:
     "--size",
     "size_text",
     default=None,
-    help="Scene size WIDTHxHEIGHT in metres (town 600x400, wilderness 2400x1800).",
+    help="Scene size WIDTHxHEIGHT in metres (town 600x400, wilderness 2400x1800): each side "
+    "200-4000 m, at most 10 km^2 in all.",
 )
 @click.option(
     "--export", "export_formats", default=None, help="Also write these formats, e.g. kmz,kml."
@@ -303,8 +306,9 @@ def demo_cmd(
 ) -> None:
     """Plan a search over an embedded synthetic scene (no network, no downloads)."""
     from lmpath.demo import make_town, write_town
-    from lmpath.pipeline import run_plan, write_outputs
+    from lmpath.pipeline import check_outputs, run_plan, write_outputs
 
+    check_outputs(out_dir)  # before any work
     if scene == "wilderness":
         if layout != "grid":
             log.warning("--layout %s is ignored with --scene wilderness (towns only)", layout)
@@ -314,7 +318,11 @@ def demo_cmd(
     target = target or "car"
     size_text = size_text or "600x400"
     params = load_params(config_path)
-    if planner_values.get("restarts") is None and config_path is None:
+    if (
+        planner_values.get("restarts") is None
+        and config_path is None
+        and planner_values.get("planner") in (None, "min-time", "budget")
+    ):
         # Three restarts finish on the iteration limit well inside the time limit, so the demo's
         # mission is the same on every machine (ten gain < 1 % on this scene).
         params = params.replace("planner", restarts=DEMO_RESTARTS)
@@ -332,13 +340,17 @@ def demo_cmd(
         services=_services(params, None),
         context=str(files["map"]),
     )
-    paths = write_outputs(outcome, out_dir, input_plan=files["plan"])
     note = (
         "Targets: the {n} ground-truth cars of the synthetic town inside the searchable "
         "area (placement rule in lmpath.demo.cars), each searched for in turn."
     )
     cars = town.frame.to_wgs84(town.cars_xy)
-    paths["report"] = _demo_report(outcome, cars, note, out_dir / "report.html")
+    paths = write_outputs(
+        outcome,
+        out_dir,
+        input_plan=files["plan"],
+        extra=lambda folder: {"report": _demo_report(outcome, cars, note, folder / "report.html")},
+    )
     _report_done(outcome, paths)
     click.echo(f"scene (image, classes, cars, plan, map.osm) in {out_dir / 'scene'}/")
     log.debug("summary: %s", json.dumps(outcome.stage_seconds))
@@ -351,6 +363,16 @@ def _parse_size(text: str) -> tuple[float, float]:
         raise ConfigError(
             f"--size must be WIDTHxHEIGHT in metres, e.g. 600x400, got {text!r}"
         ) from None
+    from lmpath.demo.scene import MAX_PIXELS
+
+    # the demo has no resolution option, so the pixel cap is a cap on the town's area
+    max_m2 = MAX_PIXELS * DEMO_GSD_M**2
+    if w * h > max_m2:
+        raise ConfigError(
+            f"--size {text} is too large: the demo town is drawn at {DEMO_GSD_M:g} m/px and holds "
+            f"at most {MAX_PIXELS:,} pixels, so WIDTH x HEIGHT must stay within "
+            f"{max_m2 / 1e6:g} km^2 (e.g. 4000x2500)"
+        )
     return w, h
 
 
@@ -399,14 +421,20 @@ def _demo_wilderness(
         services=_services(params, None),
         context=str(files["map"]),
     )
-    paths = write_outputs(outcome, out_dir, input_plan=files["plan"])
     note = (
         "Targets: the {n} lost hikers of the wilderness scene inside the searchable area, placed "
         "by ISRID's hiker distance rings and find-location shares around the car park (rule in "
         "lmpath.demo.wilderness), each searched for in turn."
     )
     hikers = wild.frame.to_wgs84(wild.hikers_xy)
-    paths["report"] = _demo_report(outcome, hikers, note, out_dir / "report.html")
+    paths = write_outputs(
+        outcome,
+        out_dir,
+        input_plan=files["plan"],
+        extra=lambda folder: {
+            "report": _demo_report(outcome, hikers, note, folder / "report.html")
+        },
+    )
     _report_done(outcome, paths)
     click.echo(f"scene (image, classes, hikers, plan, map.osm) in {out_dir / 'scene'}/")
 
@@ -438,12 +466,13 @@ def _demo_report(outcome: Any, targets_lonlat: Any, note: str, path: Path) -> Pa
     ctx = build_report_context(outcome, evaluation, notes)
     if outcome.image_prior is not None and outcome.map_prior is not None:
         w = outcome.params.context.weight
+        ring = " x distance ring" if "subject" in outcome.prior_info else ""
         ctx = dataclasses.replace(
             ctx,
             priors=(
                 ("image prior", outcome.image_prior),
                 ("map prior (map.osm)", outcome.map_prior),
-                (f"fused ({1 - w:g} image + {w:g} map)", outcome.heatmap),
+                (f"fused ({1 - w:g} image + {w:g} map){ring}", outcome.heatmap),
             ),
         )
     return write_report(path, context=ctx)

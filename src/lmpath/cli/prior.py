@@ -7,6 +7,7 @@ from pathlib import Path
 import click
 import numpy as np
 
+from lmpath.atomic import check_output_dir, check_output_file
 from lmpath.cli.app import cli
 from lmpath.errors import ConfigError
 from lmpath.params import Params
@@ -120,6 +121,12 @@ def prior_command(
         raise click.UsageError("give exactly one of --labels or --target")
     if image is None and context is None:
         raise click.UsageError("give an IMAGE, --context, or both")
+    # every output location is checked before the (long) segmentation
+    check_output_file(out_path)
+    if overlay_path is not None:
+        check_output_file(overlay_path, option="--overlay")
+    if per_label_dir is not None:
+        check_output_dir(per_label_dir, option="--per-label-dir")
     params = Params.from_toml(config_path) if config_path else Params()
     params = params.replace(
         "prior", segmenter=segmenter, model=model, window_m=window_m, overlap=overlap,
@@ -137,6 +144,8 @@ def prior_command(
         if labels_text is not None
         else _target_labels(str(target), params)
     )
+    for w in labels.warnings:
+        click.echo(f"warning: {w}", err=True)
     if image is None:
         from lmpath.cli.context_prior import context_prior
         from lmpath.raster_io import write_geotiff
