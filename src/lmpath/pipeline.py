@@ -30,6 +30,7 @@ from lmpath.mission.model import PlanFile
 from lmpath.params import Params
 from lmpath.progress import ProgressFactory, log_stage
 from lmpath.raster_io import read_geotiff, write_geotiff
+from lmpath.subjects.prior import blank_grid, resolve_subject, subject_labels, subject_prior
 from lmpath.types import GeoRaster, LabelSet, Route, SearchArea, Waypoints
 from lmpath.waypoints import (
     Footprint,
@@ -199,7 +200,13 @@ def _prior_from_file(path: Path, area: SearchArea) -> tuple[GeoRaster, np.ndarra
 
 
 def _image_prior(
-    source: str, target: str, area: SearchArea, params: Params, services: Services, timer: _Timer
+    source: str,
+    target: str,
+    area: SearchArea,
+    params: Params,
+    services: Services,
+    timer: _Timer,
+    given_labels: LabelSet | None = None,
 ) -> dict[str, Any]:
     from lmpath.imagery import load_imagery
     from lmpath.labels import get_labels
@@ -216,7 +223,7 @@ def _image_prior(
         )
         image = to_local_grid(imagery.raster, area)
     with timer.stage("labels"):
-        labels = get_labels(
+        labels = given_labels or get_labels(
             target, params.labels, client=services.llm_http, api_key=services.llm_api_key
         )
     with timer.stage("prior"):
@@ -262,6 +269,7 @@ def _context_prior(
     services: Services,
     timer: _Timer,
     image_extra: dict[str, Any] | None,
+    given_labels: LabelSet | None = None,
 ) -> dict[str, Any]:
     """The map prior of ``--context`` alone, or fused with the image prior in ``image_extra``."""
     from lmpath.context import fence_grid, fuse_priors, map_prior
@@ -270,7 +278,7 @@ def _context_prior(
         with timer.stage("labels"):
             from lmpath.labels import get_labels
 
-            labels = get_labels(
+            labels = given_labels or get_labels(
                 target, params.labels, client=services.llm_http, api_key=services.llm_api_key
             )
         grid = fence_grid(area, params.context.gsd_m)
@@ -356,10 +364,13 @@ def run_plan(
         fused with the image prior by ``params.context.weight``.
     """
     services = services or Services()
-    if (imagery is None and context is None) == (prior is None):
+    subject = resolve_subject(target, params.subject)
+    image_like = imagery is not None or context is not None
+    if (image_like and prior is not None) or not (image_like or prior or subject):
         raise ConfigError(
             "give exactly one prior source: --imagery (a raster, provider or URL) and/or "
             "--context (osm or a map file), or --prior HEATMAP.tif alone"
+            " (or none with --subject, for the distance ring alone)"
         )
     ignored = [
         f"--{key.replace('_', '-')} ([planner] {key}) is ignored by the {params.planner.name} "
@@ -375,7 +386,10 @@ def run_plan(
             plan_file, launch_lonlat=None if launch_lonlat is None else np.asarray(launch_lonlat)
         )
     extra: dict[str, Any]
-    if prior is not None:
+    if not image_like and prior is None:
+        grid, grid_mask = blank_grid(area)
+        extra = {"heatmap": grid, "mask": grid_mask, "warnings": [], "prior_info": {}}
+    elif prior is not None:
         with timer.stage("prior"):
             heat, mask, warnings = _prior_from_file(Path(prior), area)
         extra = {
@@ -385,13 +399,29 @@ def run_plan(
             "prior_info": {"source": str(prior)},
         }
     else:
+        given = subject_labels(subject, params.labels)
         extra = (
-            {} if imagery is None else _image_prior(imagery, target, area, params, services, timer)
+            {}
+            if imagery is None
+            else _image_prior(imagery, target, area, params, services, timer, given)
         )
         if context is not None:
             extra = _context_prior(
-                context, target, area, params, services, timer, extra if imagery else None
+                context, target, area, params, services, timer, extra if imagery else None, given
             )
+    if subject is not None:
+        with timer.stage("subject"):
+            heat, info, warn = subject_prior(
+                subject,
+                extra["heatmap"],
+                extra["mask"],
+                area,
+                params.subject,
+                use_context=image_like or prior is not None,
+            )
+        extra["heatmap"] = heat
+        extra["warnings"] = [*extra["warnings"], *warn]
+        extra["prior_info"] = {**extra["prior_info"], "subject": info}
     if params.prior.uniform_share > 0:
         from lmpath.prior.fusion import mix_uniform
 
