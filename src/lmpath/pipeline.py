@@ -33,11 +33,10 @@ from lmpath.raster_io import read_geotiff, write_geotiff
 from lmpath.types import GeoRaster, LabelSet, Route, SearchArea, Waypoints
 from lmpath.waypoints import (
     Footprint,
-    cell_probabilities,
     effective_cells,
     footprint,
     get_camera,
-    waypoint_lattice,
+    search_waypoints,
 )
 
 if TYPE_CHECKING:
@@ -81,6 +80,9 @@ class PlanOutcome:
     prior_info: dict[str, Any] = field(default_factory=dict)
     warnings: tuple[str, ...] = ()
     stage_seconds: dict[str, float] = field(default_factory=dict)
+    unreachable_cells: int = 0
+    unreachable_mass: float = 0.0
+    moved_cells: int = 0
 
 
 class _Timer:
@@ -269,21 +271,33 @@ def run_plan(
             front_overlap=params.survey.front_overlap,
             side_overlap=params.survey.side_overlap,
         )
-        xy = waypoint_lattice(area.area, along_m=fp.trigger_distance_m, across_m=fp.line_spacing_m)
-        waypoints = cell_probabilities(
-            xy, extra["heatmap"], extra["mask"], weighting=params.survey.cell_weighting
+        from lmpath.planning import TravelGraph, build_problem, plan_route
+
+        graph = TravelGraph(area, params.planner.safety_margin_m)
+        site = search_waypoints(
+            area.area,
+            graph.reachable_region(),
+            fp,
+            extra["heatmap"],
+            extra["mask"],
+            weighting=params.survey.cell_weighting,
         )
     with timer.stage("route"):
-        from lmpath.planning import build_problem, plan_route
-
         problem = build_problem(
-            waypoints,
+            site.waypoints,
             area,
             params.planner,
             speed_m_s=params.survey.speed_m_s,
             line_spacing_m=fp.line_spacing_m,
             footprint_m=(fp.side_m, fp.front_m),
+            graph=graph,
         )
+        site = site.without(problem.dropped) if len(problem.dropped) else site
+        waypoints = problem.waypoints
+        lost = site.unreachable_warning()
+        for w in (*site.warnings, *([lost] if lost else [])):
+            log.warning("%s", w)
+            extra["warnings"] = [*extra["warnings"], w]
         route = plan_route(problem, params.planner, progress=services.progress)
     with timer.stage("mission"):
         mission = build_mission(
@@ -315,6 +329,9 @@ def run_plan(
         prior_info=extra.get("prior_info", {}),
         warnings=tuple(extra["warnings"]),
         stage_seconds=timer.seconds,
+        unreachable_cells=site.unreachable_cells,
+        unreachable_mass=site.unreachable_mass,
+        moved_cells=site.moved_cells,
     )
 
 
@@ -344,6 +361,9 @@ def summary(outcome: PlanOutcome) -> dict[str, Any]:
             float(outcome.waypoints.p[r.order].sum()) if len(r.order) else 0.0
         ),
         "prior_effective_cells": num(effective_cells(outcome.waypoints.p)),
+        "unreachable_cells": outcome.unreachable_cells,
+        "unreachable_mass": num(outcome.unreachable_mass),
+        "cells_moved": outcome.moved_cells,
         "path_length_m": num(r.path_length_m),
         "flight_time_s": num(_flight_time(r, outcome)),
         "objective": num(r.objective),

@@ -6,6 +6,7 @@ def test_public_exports() -> None:
         "LatencyResult",
         "Planner",
         "PlanningProblem",
+        "TravelGraph",
         "build_problem",
         "check_route",
         "plan_route",

@@ -47,13 +47,24 @@ def test_leg_points_reproduce_the_distance(square_area: SearchArea) -> None:
     assert routed > 0
 
 
-def test_unreachable_waypoint_is_a_planning_error() -> None:
+def test_unreachable_waypoint_is_dropped_and_none_reachable_is_an_error() -> None:
     fence = box(0, 0, 300, 300)
     ring = Point(150, 150).buffer(60).difference(Point(150, 150).buffer(40))
     area = make_area(fence, (ring,), (0.0, 0.0))
-    wp = Waypoints(np.array([[20.0, 20.0], [150.0, 150.0]]), np.array([0.5, 0.5]), FRAME.crs)
-    with pytest.raises(PlanningError, match="waypoint 1"):
-        _build(area, wp)
+    wp = Waypoints(
+        np.array([[20.0, 20.0], [150.0, 150.0], [280.0, 280.0]]),
+        np.array([0.25, 0.5, 0.25]),
+        FRAME.crs,
+    )
+    pr = _build(area, wp)
+    assert pr.dropped.tolist() == [1]
+    assert pr.waypoints.xy.tolist() == [[20.0, 20.0], [280.0, 280.0]]
+    assert pr.waypoints.p.tolist() == [0.5, 0.5]
+    assert np.isfinite(pr.dist_m).all() and pr.dist_m.shape == (3, 3)
+    assert pr.leg_points(1, 2).shape[1] == 2  # the kept nodes still route round the ring
+    pocket = Waypoints(np.array([[150.0, 150.0]]), np.array([1.0]), FRAME.crs)
+    with pytest.raises(PlanningError, match="none of the 1 waypoint"):
+        _build(area, pocket)
 
 
 @pytest.mark.parametrize(

@@ -9,11 +9,13 @@ from lmpath.planning.planners import Planner, plan_route, planners
 from lmpath.planning.problem import PlanningProblem, build_problem
 from lmpath.planning.result import LatencyResult
 from lmpath.planning.solve import solve_min_latency
+from lmpath.planning.visibility import TravelGraph
 
 __all__ = [
     "LatencyResult",
     "Planner",
     "PlanningProblem",
+    "TravelGraph",
     "build_problem",
     "check_route",
     "plan_route",

@@ -11,6 +11,8 @@ from lmpath.planning.visibility import EPS_M
 from lmpath.types import Route
 
 _TOL = 1e-6
+#: Planners that must photograph every waypoint of the problem (``check_route(coverage=None)``).
+COVERAGE_PLANNERS = frozenset({"lawnmower", "coverage-tsp"})
 
 
 def _fail(route: Route, msg: str) -> None:
@@ -31,12 +33,19 @@ def path_times(route: Route, problem: PlanningProblem) -> np.ndarray:
     return np.r_[0.0, np.cumsum(legs + leave[:-1])]
 
 
-def check_route(route: Route, problem: PlanningProblem, *, budget_m: float | None = None) -> None:
+def check_route(
+    route: Route,
+    problem: PlanningProblem,
+    *,
+    budget_m: float | None = None,
+    coverage: bool | None = None,
+) -> None:
     """Raise :class:`PlanningError` naming the first broken invariant of ``route``.
 
     Checks: starts and ends at launch; each waypoint in ``order`` once and nothing else visited;
     no leg enters a no-fly zone or leaves the fence (beyond ``EPS_M``); path length, visit times and
-    expected time consistent with the path; the distance budget respected.
+    expected time consistent with the path; the distance budget respected; with ``coverage``
+    (by default for the planners in ``COVERAGE_PLANNERS``) every waypoint photographed.
     """
     path, flags = route.path_xy, route.path_is_waypoint
     launch = problem.area.launch_xy
@@ -53,6 +62,13 @@ def check_route(route: Route, problem: PlanningProblem, *, budget_m: float | Non
     seen = np.isfinite(visit)
     if set(np.flatnonzero(seen).tolist()) != set(order.tolist()):
         _fail(route, "the waypoints with a visit time are not those in its order")
+    if (route.planner in COVERAGE_PLANNERS if coverage is None else coverage) and not seen.all():
+        miss = np.flatnonzero(~seen)
+        _fail(
+            route,
+            f"a coverage route leaves {len(miss)} of {problem.m} reachable waypoint(s) unseen, "
+            f"first: waypoint {int(miss[0])}",
+        )
     length = float(np.sum(np.hypot(*np.diff(path, axis=0).T)))
     if abs(length - route.path_length_m) > _TOL * max(1.0, length) + 1e-6:
         _fail(

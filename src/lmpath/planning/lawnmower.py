@@ -1,11 +1,13 @@
 """The QGC-Survey-style baseline: boustrophedon lines over the area, routed round the no-fly zones.
 
-Lines are ``line_spacing_m`` apart, clipped to the fence shrunk by the safety margin minus the
-buffered no-fly zones, in the orientation (an edge direction of the area's convex hull, or the
+Lines are ``line_spacing_m`` apart, clipped to the region the travel graph can reach (the fence
+shrunk by the safety margin minus the buffered no-fly zones, the parts connected to the launch),
+so a line cut by a no-fly zone resumes on its far side after a clear transit, in the orientation (an edge direction of the area's convex hull, or the
 axes) that gives the fewest line pieces, i.e. the fewest turns. Photo points are spread evenly
 along each piece at most one along-track footprint apart; pieces are flown nearest end first,
 alternating direction as a lawnmower does, with transits through the visibility graph. A lattice
-waypoint counts as searched when its centre first falls inside a photo's footprint.
+waypoint counts as searched when its photo point first falls inside a photo's footprint; the
+lattice waypoints no line photo covers are flown to afterwards, so every waypoint is searched.
 """
 
 from __future__ import annotations
@@ -27,12 +29,11 @@ log = logging.getLogger("lmpath")
 
 
 def _flyable(problem: PlanningProblem) -> shapely.Geometry:
-    m = problem.safety_margin_m
-    area = problem.area
-    inner = area.fence.buffer(-m) if m > 0 else area.fence
-    if area.no_fly:
-        inner = inner.difference(shapely.union_all([z.buffer(m) for z in area.no_fly]))
-    return inner
+    """Where survey lines may run: the graph's reachable region, a little inside it, so every
+    leg along a line is clear and every line can be reached from the launch."""
+    region = problem.graph.reachable_region()
+    inner = region.buffer(-0.1)
+    return inner if not inner.is_empty else region
 
 
 def _candidate_angles(region: shapely.Geometry) -> np.ndarray:
@@ -199,6 +200,10 @@ def _visit_missed(
             d = np.hypot(*(wp[left] - cur).T)
             k = int(np.argmin(d))
             length, corners = problem.graph.path(cur, wp[left[k]])
+            if not np.isfinite(length):  # the last photo sees no way there: go via the launch
+                home = problem.graph.path(cur, pts[-1])[1]
+                corners = np.vstack([home, pts[-1][None], problem.leg_points(0, left[k] + 1)])
+                length = float(problem.dist_m[0, left[k] + 1])
         else:
             k = int(np.argmin(problem.dist_m[prev, np.asarray(left) + 1]))
             length, corners = (

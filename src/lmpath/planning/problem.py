@@ -13,7 +13,7 @@ keeping ``safety_margin_m`` from both except near an end point that itself lies 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -44,6 +44,9 @@ class PlanningProblem:
         along-track) size of one photo on the ground.
     graph
         The visibility graph, for routing points that are not nodes (lawnmower lines).
+    dropped
+        Indices (into the waypoints given to :func:`build_problem`) of those no clear path
+        reaches from the launch point; they are not in ``waypoints``.
     """
 
     area: SearchArea
@@ -60,6 +63,7 @@ class PlanningProblem:
     graph: TravelGraph
     _last: np.ndarray
     _first: np.ndarray
+    dropped: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
 
     @property
     def m(self) -> int:
@@ -88,15 +92,19 @@ def build_problem(
     speed_m_s: float,
     line_spacing_m: float,
     footprint_m: tuple[float, float],
+    graph: TravelGraph | None = None,
 ) -> PlanningProblem:
     """Compute the travel model for ``waypoints`` in ``area``.
+
+    ``graph`` is the area's :class:`TravelGraph` at ``params.safety_margin_m`` when already built.
 
     Raises
     ------
     ConfigError
         A non-positive speed, line spacing or footprint.
     PlanningError
-        A waypoint that no clear path reaches from the launch point.
+        No waypoint can be reached on a clear path from the launch point. Waypoints that cannot
+        are left out (``dropped``), their probability spread over the others by normalisation.
     """
     if not speed_m_s > 0:
         raise ConfigError(f"speed_m_s must be positive, got {speed_m_s}")
@@ -104,7 +112,8 @@ def build_problem(
         raise ConfigError(f"line_spacing_m must be positive, got {line_spacing_m}")
     if len(footprint_m) != 2 or not min(footprint_m) > 0:
         raise ConfigError(f"footprint_m must be two positive sizes, got {footprint_m}")
-    graph = TravelGraph(area, params.safety_margin_m)
+    if graph is None or graph.margin != params.safety_margin_m:
+        graph = TravelGraph(area, params.safety_margin_m)
     nodes = (
         np.vstack([area.launch_xy.reshape(1, 2), waypoints.xy])
         if len(waypoints)
@@ -112,13 +121,28 @@ def build_problem(
     )
     dist, last, first, ncorn = graph.node_distances(nodes)
     bad = np.flatnonzero(~np.isfinite(dist[0]))
+    dropped = bad - 1
     if len(bad):
-        i = int(bad[0])
-        x, y = nodes[i]
-        raise PlanningError(
-            f"{len(bad)} waypoint(s) cannot be reached from the launch point without entering a "
-            f"no-fly zone or leaving the fence (safety margin {params.safety_margin_m} m), "
-            f"first: waypoint {i - 1} at local ({x:.1f}, {y:.1f})"
+        if len(bad) == len(waypoints):
+            x, y = nodes[int(bad[0])]
+            raise PlanningError(
+                f"none of the {len(bad)} waypoint(s) can be reached from the launch point without "
+                f"entering a no-fly zone or leaving the fence (safety margin "
+                f"{params.safety_margin_m} m), first: waypoint 0 at local ({x:.1f}, {y:.1f})"
+            )
+        keep = np.setdiff1d(np.arange(len(nodes)), bad)
+        sub = np.ix_(keep, keep)
+        dist, last, first, ncorn = dist[sub], last[sub], first[keep], ncorn[sub]
+        nodes = nodes[keep]
+        kw = keep[1:] - 1
+        p = waypoints.p[kw]
+        waypoints = Waypoints(
+            xy=waypoints.xy[kw],
+            p=p / p.sum() if p.sum() > 0 else np.full(len(kw), 1.0 / len(kw)),
+            crs=waypoints.crs,
+            cell_area_m2=waypoints.cell_area_m2[kw]
+            if len(waypoints.cell_area_m2) == len(waypoints)
+            else waypoints.cell_area_m2,
         )
     leave = np.full(len(nodes), params.dwell_s + params.turn_penalty_s)
     leave[0] = 0.0
@@ -141,4 +165,5 @@ def build_problem(
         graph=graph,
         _last=last,
         _first=first,
+        dropped=dropped,
     )

@@ -57,6 +57,8 @@ class TravelGraph:
 
     def __init__(self, area: SearchArea, safety_margin_m: float) -> None:
         self.margin = float(safety_margin_m)
+        self.launch_xy = np.asarray(area.launch_xy, dtype=float)
+        self._reach: BaseGeometry | None = None
         fence = area.fence
         zones = shapely.union_all(list(area.no_fly)) if area.no_fly else Polygon()
         launch_out = float(fence.distance(shapely.Point(area.launch_xy)))
@@ -178,6 +180,30 @@ class TravelGraph:
             ib = shapely.intersects_xy(part, b[cand, 0], b[cand, 1])
             ok[cand] = touching_only(a[cand], b[cand], ia, ib, part)
         return ok
+
+    def reachable_region(self) -> BaseGeometry:
+        """Where a photo point may sit: outside every margin and connected to the launch point.
+
+        The free space (the fence shrunk by the margin, minus the no-fly zones grown by it, as
+        the clear test sees them: ``margin + CORNER_TOLERANCE_M`` mitred) split into its
+        connected parts; a part is kept when a clear path joins a point of it to the launch.
+        Every point of a kept part is then reachable (the corners ring each obstacle of the
+        part), so the waypoint stage can place photo points there without a graph search.
+        """
+        if self._reach is not None:
+            return self._reach
+        free = self._fence_soft
+        if self._soft_zones.parts:
+            free = free.difference(shapely.union_all(list(self._soft_zones.parts)))
+        pieces = [p for p in parts(free) if p.area > 0]
+        if not pieces:
+            self._reach = Polygon()
+            return self._reach
+        reps = np.array([[q.x, q.y] for q in (p.point_on_surface() for p in pieces)])
+        dist = self.node_distances(np.vstack([self.launch_xy[None], reps]))[0][0, 1:]
+        kept = [p for p, d in zip(pieces, dist, strict=True) if np.isfinite(d)]
+        self._reach = shapely.union_all(kept) if kept else Polygon()
+        return self._reach
 
     # -- corners --------------------------------------------------------------------------------
 

@@ -11,6 +11,7 @@ point itself is flyable.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 import shapely
@@ -42,10 +43,123 @@ def _rotate(xy: np.ndarray, angle: float) -> np.ndarray:
     return xy @ np.array([[c, s], [-s, c]])
 
 
+@dataclass(frozen=True, eq=False)
+class LatticeCells:
+    """The lattice's cells that hold a part of the searchable area.
+
+    Attributes
+    ----------
+    centres
+        (n, 2) cell centres in the local frame.
+    pieces
+        (n,) shapely polygons: each cell intersected with the searchable area (the *cell* whose
+        probability mass a waypoint carries).
+    index
+        (n, 2) integer (column along, row across) of each cell in the full lattice grid.
+    shape
+        (rows, columns) of the full grid, kept cells or not.
+    origin_uv
+        (u, v) of the grid's lower-left corner in the rotated frame.
+    angle, along_m, across_m
+        Direction of the lines (radians) and the cell size along / across them.
+    """
+
+    centres: np.ndarray
+    pieces: np.ndarray
+    index: np.ndarray
+    shape: tuple[int, int]
+    origin_uv: tuple[float, float]
+    angle: float
+    along_m: float
+    across_m: float
+
+    def __len__(self) -> int:
+        return len(self.centres)
+
+    def to_uv(self, xy: np.ndarray) -> np.ndarray:
+        """Points (n, 2) in the lattice frame (u along the lines)."""
+        return _rotate(np.asarray(xy, dtype=float).reshape(-1, 2), -self.angle)
+
+    def grid_cell(self, xy: np.ndarray) -> np.ndarray:
+        """(n,) flat grid index (row * columns + column) of the cell holding each point, -1 off
+        the grid."""
+        uv = self.to_uv(xy)
+        col = np.floor((uv[:, 0] - self.origin_uv[0]) / self.along_m).astype(np.int64)
+        row = np.floor((uv[:, 1] - self.origin_uv[1]) / self.across_m).astype(np.int64)
+        rows, cols = self.shape
+        ok = (col >= 0) & (col < cols) & (row >= 0) & (row < rows)
+        return np.where(ok, row * cols + col, -1)
+
+
+def lattice_cells(
+    area: BaseGeometry, *, along_m: float, across_m: float, angle: float | None = None
+) -> LatticeCells:
+    """The cells ``along_m`` x ``across_m`` of the lattice over ``area`` that hold part of it.
+
+    Cells holding less than ``MIN_CELL_SHARE`` of a full cell are left out (their ground belongs
+    to the nearest kept cell for the probabilities). See :func:`waypoint_lattice`.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> cells = lattice_cells(box(0, 0, 100, 40), along_m=20, across_m=20, angle=0.0)
+    >>> len(cells), cells.shape, float(cells.pieces[0].area)
+    (10, (2, 5), 400.0)
+    """
+    if along_m <= 0 or across_m <= 0:
+        raise GeometryError(f"lattice spacing must be positive, got {along_m} x {across_m}")
+    if area.is_empty:
+        raise GeometryError("the searchable area is empty")
+    theta = lattice_angle(area) if angle is None else angle
+    # Work in a frame where the lines run along u; rotate back at the end.
+    ring = _rotate(np.asarray(shapely.get_coordinates(area)), -theta)
+    u0, v0 = ring.min(axis=0)
+    u1, v1 = ring.max(axis=0)
+    nu = max(1, math.ceil((u1 - u0) / along_m - 1e-9))
+    nv = max(1, math.ceil((v1 - v0) / across_m - 1e-9))
+    if nu * nv > 4 * MAX_WAYPOINTS:
+        raise GeometryError(
+            f"the lattice would have ~{nu * nv} cells: raise the altitude or split the area"
+        )
+    gu = u0 - (nu * along_m - (u1 - u0)) / 2
+    gv = v0 - (nv * across_m - (v1 - v0)) / 2
+    uc = gu + along_m * (np.arange(nu) + 0.5)
+    vc = gv + across_m * (np.arange(nv) + 0.5)
+    # Boustrophedon order of cells (row by row) keeps the output stable and readable.
+    uu, vv = np.meshgrid(uc, vc)
+    ii, jj = np.meshgrid(np.arange(nu), np.arange(nv))
+    centres_uv = np.column_stack([uu.ravel(), vv.ravel()])
+    centres = _rotate(centres_uv, theta)
+    half = np.array([along_m / 2, across_m / 2])
+    corners_uv = np.stack(
+        [centres_uv + half * s for s in ((-1, -1), (1, -1), (1, 1), (-1, 1))], axis=1
+    )
+    cells = shapely.polygons(_rotate(corners_uv.reshape(-1, 2), theta).reshape(-1, 4, 2))
+    shapely.prepare(area)
+    pieces = shapely.intersection(cells, area)
+    keep = shapely.area(pieces) >= MIN_CELL_SHARE * along_m * across_m
+    if keep.sum() > MAX_WAYPOINTS:
+        raise GeometryError(f"{keep.sum()} waypoints: raise the altitude or split the area")
+    return LatticeCells(
+        centres=centres[keep],
+        pieces=pieces[keep],
+        index=np.column_stack([ii.ravel(), jj.ravel()])[keep],
+        shape=(nv, nu),
+        origin_uv=(float(gu), float(gv)),
+        angle=float(theta),
+        along_m=float(along_m),
+        across_m=float(across_m),
+    )
+
+
 def waypoint_lattice(
     area: BaseGeometry, *, along_m: float, across_m: float, angle: float | None = None
 ) -> np.ndarray:
     """Waypoints (n, 2) covering ``area`` with cells ``along_m`` x ``across_m``.
+
+    Each cell's point is its centre, or, where the centre falls outside the area, the nearest
+    point of the cell's piece of the area (``INSET_M`` inside it). This ignores the safety margin
+    and reachability: :func:`lmpath.waypoints.placement.place_photo_points` places flyable points.
 
     Parameters
     ----------
@@ -65,38 +179,8 @@ def waypoint_lattice(
     >>> len(pts), float(pts[:, 0].min()), float(pts[:, 1].min())
     (10, 10.0, 10.0)
     """
-    if along_m <= 0 or across_m <= 0:
-        raise GeometryError(f"lattice spacing must be positive, got {along_m} x {across_m}")
-    if area.is_empty:
-        raise GeometryError("the searchable area is empty")
-    theta = lattice_angle(area) if angle is None else angle
-    # Work in a frame where the lines run along u; rotate back at the end.
-    ring = _rotate(np.asarray(shapely.get_coordinates(area)), -theta)
-    u0, v0 = ring.min(axis=0)
-    u1, v1 = ring.max(axis=0)
-    nu = max(1, math.ceil((u1 - u0) / along_m - 1e-9))
-    nv = max(1, math.ceil((v1 - v0) / across_m - 1e-9))
-    if nu * nv > 4 * MAX_WAYPOINTS:
-        raise GeometryError(
-            f"the lattice would have ~{nu * nv} cells: raise the altitude or split the area"
-        )
-    uc = u0 - (nu * along_m - (u1 - u0)) / 2 + along_m * (np.arange(nu) + 0.5)
-    vc = v0 - (nv * across_m - (v1 - v0)) / 2 + across_m * (np.arange(nv) + 0.5)
-    # Boustrophedon order of cells (row by row) keeps the output stable and readable.
-    uu, vv = np.meshgrid(uc, vc)
-    centres_uv = np.column_stack([uu.ravel(), vv.ravel()])
-    centres = _rotate(centres_uv, theta)
-    half = np.array([along_m / 2, across_m / 2])
-    corners_uv = np.stack(
-        [centres_uv + half * s for s in ((-1, -1), (1, -1), (1, 1), (-1, 1))], axis=1
-    )
-    cells = shapely.polygons(_rotate(corners_uv.reshape(-1, 2), theta).reshape(-1, 4, 2))
-    shapely.prepare(area)
-    pieces = shapely.intersection(cells, area)
-    keep = shapely.area(pieces) >= MIN_CELL_SHARE * along_m * across_m
-    centres, pieces = centres[keep], pieces[keep]
-    if len(centres) > MAX_WAYPOINTS:
-        raise GeometryError(f"{len(centres)} waypoints: raise the altitude or split the area")
+    cells = lattice_cells(area, along_m=along_m, across_m=across_m, angle=angle)
+    centres, pieces = cells.centres, cells.pieces
     points = shapely.points(centres)
     inside = shapely.contains_xy(area, centres[:, 0], centres[:, 1])
     out = centres.copy()

@@ -1,8 +1,12 @@
-"""Waypoint probabilities from the heatmap over the waypoints' Voronoi cells (the paper's formula).
+"""Waypoint probabilities from the heatmap over the waypoints' cells (the paper's formula).
 
-Each pixel of the searchable area belongs to the cell of its nearest waypoint (a Voronoi
-tessellation clipped to the area, computed on the raster with a k-d tree rather than with polygons).
-The paper defines
+The pipeline's cell is the lattice cell's piece of the searchable area (:func:`cell_masses`): a
+photo point may move off its cell's centre (:mod:`lmpath.waypoints.placement`), so the nearest
+photo point no longer says which cell a spot belongs to. :func:`cell_probabilities` keeps the
+Voronoi form for given waypoints: each spot belongs to the cell of its nearest waypoint (a
+tessellation clipped to the area, computed with a k-d tree rather than with polygons). Either way
+the prior is integrated by area: pixels coarser than the cells are split into sub-pixels
+(:func:`prior_samples`), so any prior resolution gives the same p_i. The paper defines
 
     p_i = (1 / A(v_i)) * integral over v_i of H(x, y) dA
 
@@ -16,13 +20,153 @@ less. The paper's form is the default, to reproduce the paper.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Iterator
+
 import numpy as np
+import shapely
+from scipy.ndimage import distance_transform_edt
 from scipy.spatial import cKDTree
+from shapely.geometry.base import BaseGeometry
 
 from lmpath.errors import GeometryError
 from lmpath.types import GeoRaster, Waypoints
+from lmpath.waypoints.lattice import LatticeCells
 
 WEIGHTINGS = ("paper", "mass")
+#: Samples per cell side at least: pixels coarser than cell side / SUBSAMPLE are supersampled.
+SUBSAMPLE = 8
+
+
+def pixel_size(heatmap: GeoRaster) -> tuple[float, float]:
+    """(width, height) of one pixel in CRS units."""
+    t = heatmap.transform
+    return abs(float(t.a)), abs(float(t.e))
+
+
+def prior_samples(
+    heatmap: GeoRaster,
+    mask: np.ndarray,
+    *,
+    step_m: float,
+    area: BaseGeometry | None = None,
+    chunk: int = 1_000_000,
+) -> Iterator[tuple[np.ndarray, np.ndarray, float]]:
+    """Points, probability weights and the ground area of each, integrating the prior by area.
+
+    Pixels no larger than ``step_m`` give their centre (where ``mask`` holds). Coarser pixels are
+    split into sub-pixels at most ``step_m`` wide, each carrying its share of the pixel's value,
+    so a coarse prior spreads over the cells it overlaps instead of landing on the cell that owns
+    its centre. With ``area``, every pixel over the area's bounds is split and the sub-pixels
+    inside ``area`` are kept; a pixel outside ``mask`` (its centre off the area, so zeroed by the
+    normalisation) lends the value of the nearest pixel inside it.
+    Yields ``(xy (k, 2), weight (k,), sample_area_m2)`` chunk by chunk.
+    """
+    px, py = pixel_size(heatmap)
+    nx, ny = max(1, math.ceil(px / step_m - 1e-9)), max(1, math.ceil(py / step_m - 1e-9))
+    t = heatmap.transform
+    data = np.asarray(heatmap.data, dtype=np.float64)
+    if nx == ny == 1:
+        rows, cols = np.nonzero(mask)
+        for s in range(0, len(rows), chunk):
+            r, c = rows[s : s + chunk] + 0.5, cols[s : s + chunk] + 0.5
+            xy = np.column_stack([t.a * c + t.c, t.e * r + t.f])
+            yield xy, data[rows[s : s + chunk], cols[s : s + chunk]], heatmap.pixel_area
+        return
+    if area is None:
+        rows, cols = np.nonzero(mask)
+        values = data[rows, cols]
+    else:
+        x0, y0, x1, y1 = area.bounds
+        cs = [((x - t.c) / t.a, (y - t.f) / t.e) for x in (x0, x1) for y in (y0, y1)]
+        c0 = max(0, math.floor(min(c for c, _ in cs)))
+        c1 = min(heatmap.width, math.ceil(max(c for c, _ in cs)))
+        r0 = max(0, math.floor(min(r for _, r in cs)))
+        r1 = min(heatmap.height, math.ceil(max(r for _, r in cs)))
+        rows, cols = (a.ravel() for a in np.mgrid[r0:r1, c0:c1])
+        values = data[rows, cols]
+        if mask.any():
+            near = distance_transform_edt(~mask, return_distances=False, return_indices=True)
+            values = np.where(
+                mask[rows, cols], values, data[near[0][rows, cols], near[1][rows, cols]]
+            )
+        shapely.prepare(area)
+    sub = np.stack(np.meshgrid((np.arange(nx) + 0.5) / nx, (np.arange(ny) + 0.5) / ny), -1)
+    sub = sub.reshape(-1, 2)
+    k = len(sub)
+    step = max(1, chunk // k)
+    for s in range(0, len(rows), step):
+        n_px = len(rows[s : s + step])
+        rr = np.repeat(rows[s : s + step], k) + np.tile(sub[:, 1], n_px)
+        cc = np.repeat(cols[s : s + step], k) + np.tile(sub[:, 0], n_px)
+        w = np.repeat(values[s : s + step], k) / k
+        xy = np.column_stack([t.a * cc + t.c, t.e * rr + t.f])
+        if area is not None:
+            keep = shapely.contains_xy(area, xy[:, 0], xy[:, 1])
+            xy, w = xy[keep], w[keep]
+        yield xy, w, heatmap.pixel_area / k
+
+
+def coarse_prior_warning(heatmap: GeoRaster, cell_m: float) -> str | None:
+    """A warning when the prior's pixels are coarser than the photo cells (``cell_m`` side)."""
+    px, py = pixel_size(heatmap)
+    if max(px, py) <= cell_m:
+        return None
+    return (
+        f"the prior's pixels ({px:.1f} x {py:.1f} m) are coarser than the photo cells "
+        f"({cell_m:.1f} m): each cell gets the prior's mean over its area, so neighbouring cells "
+        "under one pixel cannot be told apart"
+    )
+
+
+def cell_masses(
+    cells: LatticeCells,
+    heatmap: GeoRaster,
+    mask: np.ndarray,
+    *,
+    area: BaseGeometry,
+    chunk: int = 1_000_000,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Probability mass and sampled area of each lattice cell's piece of ``area``.
+
+    The integral of the prior over each piece by area (:func:`prior_samples`); ground in a grid
+    cell too small to keep (below ``MIN_CELL_SHARE``) counts for the nearest kept cell.
+
+    Examples
+    --------
+    >>> from affine import Affine
+    >>> from shapely.geometry import box
+    >>> from lmpath.waypoints.lattice import lattice_cells
+    >>> one = GeoRaster(np.ones((1, 1), np.float32), Affine(800, 0, -400, 0, -800, 400), "EPSG:32632")
+    >>> cells = lattice_cells(box(0, 0, 100, 50), along_m=25, across_m=25, angle=0.0)
+    >>> mass, _ = cell_masses(cells, one, np.ones((1, 1), bool), area=box(0, 0, 100, 50))
+    >>> (mass / mass.sum()).round(3).tolist()
+    [0.125, 0.125, 0.125, 0.125, 0.125, 0.125, 0.125, 0.125]
+    """
+    n = len(cells)
+    rows, cols = cells.shape
+    flat = cells.index[:, 1] * cols + cells.index[:, 0]
+    owner = np.full(rows * cols, -1, dtype=np.int64)
+    if n:
+        gi, gj = np.meshgrid(np.arange(cols), np.arange(rows))
+        grid_uv = np.column_stack(
+            [
+                cells.origin_uv[0] + cells.along_m * (gi.ravel() + 0.5),
+                cells.origin_uv[1] + cells.across_m * (gj.ravel() + 0.5),
+            ]
+        )
+        owner = cKDTree(cells.to_uv(cells.centres)).query(grid_uv)[1].astype(np.int64)
+        owner[flat] = np.arange(n)
+    mass = np.zeros(n)
+    sampled = np.zeros(n)
+    step = min(cells.along_m, cells.across_m) / SUBSAMPLE
+    for xy, w, a in prior_samples(heatmap, mask, step_m=step, area=area, chunk=chunk):
+        g = cells.grid_cell(xy)
+        ok = g >= 0
+        o = owner[g[ok]]
+        mass += np.bincount(o, weights=w[ok], minlength=n)
+        sampled += np.bincount(o, minlength=n) * a
+    return mass, sampled
 
 
 def cell_probabilities(
@@ -34,6 +178,9 @@ def cell_probabilities(
     chunk: int = 1_000_000,
 ) -> Waypoints:
     """Waypoints with p_i from ``heatmap`` over their Voronoi cells clipped to ``mask``.
+
+    Pixels coarser than an eighth of the mean cell's side are supersampled
+    (:func:`prior_samples`), so p_i does not depend on the prior's resolution.
 
     Parameters
     ----------
@@ -56,10 +203,7 @@ def cell_probabilities(
     >>> wp.p.tolist(), wp.cell_area_m2.tolist()
     ([0.5, 0.5], [8.0, 8.0])
     """
-    if weighting not in WEIGHTINGS:
-        raise GeometryError(
-            f"unknown cell weighting {weighting!r}; choose one of: {', '.join(WEIGHTINGS)}"
-        )
+    check_weighting(weighting)
     xy = np.asarray(waypoints_xy, dtype=np.float64)
     if len(xy) == 0:
         raise GeometryError(
@@ -67,27 +211,37 @@ def cell_probabilities(
         )
     if mask.shape != (heatmap.height, heatmap.width):
         raise GeometryError("area mask and heatmap differ in shape")
-    rows, cols = np.nonzero(mask)
-    if len(rows) == 0:
+    if not mask.any():
         raise GeometryError("the searchable area covers no pixel of the heatmap")
-    t = heatmap.transform
-    values = np.asarray(heatmap.data, dtype=np.float64)[rows, cols]
     tree = cKDTree(xy)
-    owner = np.empty(len(rows), dtype=np.int64)
-    for s in range(0, len(rows), chunk):
-        r, c = rows[s : s + chunk] + 0.5, cols[s : s + chunk] + 0.5
-        px = np.column_stack([t.a * c + t.b * r + t.c, t.d * c + t.e * r + t.f])
-        owner[s : s + chunk] = tree.query(px)[1]
     n = len(xy)
-    mass = np.bincount(owner, weights=values, minlength=n) * heatmap.pixel_area
-    area = np.bincount(owner, minlength=n).astype(np.float64) * heatmap.pixel_area
-    if weighting == "paper":
-        raw = np.divide(mass, area, out=np.zeros(n), where=area > 0)
-    else:
-        raw = mass
+    mass = np.zeros(n)
+    area = np.zeros(n)
+    step = math.sqrt(mask.sum() * heatmap.pixel_area / n) / SUBSAMPLE
+    for px, w, a in prior_samples(heatmap, mask, step_m=step, chunk=chunk):
+        owner = tree.query(px)[1]
+        mass += np.bincount(owner, weights=w, minlength=n)
+        area += np.bincount(owner, minlength=n) * a
+    return Waypoints(xy=xy, p=weigh(mass, area, weighting), crs=heatmap.crs, cell_area_m2=area)
+
+
+def check_weighting(weighting: str) -> None:
+    """Raise :class:`GeometryError` for an unknown cell weighting."""
+    if weighting not in WEIGHTINGS:
+        raise GeometryError(
+            f"unknown cell weighting {weighting!r}; choose one of: {', '.join(WEIGHTINGS)}"
+        )
+
+
+def weigh(mass: np.ndarray, area: np.ndarray, weighting: str) -> np.ndarray:
+    """Cell probabilities summing to 1: the mass or the paper's mean density, normalised;
+    by area where the prior holds no mass at all."""
+    n = len(mass)
+    raw = np.divide(mass, area, out=np.zeros(n), where=area > 0) if weighting == "paper" else mass
     total = raw.sum()
-    p = raw / total if total > 0 else np.where(area > 0, area / area.sum(), 0.0)
-    return Waypoints(xy=xy, p=p, crs=heatmap.crs, cell_area_m2=area)
+    if total > 0:
+        return raw / total
+    return np.where(area > 0, area / area.sum(), 0.0) if area.sum() > 0 else np.full(n, 1.0 / n)
 
 
 def effective_cells(p: np.ndarray) -> float:
