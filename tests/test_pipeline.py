@@ -94,3 +94,49 @@ def test_never_overwrites_input(tmp_path: Path) -> None:
     plan.rename(tmp_path / "mission.plan")
     with pytest.raises(PlanFileError):
         write_outputs(outcome, tmp_path, input_plan=tmp_path / "mission.plan")
+
+
+def test_a_one_pixel_prior_gives_near_uniform_waypoints(tmp_path: Path) -> None:
+    # issue 17 item 2: one 800 m pixel over the field used to give one waypoint p = 1
+    from affine import Affine
+
+    from lmpath.raster_io import write_geotiff
+    from lmpath.types import GeoRaster
+    from tests.scenes import CRS, ORIGIN
+
+    plan, _ = write_field(tmp_path)
+    one = GeoRaster(
+        np.ones((1, 1), np.float32),
+        Affine(800, 0, ORIGIN[0] - 300, 0, -800, ORIGIN[1] + 500),
+        CRS,
+    )
+    heat = write_geotiff(tmp_path / "one.tif", one)
+    params = Params().replace("survey", altitude_m=30.0).replace("planner", name="greedy")
+    outcome = run_plan(plan, "car", params, prior=heat)
+    p = outcome.waypoints.p
+    assert len(p) > 30 and p.max() < 2.0 / len(p)
+    assert any("coarser than the photo cells" in w for w in outcome.warnings)
+
+
+@pytest.mark.parametrize("altitude", [15.0, 30.0, 60.0])
+@pytest.mark.parametrize("margin", [5.0, 0.0])
+def test_a_real_site_plans_and_accounts_for_what_it_cannot_see(
+    tmp_path: Path, altitude: float, margin: float
+) -> None:
+    from tests.sites import write_site
+
+    plan, heat = write_site(tmp_path)
+    params = (
+        Params()
+        .replace("survey", altitude_m=altitude)
+        .replace("planner", name="greedy", safety_margin_m=margin)
+    )
+    outcome = run_plan(plan, "car", params, prior=heat)
+    s = json.loads(write_outputs(outcome, tmp_path / "out")["summary"].read_text())
+    assert s["n_waypoints_visited"] == s["n_waypoints"] > 0
+    assert s["cells_moved"] > 0
+    assert 0.0 <= s["unreachable_mass"] < 0.3
+    if margin == 0.0:  # nothing on this site is out of sight without a margin
+        assert s["unreachable_cells"] == 0
+    lost = [w for w in s["warnings"] if "cannot be photographed" in w]
+    assert len(lost) == (1 if s["unreachable_cells"] else 0)

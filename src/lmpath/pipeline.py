@@ -295,9 +295,8 @@ def run_plan(
         site = site.without(problem.dropped) if len(problem.dropped) else site
         waypoints = problem.waypoints
         lost = site.unreachable_warning()
-        for w in (*site.warnings, *([lost] if lost else [])):
-            log.warning("%s", w)
-            extra["warnings"] = [*extra["warnings"], w]
+        # into the run's warnings (the CLI prints them once, summary.json keeps them)
+        extra["warnings"] = [*extra["warnings"], *site.warnings, *([lost] if lost else [])]
         route = plan_route(problem, params.planner, progress=services.progress)
     with timer.stage("mission"):
         mission = build_mission(

@@ -170,3 +170,18 @@ def test_plan_with_web_tiles_from_a_loopback_server(
     s = json.loads((tmp_path / "out" / "summary.json").read_text())
     assert s["imagery"]["source"].startswith("http://127.0.0.1") and s["labels"]
     assert s["stage_seconds"]["imagery"] >= 0 and s["n_waypoints"] > 5
+
+
+def test_plan_on_a_real_site_reports_the_cells_left_out(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from tests.sites import write_site
+
+    plan, heat = write_site(tmp_path)
+    args = ["plan", str(plan), "--target", "car", "--prior", str(heat), "--altitude", "20"]
+    code, out, err = run_cli([*args, "--planner", "greedy", "--out", str(tmp_path / "out")], capsys)
+    assert code == 0, err
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert s["unreachable_cells"] > 0 and 0 < s["unreachable_mass"] < 0.3
+    assert f"{s['unreachable_cells']} cell(s) unreachable" in out
+    assert err.count("cannot be photographed") == 1

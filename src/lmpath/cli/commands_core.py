@@ -201,6 +201,12 @@ def _report_done(outcome: Any, paths: dict[str, Path]) -> None:
         f"({100 * covered:.0f} % of the probability), path {r.path_length_m:.0f} m, "
         f"expected time to find {r.expected_time_s:.0f} s"
         + (f" (gap {100 * r.gap:.2f} %)" if r.gap is not None else "")
+        + (
+            f"; {outcome.unreachable_cells} cell(s) unreachable "
+            f"({100 * outcome.unreachable_mass:.1f} % of the probability, left out)"
+            if outcome.unreachable_cells
+            else ""
+        )
     )
     for w in outcome.warnings:
         click.echo(f"warning: {w}", err=True)

@@ -138,6 +138,8 @@ def touching_only(
     lines = shapely.linestrings(np.stack([a, b], axis=1))
     inter = shapely.intersection(lines, region)
     parts, idx = shapely.get_parts(inter, return_index=True)
+    real = ~shapely.is_empty(parts)  # an empty intersection comes back as one empty part
+    parts, idx = parts[real], idx[real]
     bad = np.zeros(len(a), dtype=bool)
     if len(parts):
         near_a = ea[idx] & (shapely.distance(parts, shapely.points(a[idx])) <= 1e-6)

@@ -45,66 +45,56 @@ def pixel_size(heatmap: GeoRaster) -> tuple[float, float]:
 
 
 def prior_samples(
-    heatmap: GeoRaster,
-    mask: np.ndarray,
-    *,
-    step_m: float,
-    area: BaseGeometry | None = None,
-    chunk: int = 1_000_000,
+    heatmap: GeoRaster, mask: np.ndarray, *, step_m: float, chunk: int = 1_000_000
 ) -> Iterator[tuple[np.ndarray, np.ndarray, float]]:
     """Points, probability weights and the ground area of each, integrating the prior by area.
 
     Pixels no larger than ``step_m`` give their centre (where ``mask`` holds). Coarser pixels are
     split into sub-pixels at most ``step_m`` wide, each carrying its share of the pixel's value,
     so a coarse prior spreads over the cells it overlaps instead of landing on the cell that owns
-    its centre. With ``area``, every pixel over the area's bounds is split and the sub-pixels
-    inside ``area`` are kept; a pixel outside ``mask`` (its centre off the area, so zeroed by the
-    normalisation) lends the value of the nearest pixel inside it.
-    Yields ``(xy (k, 2), weight (k,), sample_area_m2)`` chunk by chunk.
+    its centre. Yields ``(xy (k, 2), weight (k,), sample_area_m2)`` chunk by chunk.
     """
     px, py = pixel_size(heatmap)
     nx, ny = max(1, math.ceil(px / step_m - 1e-9)), max(1, math.ceil(py / step_m - 1e-9))
     t = heatmap.transform
     data = np.asarray(heatmap.data, dtype=np.float64)
-    if nx == ny == 1:
-        rows, cols = np.nonzero(mask)
-        for s in range(0, len(rows), chunk):
-            r, c = rows[s : s + chunk] + 0.5, cols[s : s + chunk] + 0.5
-            xy = np.column_stack([t.a * c + t.c, t.e * r + t.f])
-            yield xy, data[rows[s : s + chunk], cols[s : s + chunk]], heatmap.pixel_area
-        return
-    if area is None:
-        rows, cols = np.nonzero(mask)
-        values = data[rows, cols]
-    else:
-        x0, y0, x1, y1 = area.bounds
-        cs = [((x - t.c) / t.a, (y - t.f) / t.e) for x in (x0, x1) for y in (y0, y1)]
-        c0 = max(0, math.floor(min(c for c, _ in cs)))
-        c1 = min(heatmap.width, math.ceil(max(c for c, _ in cs)))
-        r0 = max(0, math.floor(min(r for _, r in cs)))
-        r1 = min(heatmap.height, math.ceil(max(r for _, r in cs)))
-        rows, cols = (a.ravel() for a in np.mgrid[r0:r1, c0:c1])
-        values = data[rows, cols]
-        if mask.any():
-            near = distance_transform_edt(~mask, return_distances=False, return_indices=True)
-            values = np.where(
-                mask[rows, cols], values, data[near[0][rows, cols], near[1][rows, cols]]
-            )
-        shapely.prepare(area)
+    rows, cols = np.nonzero(mask)
     sub = np.stack(np.meshgrid((np.arange(nx) + 0.5) / nx, (np.arange(ny) + 0.5) / ny), -1)
     sub = sub.reshape(-1, 2)
     k = len(sub)
     step = max(1, chunk // k)
     for s in range(0, len(rows), step):
-        n_px = len(rows[s : s + step])
-        rr = np.repeat(rows[s : s + step], k) + np.tile(sub[:, 1], n_px)
-        cc = np.repeat(cols[s : s + step], k) + np.tile(sub[:, 0], n_px)
-        w = np.repeat(values[s : s + step], k) / k
+        r, c = rows[s : s + step], cols[s : s + step]
+        rr = np.repeat(r, k) + np.tile(sub[:, 1], len(r))
+        cc = np.repeat(c, k) + np.tile(sub[:, 0], len(c))
         xy = np.column_stack([t.a * cc + t.c, t.e * rr + t.f])
-        if area is not None:
-            keep = shapely.contains_xy(area, xy[:, 0], xy[:, 1])
-            xy, w = xy[keep], w[keep]
-        yield xy, w, heatmap.pixel_area / k
+        yield xy, np.repeat(data[r, c], k) / k, heatmap.pixel_area / k
+
+
+def _pixels_over(
+    heatmap: GeoRaster, mask: np.ndarray, area: BaseGeometry
+) -> tuple[np.ndarray, np.ndarray]:
+    """Boxes and values of the pixels over ``area``'s bounds; a pixel outside ``mask`` (its centre
+    off the area, so zeroed by the normalisation) lends the value of the nearest pixel in it."""
+    t = heatmap.transform
+    x0, y0, x1, y1 = area.bounds
+    cs = [((x - t.c) / t.a, (y - t.f) / t.e) for x in (x0, x1) for y in (y0, y1)]
+    c0 = max(0, math.floor(min(c for c, _ in cs)))
+    c1 = min(heatmap.width, math.ceil(max(c for c, _ in cs)))
+    r0 = max(0, math.floor(min(r for _, r in cs)))
+    r1 = min(heatmap.height, math.ceil(max(r for _, r in cs)))
+    rows, cols = (a.ravel() for a in np.mgrid[r0:r1, c0:c1])
+    data = np.asarray(heatmap.data, dtype=np.float64)
+    values = data[rows, cols]
+    if mask.any() and not mask[rows, cols].all():
+        near = distance_transform_edt(~mask, return_distances=False, return_indices=True)
+        values = np.where(mask[rows, cols], values, data[near[0][rows, cols], near[1][rows, cols]])
+    xa, xb = t.a * cols + t.c, t.a * (cols + 1) + t.c
+    ya, yb = t.e * rows + t.f, t.e * (rows + 1) + t.f
+    boxes = shapely.box(
+        np.minimum(xa, xb), np.minimum(ya, yb), np.maximum(xa, xb), np.maximum(ya, yb)
+    )
+    return boxes, values
 
 
 def coarse_prior_warning(heatmap: GeoRaster, cell_m: float) -> str | None:
@@ -129,8 +119,9 @@ def cell_masses(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Probability mass and sampled area of each lattice cell's piece of ``area``.
 
-    The integral of the prior over each piece by area (:func:`prior_samples`); ground in a grid
-    cell too small to keep (below ``MIN_CELL_SHARE``) counts for the nearest kept cell.
+    The integral of the prior over each piece by area. Pixels finer than an eighth of a cell count
+    at their centre (ground in a grid cell too small to keep, below ``MIN_CELL_SHARE``, counts for
+    the nearest kept cell); coarser pixels are intersected with the pieces exactly.
 
     Examples
     --------
@@ -144,6 +135,15 @@ def cell_masses(
     [0.125, 0.125, 0.125, 0.125, 0.125, 0.125, 0.125, 0.125]
     """
     n = len(cells)
+    step = min(cells.along_m, cells.across_m) / SUBSAMPLE
+    if max(pixel_size(heatmap)) > step:  # coarse: exact pixel-by-piece overlap areas
+        boxes, values = _pixels_over(heatmap, mask, area)
+        pi, pj = shapely.STRtree(boxes).query(cells.pieces, predicate="intersects")
+        inter = shapely.area(shapely.intersection(cells.pieces[pi], boxes[pj]))
+        return (
+            np.bincount(pi, weights=values[pj] * inter / heatmap.pixel_area, minlength=n),
+            np.bincount(pi, weights=inter, minlength=n).astype(np.float64),
+        )
     rows, cols = cells.shape
     flat = cells.index[:, 1] * cols + cells.index[:, 0]
     owner = np.full(rows * cols, -1, dtype=np.int64)
@@ -159,8 +159,7 @@ def cell_masses(
         owner[flat] = np.arange(n)
     mass = np.zeros(n)
     sampled = np.zeros(n)
-    step = min(cells.along_m, cells.across_m) / SUBSAMPLE
-    for xy, w, a in prior_samples(heatmap, mask, step_m=step, area=area, chunk=chunk):
+    for xy, w, a in prior_samples(heatmap, mask, step_m=step, chunk=chunk):
         g = cells.grid_cell(xy)
         ok = g >= 0
         o = owner[g[ok]]
