@@ -5,7 +5,7 @@ import pytest
 from shapely.geometry import box
 
 from lmpath.params import PlannerParams
-from lmpath.planning import build_problem, check_route
+from lmpath.planning import PlanningProblem, build_problem, check_route
 from lmpath.planning.lawnmower import lawnmower_route
 
 from .conftest import grid_waypoints, make_area
@@ -60,7 +60,7 @@ def test_slanted_fence_and_no_fly_ring_are_still_photographed() -> None:
     assert sorted(route.order.tolist()) == list(range(len(xy)))
 
 
-def _site_problem(altitude: float, margin: float):  # type: ignore[no-untyped-def]
+def _site_problem(altitude: float, margin: float) -> tuple[PlanningProblem, PlannerParams]:
     from affine import Affine
 
     from lmpath.geo.rasterize import area_mask
