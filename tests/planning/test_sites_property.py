@@ -76,9 +76,10 @@ def test_every_planner_plans_every_generated_site_many(site: Site) -> None:
     _check_site(site)
 
 
-@pytest.mark.parametrize("seed", [2, 11, 28])
+@pytest.mark.parametrize("seed", [2, 11, 28, 1116])
 def test_known_hard_sites(seed: int) -> None:
-    # disconnected fence parts, many zones at 15 m, a corridor: cells left out, none aborts
+    # disconnected fence parts, many zones at 15 m, a corridor: cells left out, none aborts;
+    # 1116: a launch inside the margin joins two free regions, legs between them fly over it
     _check_site(random_site(seed))
 
 

@@ -200,10 +200,6 @@ def _visit_missed(
             d = np.hypot(*(wp[left] - cur).T)
             k = int(np.argmin(d))
             length, corners = problem.graph.path(cur, wp[left[k]])
-            if not np.isfinite(length):  # the last photo sees no way there: go via the launch
-                home = problem.graph.path(cur, pts[-1])[1]
-                corners = np.vstack([home, pts[-1][None], problem.leg_points(0, left[k] + 1)])
-                length = float(problem.dist_m[0, left[k] + 1])
         else:
             k = int(np.argmin(problem.dist_m[prev, np.asarray(left) + 1]))
             length, corners = (

@@ -64,6 +64,7 @@ class PlanningProblem:
     _last: np.ndarray
     _first: np.ndarray
     dropped: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
+    _via_launch: np.ndarray | None = None
 
     @property
     def m(self) -> int:
@@ -77,6 +78,8 @@ class PlanningProblem:
 
     def leg_points(self, i: int, j: int) -> np.ndarray:
         """Corner points (k, 2) flown between nodes ``i`` and ``j`` (ends excluded)."""
+        if self._via_launch is not None and self._via_launch[i, j]:
+            return np.vstack([self.leg_points(i, 0), self.nodes_xy[:1], self.leg_points(0, j)])
         return self.graph.leg_corners(i, j, self.nodes_xy, self._last, self._first)
 
     def leg_time(self, i: int, j: int) -> float:
@@ -144,6 +147,9 @@ def build_problem(
             if len(waypoints.cell_area_m2) == len(waypoints)
             else waypoints.cell_area_m2,
         )
+    # A launch inside the margin may join free regions that no corner path joins: legs between
+    # them fly back over the launch point.
+    via = _via_launch(dist, ncorn)
     leave = np.full(len(nodes), params.dwell_s + params.turn_penalty_s)
     leave[0] = 0.0
     time = dist / speed_m_s + leave[:, None] + params.turn_penalty_s * ncorn
@@ -166,4 +172,17 @@ def build_problem(
         _last=last,
         _first=first,
         dropped=dropped,
+        _via_launch=via,
     )
+
+
+def _via_launch(dist: np.ndarray, ncorn: np.ndarray) -> np.ndarray | None:
+    """Route the node pairs no clear path joins over the launch (node 0), in place; the mask of
+    those pairs, or None when every pair has a path of its own."""
+    blocked = ~np.isfinite(dist)
+    if not blocked.any():
+        return None
+    via = dist[:, :1] + dist[:1, :]
+    dist[blocked] = via[blocked]
+    ncorn[blocked] = (ncorn[:, :1] + ncorn[:1, :] + 1)[blocked]
+    return blocked

@@ -325,10 +325,21 @@ class TravelGraph:
         return dnc, first
 
     def path(self, a: np.ndarray, b: np.ndarray) -> tuple[float, np.ndarray]:
-        """Length and corner points of the shortest clear path between two arbitrary points."""
-        xy = np.vstack([a, b]).astype(float)
+        """Length and corner points of the shortest clear path between two arbitrary points.
+
+        Where no corner path joins them, the path over the launch point (a launch inside the
+        margin can join free regions the corners do not), if there is one.
+        """
+        xy = np.vstack([a, b, self.launch_xy]).astype(float)
         dist, last, first, _ = self.node_distances(xy)
-        return float(dist[0, 1]), self.leg_corners(0, 1, xy, last, first)
+        if np.isfinite(dist[0, 1]) or not np.isfinite(dist[0, 2] + dist[2, 1]):
+            return float(dist[0, 1]), self.leg_corners(0, 1, xy, last, first)
+        pts = [
+            self.leg_corners(0, 2, xy, last, first),
+            xy[2:3],
+            self.leg_corners(2, 1, xy, last, first),
+        ]
+        return float(dist[0, 2] + dist[2, 1]), np.vstack(pts)
 
     def leg_corners(
         self, i: int, j: int, xy: np.ndarray, last: np.ndarray, first: np.ndarray
