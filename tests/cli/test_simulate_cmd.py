@@ -166,3 +166,11 @@ def test_user_errors_are_one_line_exit_2(
     )
     assert code == 2
     assert needle in err and len(err.strip().splitlines()) == 1
+
+
+def test_simulate_help_says_per_pixel_is_for_area_classes(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    code, out, _ = run_cli(["simulate", "--help"], capsys)
+    assert code == 0
+    assert "'pixel' is meant for area classes" in " ".join(out.split())

@@ -139,3 +139,19 @@ def test_class_sampling_errors_list_the_classes_present() -> None:
         sample_from_classes(r, 1, 10, per="blob")
     with pytest.raises(SimulationError, match=">= 1"):
         sample_from_classes(r, 1, 0)
+
+
+def test_fewer_objects_than_targets_is_warned(caplog: pytest.LogCaptureFixture) -> None:
+    cls = np.zeros((20, 20), np.uint8)
+    cls[5, :] = 7  # one road across the raster: one object
+    cls[:, 5] = 7
+    r = grid(cls)
+    with caplog.at_level("WARNING", logger="lmpath"):
+        sample_from_classes(r, 7, 1, per="object", rng=0)
+    assert not caplog.records
+    with caplog.at_level("WARNING", logger="lmpath"):
+        pts = sample_from_classes(r, 7, 20, per="object", rng=0)
+    assert len({tuple(p) for p in pts.tolist()}) == 1
+    [rec] = caplog.records
+    assert "1 object(s) here for 20 targets" in rec.getMessage()
+    assert "--per pixel" in rec.getMessage()

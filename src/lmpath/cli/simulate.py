@@ -114,7 +114,8 @@ def _sample_raster(area: Any, path: Path, class_id: int, per: str, n: int, seed:
     type=click.Choice(["object", "pixel"]),
     default="object",
     show_default=True,
-    help="Draw one target per connected object of the class, or per pixel.",
+    help="Draw one target per connected object of the class (cars, boats), or per pixel: "
+    "'pixel' is meant for area classes (roads, grass), where one connected network is one object.",
 )
 @click.option(
     "--planners",

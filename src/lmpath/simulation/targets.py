@@ -8,12 +8,15 @@ Class rasters
 inside its pixel). ``per="object"`` treats each 8-connected component of the class as one object
 (a car is an object, not 2,000 pixels) and places each target at an object's centroid, drawing
 objects uniformly: without replacement while there are enough objects, with replacement beyond
-(50 targets over the 4 cars of the Potsdam crop repeat those 4 cars).
+(50 targets over the 4 cars of the Potsdam crop repeat those 4 cars). Fewer objects than targets
+logs a warning: for an area class (one connected road network is one object) ``per="pixel"`` is
+the meaningful choice.
 """
 
 from __future__ import annotations
 
 import json
+import logging
 from pathlib import Path
 from typing import Any
 
@@ -28,6 +31,7 @@ from lmpath.geo.rasterize import area_mask
 from lmpath.types import GeoRaster, SearchArea
 
 PER_CHOICES = ("pixel", "object")
+log = logging.getLogger("lmpath")
 
 
 def load_target_points(path: str | Path, frame: LocalFrame) -> np.ndarray:
@@ -170,13 +174,22 @@ def sample_from_classes(
     if per == "pixel":
         flat = np.flatnonzero(mask.ravel())
         return _pixel_points(raster, gen.choice(flat, size=n), gen)
-    return _object_centroids(raster, mask, n, gen)
+    return _object_centroids(raster, mask, n, gen, class_id)
 
 
 def _object_centroids(
-    raster: GeoRaster, mask: np.ndarray, n: int, gen: np.random.Generator
+    raster: GeoRaster, mask: np.ndarray, n: int, gen: np.random.Generator, class_id: int
 ) -> np.ndarray:
     labels, k = ndimage.label(mask, structure=np.ones((3, 3), bool))
+    if k < n:
+        log.warning(
+            "class %d has %d object(s) here for %d targets: every target is drawn from the "
+            "same %d place(s); for an area class (roads, grass) use per pixel (--per pixel)",
+            class_id,
+            k,
+            n,
+            k,
+        )
     rc = np.asarray(ndimage.center_of_mass(mask, labels, np.arange(1, k + 1)), dtype=np.float64)
     pick = gen.choice(k, size=n, replace=n > k)
     t = raster.transform
