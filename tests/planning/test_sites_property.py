@@ -76,10 +76,11 @@ def test_every_planner_plans_every_generated_site_many(site: Site) -> None:
     _check_site(site)
 
 
-@pytest.mark.parametrize("seed", [2, 11, 28, 1116])
+@pytest.mark.parametrize("seed", [2, 11, 28, 1116, 2619])
 def test_known_hard_sites(seed: int) -> None:
     # disconnected fence parts, many zones at 15 m, a corridor: cells left out, none aborts;
-    # 1116: a launch inside the margin joins two free regions, legs between them fly over it
+    # 1116: a launch inside the margin joins two free regions, legs between them fly over it;
+    # 2619: simplifying a union of zones strayed 1.1 m, more than its 1 m tolerance
     _check_site(random_site(seed))
 
 

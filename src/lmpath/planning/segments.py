@@ -162,9 +162,19 @@ def convex_edges(poly: BaseGeometry) -> tuple[np.ndarray, np.ndarray] | None:
     return p, n
 
 
-def simple(g: BaseGeometry) -> BaseGeometry:
-    """``g`` simplified to within ``CORNER_TOLERANCE_M`` (circles become a few dozen corners)."""
-    return shapely.simplify(g, CORNER_TOLERANCE_M)
+def simple(g: BaseGeometry, side: str = "either") -> BaseGeometry:
+    """``g`` simplified to within ``CORNER_TOLERANCE_M`` (circles become a few dozen corners).
+
+    ``side="out"`` keeps all of ``g`` inside the result (for no-fly zones), ``side="in"`` keeps the
+    result inside ``g`` (for the fence): Douglas-Peucker on a concave shape can stray a little
+    more than its tolerance, which would eat into the safety margin.
+    """
+    out = shapely.simplify(g, CORNER_TOLERANCE_M)
+    if side == "out" and not out.covers(g):
+        out = out.union(g)
+    elif side == "in" and not g.covers(out):
+        out = out.intersection(g)
+    return out
 
 
 def pockets(fence: BaseGeometry) -> list[Polygon]:

@@ -65,7 +65,9 @@ class TravelGraph:
         # soft regions: simplified shapes offset by margin + tolerance (mitred: few vertices),
         # EPS_M short of the corner nodes so that legs between corners are clear
         soft_off = self.margin + CORNER_TOLERANCE_M - EPS_M
-        self._fence_soft = simple(fence).buffer(-soft_off, join_style="mitre", mitre_limit=2.0)
+        self._fence_soft = simple(fence, "in").buffer(
+            -soft_off, join_style="mitre", mitre_limit=2.0
+        )
         self._fence_hard = fence.buffer(EPS_M + launch_out)
         shapely.prepare(self._fence_soft)
         shapely.prepare(self._fence_hard)
@@ -73,7 +75,7 @@ class TravelGraph:
             parts(
                 shapely.union_all(
                     [
-                        simple(z).buffer(soft_off, join_style="mitre", mitre_limit=2.0)
+                        simple(z, "out").buffer(soft_off, join_style="mitre", mitre_limit=2.0)
                         for z in parts(zones)
                     ]
                 )
@@ -211,9 +213,9 @@ class TravelGraph:
         off = self.margin + CORNER_TOLERANCE_M
         pts = []
         for z in parts(zones):
-            grown = simple(z).buffer(off, join_style="mitre", mitre_limit=2.0)
+            grown = simple(z, "out").buffer(off, join_style="mitre", mitre_limit=2.0)
             pts += [turning_vertices(g, convex=True) for g in parts(grown)]
-        shrunk = simple(fence).buffer(-off, join_style="mitre", mitre_limit=2.0)
+        shrunk = simple(fence, "in").buffer(-off, join_style="mitre", mitre_limit=2.0)
         pts += [turning_vertices(g, convex=False) for g in parts(shrunk)]
         xy = np.vstack(pts) if pts else np.empty((0, 2))
         if not len(xy):
