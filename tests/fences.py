@@ -67,10 +67,12 @@ def _largest(g: BaseGeometry) -> BaseGeometry:
     return max(parts, key=lambda p: p.area) if parts else Polygon()
 
 
-def random_site(seed: int) -> Site:
-    """A realistic site from ``seed`` (see the module docstring)."""
+def random_site(seed: int, altitude_m: float | None = None) -> Site:
+    """A realistic site from ``seed`` (see the module docstring); ``altitude_m`` fixes the
+    altitude (the same seed then gives the same shapes scaled to that altitude's footprint)."""
     rng = np.random.default_rng(seed)
-    altitude = float(rng.choice([15, 20, 30, 40, 60, 90, 120]))
+    drawn = float(rng.choice([15, 20, 30, 40, 60, 90, 120]))
+    altitude = drawn if altitude_m is None else float(altitude_m)
     margin = float(rng.choice([0.0, 2.0, 5.0]))
     fp = footprint(get_camera(CAMERA), altitude_m=altitude)
     cell = float(np.sqrt(fp.side_m * fp.front_m))
