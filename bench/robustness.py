@@ -34,13 +34,14 @@ import shapely
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
+from tests.fences import CAMERA, Site, random_site, site_problem  # noqa: E402
+
 from lmpath.errors import LmpathError  # noqa: E402
 from lmpath.geo.area import build_search_area  # noqa: E402
 from lmpath.mission import read_plan  # noqa: E402
 from lmpath.params import PlannerParams  # noqa: E402
 from lmpath.planning import TravelGraph, build_problem, check_route, plan_route  # noqa: E402
 from lmpath.waypoints import footprint, get_camera, place_photo_points  # noqa: E402
-from tests.fences import CAMERA, Site, random_site, site_problem  # noqa: E402
 
 SHARED = ROOT.parent / "shared" / "data"
 ALTITUDES = (15.0, 20.0, 30.0, 40.0, 60.0, 90.0)
@@ -143,8 +144,8 @@ def run_case(site: Site) -> dict[str, object]:
 def travel_model_timing(seed: int = 7) -> list[tuple[str, int, float]]:
     """Seconds to build the travel model for ~2,000 waypoints among 15 zones and with none."""
     from shapely.geometry import Point, box
-
     from tests.fences import FRAME, uniform_prior
+
     from lmpath.types import SearchArea
     from lmpath.waypoints import search_waypoints
 
