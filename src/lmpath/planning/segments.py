@@ -15,6 +15,8 @@ from shapely.geometry.base import BaseGeometry
 from shapely.geometry.polygon import orient
 
 CORNER_TOLERANCE_M = 1.0
+#: How much of the tolerance the travel graph's offsets leave unbudgeted (its ``EPS_M``).
+SLACK_M = 0.05
 CHUNK = 200_000
 
 
@@ -165,15 +167,18 @@ def convex_edges(poly: BaseGeometry) -> tuple[np.ndarray, np.ndarray] | None:
 def simple(g: BaseGeometry, side: str = "either") -> BaseGeometry:
     """``g`` simplified to within ``CORNER_TOLERANCE_M`` (circles become a few dozen corners).
 
-    ``side="out"`` keeps all of ``g`` inside the result (for no-fly zones), ``side="in"`` keeps the
-    result inside ``g`` (for the fence): Douglas-Peucker on a concave shape can stray a little
-    more than its tolerance, which would eat into the safety margin.
+    ``side="out"`` (no-fly zones) grows, ``side="in"`` (the fence) shrinks the result by however
+    far it strays from ``g`` beyond ``CORNER_TOLERANCE_M - SLACK_M``: the offsets of the travel
+    graph budget that much, and Douglas-Peucker on a concave union of zones can stray further,
+    which would eat into the safety margin.
     """
     out = shapely.simplify(g, CORNER_TOLERANCE_M)
-    if side == "out" and not out.covers(g):
-        out = out.union(g)
-    elif side == "in" and not g.covers(out):
-        out = out.intersection(g)
+    if side == "either" or out.is_empty:
+        return out
+    excess = float(shapely.hausdorff_distance(g, out)) - (CORNER_TOLERANCE_M - SLACK_M)
+    if excess > 0:
+        grow = excess if side == "out" else -excess
+        out = out.buffer(grow, join_style="mitre", mitre_limit=2.0)
     return out
 
 
