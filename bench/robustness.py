@@ -9,9 +9,12 @@ then runs every planner that needs no optional module and checks the route (``ch
 coverage planners must photograph every waypoint; every leg clear of the margin).
 
 Per group and altitude it prints the share of cases where every planner planned, the cells moved
-off their centre, the cells and the probability mass left out, split into mass no point of the
-free space sees (margin slivers) and mass seen only from free space not joined to the launch
-(pockets, fence islands), and the seconds per case. Then the travel-model timing: 2,000 waypoints
+off their centre, the cells and the probability mass left out (mean and max), split into mass no
+point of the free space sees (margin slivers) and mass seen only from free space not joined to the
+launch (pockets, fence islands); the mass no photo sees (left out, plus the unseen part of the
+kept cells, taking the prior as even within a cell); the lowest share, over the cases, of 2,000
+uniform targets in reachable cells that coverage-tsp and lawnmower find (simulated, photos only,
+p_detect 1); and the seconds per case. Then the travel-model timing: 2,000 waypoints
 among 15 no-fly zones, against the same waypoints with no zone (the Euclidean floor).
 
 Run: ``PYTHONPATH=src nice .venv/bin/python bench/robustness.py --generated 30`` (~10 min on the
@@ -96,6 +99,32 @@ def unseen_split(site: Site, ws: object) -> tuple[float, float]:
     return float(mass[~seen].sum()), float(mass[seen].sum())
 
 
+def found_share(site: Site, ws: object, route: object, n: int = 2000) -> float:
+    """Share of uniform targets in reachable cells that the route finds (p_detect 1, photos)."""
+    from lmpath.simulation import simulate
+
+    rng = np.random.default_rng(site.seed)
+    area = site.area.area
+    x0, y0, x1, y1 = area.bounds
+    pts = rng.uniform([x0, y0], [x1, y1], (4 * n, 2))
+    pts = pts[shapely.contains_xy(area, pts[:, 0], pts[:, 1])][:n]
+    cells = ws.cells  # type: ignore[attr-defined]
+    ti, ci = shapely.STRtree(cells.pieces).query(shapely.points(pts), predicate="within")
+    reach = np.zeros(len(pts), bool)
+    reach[ti] = np.isin(ci, ws.cell_index)  # type: ignore[attr-defined]
+    if not reach.any():
+        return float("nan")
+    fp = footprint(get_camera(CAMERA), altitude_m=site.altitude_m)
+    res = simulate(
+        route,  # type: ignore[arg-type]
+        pts[reach],
+        speed_m_s=10.0,
+        footprint_m=(fp.side_m, fp.front_m),
+        line_angle_rad=cells.angle,
+    )
+    return float(res.found.mean())
+
+
 def run_case(site: Site) -> dict[str, object]:
     """Plan one site with every planner; the row of figures."""
     t0 = time.perf_counter()
@@ -128,8 +157,13 @@ def run_case(site: Site) -> dict[str, object]:
             continue
         if name == "coverage-tsp":
             tour_len = route.path_length_m
+        if name in ("coverage-tsp", "lawnmower"):
+            row[f"found {name}"] = found_share(site, ws, route)
     sliver, pocket = unseen_split(site, ws)
+    pl = ws.placement
+    kept = ws.cell_index
     row.update(
+        unseen=float(np.sum(ws.mass[kept] * (1.0 - pl.seen_share[kept]))) + ws.unreachable_mass,
         cells=len(ws.cells),
         moved=ws.moved_cells,
         dropped=ws.unreachable_cells,
@@ -184,6 +218,11 @@ def travel_model_timing(seed: int = 7) -> list[tuple[str, int, float]]:
     return out
 
 
+def _min(rows: list[dict[str, object]], key: str) -> float:
+    vals = [float(r[key]) for r in rows if key in r and np.isfinite(float(r[key]))]  # type: ignore[arg-type]
+    return min(vals) if vals else float("nan")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--generated", type=int, default=30, help="generated fences (seeds 0..N-1)")
@@ -221,7 +260,8 @@ def main() -> None:
         print(f"... {alt:g} m done, {time.perf_counter() - t_all:.0f} s", flush=True)
     hdr = (
         f"{'group':<12} {'alt':>4} {'cases':>5} {'planned':>8} {'cells':>6} {'moved':>6} "
-        f"{'dropped':>7} {'mass %':>7} {'max %':>6} {'sliver %':>8} {'pocket %':>8} {'s/case':>6}"
+        f"{'dropped':>7} {'mass %':>7} {'max %':>6} {'sliver %':>8} {'pocket %':>8} "
+        f"{'unseen %':>8} {'found tsp':>9} {'found lm':>8} {'s/case':>6}"
     )
     print(hdr)
     print("-" * len(hdr))
@@ -237,6 +277,8 @@ def main() -> None:
             f"{100 * max(mass, default=0):>6.2f} "
             f"{100 * float(np.mean([r['sliver'] for r in ok])) if ok else 0:>8.2f} "
             f"{100 * float(np.mean([r['pocket'] for r in ok])) if ok else 0:>8.2f} "
+            f"{100 * float(np.mean([r['unseen'] for r in ok])) if ok else 0:>8.2f} "
+            f"{_min(ok, 'found coverage-tsp'):>9.4f} {_min(ok, 'found lawnmower'):>8.4f} "
             f"{float(np.mean([r['seconds'] for r in rs])):>6.2f}"
         )
     print(f"\nworst mass left out on a plan: {100 * worst[0]:.2f} % ({worst[1]})")
