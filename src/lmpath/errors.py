@@ -69,10 +69,20 @@ class SegmentationError(LmpathError):
     stage = "prior"
 
 
+class ContextError(LmpathError):
+    """Map context that cannot be read or fetched (bad map file, Overpass failure, unknown label)."""
+
+    stage = "context"
+
+
 class PlanningError(LmpathError):
     """A planner could not produce a route (infeasible budget, unreachable waypoint, ...)."""
 
     stage = "planning"
+
+
+class ResourceLimitError(PlanningError):
+    """A problem whose estimated memory exceeds the limit; refused before the work starts."""
 
 
 class SimulationError(LmpathError):

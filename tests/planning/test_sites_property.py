@@ -23,6 +23,10 @@ PLANNERS: dict[str, dict[str, object]] = {
     "threshold": {"keep_mass": 0.8},
     "budget": {},
 }
+#: PyVRP (the budget planner) warns on some generated sites that its penalty hit the bound; it
+#: still returns a route that check_route accepts. The warning belongs to the planner (left to its
+#: owner), not to the fences, so these tests let it pass.
+PYVRP_WARNING = "ignore::pyvrp.exceptions.PenaltyBoundWarning"
 #: Planners that visit every waypoint: their visited mass plus the unreachable mass is 1.
 VISIT_ALL = {"min-time", "greedy", "coverage-tsp", "lawnmower"}
 
@@ -63,6 +67,7 @@ def _check_site(site: Site) -> None:
             assert reach_mass * visited + ws.unreachable_mass <= 1.0 + 1e-9
 
 
+@pytest.mark.filterwarnings(PYVRP_WARNING)
 @settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(sites())
 def test_every_planner_plans_every_generated_site(site: Site) -> None:
@@ -70,12 +75,14 @@ def test_every_planner_plans_every_generated_site(site: Site) -> None:
 
 
 @pytest.mark.slow
+@pytest.mark.filterwarnings(PYVRP_WARNING)
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(sites())
 def test_every_planner_plans_every_generated_site_many(site: Site) -> None:
     _check_site(site)
 
 
+@pytest.mark.filterwarnings(PYVRP_WARNING)
 @pytest.mark.parametrize("seed", [2, 11, 28, 1116, 2619])
 def test_known_hard_sites(seed: int) -> None:
     # disconnected fence parts, many zones at 15 m, a corridor: cells left out, none aborts;
