@@ -212,6 +212,7 @@ def travel_model_timing(seed: int = 7) -> list[tuple[str, int, float]]:
             footprint_m=(fp.side_m, fp.front_m),
             graph=graph,
         )
+        _ = pr.time_s  # the matrices are built on first use: include them
         t2 = time.perf_counter()
         out.append((f"{label}: waypoints", pr.m, t1 - t0))
         out.append((f"{label}: travel model", pr.m, t2 - t1))
