@@ -7,11 +7,14 @@ import numpy as np
 import pytest
 import rasterio
 import shapely
+from affine import Affine
 
 from lmpath.errors import ConfigError, PlanFileError
 from lmpath.params import Params
 from lmpath.pipeline import run_plan, write_outputs
-from tests.scenes import write_field
+from lmpath.raster_io import read_geotiff, write_geotiff
+from lmpath.types import GeoRaster
+from tests.scenes import write_antimeridian_plan, write_field
 
 
 def test_prior_file_run_writes_the_contract(tmp_path: Path) -> None:
@@ -94,6 +97,98 @@ def test_never_overwrites_input(tmp_path: Path) -> None:
     plan.rename(tmp_path / "mission.plan")
     with pytest.raises(PlanFileError):
         write_outputs(outcome, tmp_path, input_plan=tmp_path / "mission.plan")
+
+
+@pytest.mark.parametrize(("value", "word"), [(np.inf, "infinite"), (-0.5, "negative")])
+def test_a_prior_with_bad_values_is_refused(tmp_path: Path, value: float, word: str) -> None:
+    plan, heat = write_field(tmp_path)
+    raster = read_geotiff(heat)
+    data = raster.data.copy()
+    data[100:103, 100:104] = value  # 12 pixels inside the fence
+    bad = write_geotiff(tmp_path / "bad.tif", raster.with_data(data))
+    with pytest.raises(ConfigError, match=f"bad.tif: the prior holds 12 {word} pixel"):
+        run_plan(plan, "car", Params().replace("planner", name="greedy"), prior=bad)
+
+
+def test_nan_prior_pixels_are_no_probability_with_a_warning(tmp_path: Path) -> None:
+    plan, heat = write_field(tmp_path)
+    raster = read_geotiff(heat)
+    data = raster.data.copy()
+    data[:100, :] = np.nan  # the north half
+    nan = write_geotiff(tmp_path / "nan.tif", raster.with_data(data))
+    outcome = run_plan(plan, "car", Params().replace("planner", name="greedy"), prior=nan)
+    assert any("30000 of 60000 prior pixels (50 %) are NaN" in w for w in outcome.warnings)
+    heat_out = np.asarray(outcome.heatmap.data)
+    assert np.isfinite(heat_out).all() and abs(float(heat_out.sum()) - 1) < 1e-4
+
+
+def test_options_the_planner_ignores_are_warned_about(tmp_path: Path) -> None:
+    plan, heat = write_field(tmp_path)
+    params = Params().replace("planner", name="greedy", budget_m=100.0, tsp_solver="fast-tsp")
+    outcome = run_plan(plan, "car", params, prior=heat)
+    assert outcome.warnings[:2] == (
+        "--budget-m ([planner] budget_m) is ignored by the greedy planner",
+        "--tsp-solver ([planner] tsp_solver) is ignored by the greedy planner",
+    )
+    used = run_plan(
+        plan, "car", params.replace("planner", name="budget", tsp_solver="auto"), prior=heat
+    )
+    assert not any("ignored" in w for w in used.warnings)
+
+
+def test_a_weak_target_match_reaches_summary_json(tmp_path: Path) -> None:
+    from lmpath.demo import make_town, write_town
+    from lmpath.errors import LabelError
+    from lmpath.pipeline import summary
+
+    scene = write_town(make_town(0, size_m=(300.0, 300.0)), tmp_path / "scene")
+    params = Params().replace("planner", name="greedy").replace("labels", similarity="string")
+    outcome = run_plan(scene["plan"], "qwertyuiop", params, imagery=str(scene["image"]))
+    assert any(
+        "no close match for the target 'qwertyuiop'" in w for w in summary(outcome)["warnings"]
+    )
+    with pytest.raises(LabelError, match="nothing in the offline label table matches"):
+        run_plan(scene["plan"], "qqqq", params, imagery=str(scene["image"]))
+
+
+def test_a_prior_away_from_the_fence_names_the_file(tmp_path: Path) -> None:
+    plan, heat = write_field(tmp_path)
+    raster = read_geotiff(heat)
+    far = Affine.translation(50_000, 0) @ raster.transform  # 50 km east
+    away = write_geotiff(tmp_path / "away.tif", GeoRaster(raster.data, far, raster.crs))
+    with pytest.raises(ConfigError, match=r"away\.tif: the prior raster holds no valid pixel"):
+        run_plan(plan, "car", Params().replace("planner", name="greedy"), prior=away)
+
+
+def test_a_web_mosaic_across_the_antimeridian_warps_whole(tmp_path: Path) -> None:
+    from lmpath.geo.area import build_search_area
+    from lmpath.geo.rasterize import area_mask
+    from lmpath.imagery.mercator import ORIGIN_M, lonlat_to_mercator
+    from lmpath.mission import read_plan
+    from lmpath.pipeline import fence_bounds_lonlat, to_local_grid
+
+    area = build_search_area(read_plan(write_antimeridian_plan(tmp_path)))
+    assert area.frame.crs == "EPSG:32760"  # UTM 60 S, not the zone of the mean longitude 0
+    west, _, east, north = fence_bounds_lonlat(area)
+    assert 179.99 < west < 180 < east < 180.01
+    # a 1 m EPSG:3857 mosaic from 300 m west of 180 to 300 m east of it, as `web_tiles` makes
+    y_top = lonlat_to_mercator(180.0, north)[1] + 100
+    t = Affine(1, 0, ORIGIN_M - 300, 0, -1, y_top)
+    mosaic = GeoRaster(np.ones((800, 600), np.float32), t, "EPSG:3857")
+    local = to_local_grid(mosaic, area)
+    mask = area_mask(local, area.area)
+    assert mask.sum() > 0.9 * area.area.area / local.pixel_area
+    valid = np.ones_like(mask) if local.valid is None else local.valid
+    assert valid[mask].all()  # east of 180 too, not only the west half
+
+
+def test_a_target_in_emoji_writes_outputs_without_warnings(tmp_path: Path) -> None:
+    plan, heat = write_field(tmp_path)
+    outcome = run_plan(
+        plan, "car \N{AUTOMOBILE}", Params().replace("planner", name="greedy"), prior=heat
+    )
+    paths = write_outputs(outcome, tmp_path / "out", input_plan=plan)  # warnings are errors here
+    assert paths["overview"].stat().st_size > 0
 
 
 def test_a_one_pixel_prior_gives_near_uniform_waypoints(tmp_path: Path) -> None:

@@ -16,6 +16,8 @@ from __future__ import annotations
 
 import dataclasses
 import tomllib
+import types
+import typing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TypeVar
@@ -185,6 +187,21 @@ class ContextParams:
 TSP_SOLVERS = ("auto", "lkh", "fast-tsp")
 
 
+#: The planner-specific ``[planner]`` keys and the planners that read them; another planner given
+#: one of them set gets a warning (see :meth:`PlannerParams.ignored`).
+PLANNER_OPTIONS: dict[str, tuple[str, ...]] = {
+    "restarts": ("min-time", "budget"),
+    "threshold": ("threshold",),
+    "keep_mass": ("threshold",),
+    "budget_m": ("budget",),
+    "budget_s": ("budget",),
+    "tsp_solver": ("coverage-tsp", "threshold"),
+}
+#: Planners whose use of :data:`PLANNER_OPTIONS` is known (others are never warned about).
+PLANNERS_KNOWN = ("min-time", "greedy", "coverage-tsp", "threshold", "budget", "lawnmower",
+                  "paper-ilp", "exact")  # fmt: skip
+
+
 @dataclass(frozen=True)
 class PlannerParams:
     """Which planner, and the travel model every planner shares."""
@@ -231,6 +248,23 @@ class PlannerParams:
         _check(self.threshold is None or self.threshold >= 0, "planner", "threshold must be >= 0")
         _check(self.budget_m is None or self.budget_m > 0, "planner", "budget_m must be positive")
         _check(self.budget_s is None or self.budget_s > 0, "planner", "budget_s must be positive")
+
+    def ignored(self) -> list[str]:
+        """The planner-specific keys set away from their default that planner ``name`` ignores.
+
+        >>> PlannerParams(budget_m=100).ignored()
+        ['budget_m']
+        >>> PlannerParams(name="budget", budget_m=100).ignored()
+        []
+        """
+        if self.name not in PLANNERS_KNOWN:
+            return []
+        default = PlannerParams()
+        return [
+            key
+            for key, users in PLANNER_OPTIONS.items()
+            if self.name not in users and getattr(self, key) != getattr(default, key)
+        ]
 
 
 @dataclass(frozen=True)
@@ -328,11 +362,59 @@ class Params:
         if not changes:
             return self
         current = getattr(self, section)
+        hints = typing.get_type_hints(type(current))
+        for key, value in changes.items():
+            problem = _type_problem(value, hints.get(key, Any))
+            if problem:
+                raise ConfigError(f"[{section}] {key} must be {problem}, got {value!r}")
         try:
             new = dataclasses.replace(current, **changes)
         except TypeError as exc:
             raise ConfigError(f"[{section}] {exc}") from None
         return dataclasses.replace(self, **{section: new})
+
+
+_KIND_WORDS = {bool: "true or false", int: "an integer", float: "a number", str: "a string"}
+
+
+def _type_problem(value: Any, hint: Any) -> str | None:
+    """What ``value`` (read from TOML) should have been for the field type ``hint``, or None.
+
+    TOML has no null, so ``X | None`` asks for an X. Types this checker does not know pass.
+
+    >>> _type_problem(1.5, int)
+    'an integer'
+    >>> _type_problem(True, float)
+    'a number'
+    >>> _type_problem("parking lot", tuple[str, ...])
+    'a list of strings'
+    >>> _type_problem(40, float) is None
+    True
+    """
+    origin = typing.get_origin(hint)
+    if origin in (typing.Union, types.UnionType):
+        options = [a for a in typing.get_args(hint) if a is not type(None)]
+        problems = [_type_problem(value, a) for a in options]
+        return None if None in problems else " or ".join(p for p in problems if p)
+    if origin is tuple:
+        args = typing.get_args(hint)
+        item = args[0] if args else Any
+        word = {str: "strings", float: "numbers", int: "integers"}.get(item, "values")
+        if not isinstance(value, list | tuple):
+            return f"a list of {word}"
+        if any(_type_problem(v, item) for v in value):
+            return f"a list of {word}"
+        return None
+    if hint is bool:
+        return None if isinstance(value, bool) else _KIND_WORDS[bool]
+    if hint is int:
+        return None if isinstance(value, int) and not isinstance(value, bool) else "an integer"
+    if hint is float:
+        ok = isinstance(value, int | float) and not isinstance(value, bool)
+        return None if ok else "a number"
+    if hint is str:
+        return None if isinstance(value, str) else "a string"
+    return None
 
 
 def _build(factory: type[T], table: Any, name: str, source: str) -> T:
@@ -344,6 +426,11 @@ def _build(factory: type[T], table: Any, name: str, source: str) -> T:
         raise ConfigError(
             f"[{name}] unknown key(s) {sorted(unknown)}; known: {sorted(known)}", path=source
         )
+    hints = typing.get_type_hints(factory)
+    for key, value in table.items():
+        problem = _type_problem(value, hints.get(key, Any))
+        if problem:
+            raise ConfigError(f"[{name}] {key} must be {problem}, got {value!r}", path=source)
     values = {k: tuple(v) if isinstance(v, list) else v for k, v in table.items()}
     try:
         return factory(**values)

@@ -63,7 +63,11 @@ def test_unreachable_waypoint_is_dropped_and_none_reachable_is_an_error() -> Non
     assert np.isfinite(pr.dist_m).all() and pr.dist_m.shape == (3, 3)
     assert pr.leg_points(1, 2).shape[1] == 2  # the kept nodes still route round the ring
     pocket = Waypoints(np.array([[150.0, 150.0]]), np.array([1.0]), FRAME.crs)
-    with pytest.raises(PlanningError, match="none of the 1 waypoint"):
+    lon, lat = area.frame.to_wgs84(np.array([[150.0, 150.0]]))[0]
+    # located in lat/lon, as the operator sees the map, not in the local frame's metres
+    with pytest.raises(
+        PlanningError, match=f"none of the 1 waypoint.*at lat {lat:.7f}, lon {lon:.7f}"
+    ):
         _build(area, pocket)
 
 

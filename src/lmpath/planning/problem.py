@@ -215,11 +215,13 @@ def build_problem(
     dropped = np.sort(bad).astype(np.int64) - 1
     if len(bad):
         if len(bad) == len(waypoints):
-            x, y = nodes[int(bad[0])]
+            i = int(bad[0])
+            lon, lat = area.frame.to_wgs84(nodes[i : i + 1])[0]
             raise PlanningError(
                 f"none of the {len(bad)} waypoint(s) can be reached from the launch point without "
                 f"entering a no-fly zone or leaving the fence (safety margin "
-                f"{params.safety_margin_m} m), first: waypoint 0 at local ({x:.1f}, {y:.1f})"
+                f"{params.safety_margin_m} m), first: waypoint {i - 1} at lat {lat:.7f}, "
+                f"lon {lon:.7f}"
             )
         kw = np.setdiff1d(np.arange(len(waypoints)), dropped)
         p = waypoints.p[kw]
