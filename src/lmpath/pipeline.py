@@ -43,6 +43,7 @@ if TYPE_CHECKING:
     import httpx
 
     from lmpath.planning import PlanningProblem
+    from lmpath.planning.fleet_route import FleetRoutes
 
 log = logging.getLogger("lmpath")
 
@@ -82,6 +83,8 @@ class PlanOutcome:
     stage_seconds: dict[str, float] = field(default_factory=dict)
     image_prior: GeoRaster | None = None  # with --context: the two priors before fusion
     map_prior: GeoRaster | None = None
+    fleet: FleetRoutes | None = None  # the fleet mode's missions (issue 14), else None
+    missions: tuple[dict[str, Any], ...] = ()  # one .plan object per fleet mission
     unreachable_cells: int = 0
     unreachable_mass: float = 0.0
     moved_cells: int = 0
@@ -239,6 +242,8 @@ def _image_prior(
         "unsupported_labels": list(prior.unsupported),
         "weights_used": dict(prior.weights_used),
     }
+    if prior.evidence:
+        info["target_evidence"] = dict(prior.evidence)
     return {
         "image": image,
         "labels": labels,
@@ -436,18 +441,32 @@ def run_plan(
         lost = site.unreachable_warning()
         # into the run's warnings (the CLI prints them once, summary.json keeps them)
         extra["warnings"] = [*extra["warnings"], *site.warnings, *([lost] if lost else [])]
-        route = plan_route(problem, params.planner, progress=services.progress, started=started)
+        fleet = None
+        if params.fleet.active:
+            from lmpath.planning.fleet_route import plan_fleet_routes
+
+            fleet = plan_fleet_routes(
+                problem, params.planner, params.fleet, progress=services.progress, started=started
+            )
+            route = fleet.route
+        else:
+            route = plan_route(problem, params.planner, progress=services.progress, started=started)
     with timer.stage("mission"):
-        mission = build_mission(
-            plan_file,
-            area.frame.to_wgs84(route.path_xy),
-            route.path_is_waypoint,
-            altitude_m=params.survey.altitude_m,
-            speed_m_s=params.survey.speed_m_s,
-            trigger=params.mission.trigger,
-            photo_dwell_s=params.planner.dwell_s,
-            trigger_distance_m=fp.trigger_distance_m,
-        )
+
+        def _mission(r: Route) -> dict[str, Any]:
+            return build_mission(
+                plan_file,
+                area.frame.to_wgs84(r.path_xy),
+                r.path_is_waypoint,
+                altitude_m=params.survey.altitude_m,
+                speed_m_s=params.survey.speed_m_s,
+                trigger=params.mission.trigger,
+                photo_dwell_s=params.planner.dwell_s,
+                trigger_distance_m=fp.trigger_distance_m,
+            )
+
+        missions = () if fleet is None else tuple(_mission(m.route) for m in fleet.missions)
+        mission = missions[0] if missions else _mission(route)
     return PlanOutcome(
         plan=plan_file,
         area=area,
@@ -457,6 +476,8 @@ def run_plan(
         route=route,
         mission=mission,
         params=params,
+        fleet=fleet,
+        missions=missions,
         target=target,
         image=extra.get("image"),
         labels=extra.get("labels"),
@@ -477,6 +498,8 @@ def run_plan(
 
 def summary(outcome: PlanOutcome) -> dict[str, Any]:
     """The ``summary.json`` record of a run."""
+    from lmpath.outputs_fleet import fleet_summary
+
     r, fp, p = outcome.route, outcome.footprint, outcome.params
     labels = outcome.labels
 
@@ -535,6 +558,11 @@ def summary(outcome: PlanOutcome) -> dict[str, Any]:
         "prior": outcome.prior_info,
         "warnings": list(outcome.warnings),
         "stage_seconds": outcome.stage_seconds,
+        **(
+            {}
+            if outcome.fleet is None
+            else fleet_summary(outcome.fleet, p.fleet, outcome.waypoints.p)
+        ),
     }
 
 
@@ -561,6 +589,7 @@ def write_outputs(
     """
     from lmpath.atomic import output_set
     from lmpath.outputs import route_geojson, waypoints_geojson, write_geojson
+    from lmpath.outputs_fleet import fleet_geojson, write_fleet
     from lmpath.report import write_overview
 
     final = Path(out_dir)
@@ -569,15 +598,25 @@ def write_outputs(
     frame = outcome.area.frame
     # before writing anything: a refused format stops here
     exports = _render_exports(outcome, final)
+    fleet = outcome.fleet
     with output_set(final) as out:
-        paths = {
-            "mission": write_plan(out / "mission.plan", outcome.mission),
+        paths = (
+            {"mission": write_plan(out / "mission.plan", outcome.mission)}
+            if fleet is None
+            else write_fleet(outcome, out)
+        )
+        paths |= {
             "heatmap": write_geotiff(out / "heatmap.tif", outcome.heatmap),
             "waypoints": write_geojson(
                 out / "waypoints.geojson",
                 waypoints_geojson(outcome.waypoints, frame, outcome.route),
             ),
-            "route": write_geojson(out / "route.geojson", route_geojson(outcome.route, frame)),
+            "route": write_geojson(
+                out / "route.geojson",
+                route_geojson(outcome.route, frame)
+                if fleet is None
+                else fleet_geojson(fleet, frame),
+            ),
             "overview": write_overview(
                 out / "overview.png",
                 area=outcome.area,
@@ -587,6 +626,7 @@ def write_outputs(
                 route=outcome.route,
                 title=f"lmpath: {outcome.target!r}, planner {outcome.route.planner}",
                 attribution=outcome.attribution,
+                missions=None if fleet is None else [(m.uav, m.route) for m in fleet.missions],
             ),
         }
         from lmpath.atomic import write_json
@@ -635,7 +675,14 @@ def _render_exports(outcome: PlanOutcome, out: Path) -> list[tuple[Path, bytes]]
     from lmpath.export import ExportOptions, mission_from_objects, render_exports
     from lmpath.outputs import waypoints_geojson
 
+    options = ExportOptions(drone=ex.drone, rc_lost_action=ex.rc_lost_action)
+    if outcome.fleet is not None:  # issue 14: missions/uav<k>_sortie<j>.kmz ... beside each .plan
+        pending = []
+        for m, obj in zip(outcome.fleet.missions, outcome.missions, strict=True):
+            layer = waypoints_geojson(outcome.waypoints, outcome.area.frame, m.route)
+            one = mission_from_objects(obj, layer, name=m.name)
+            pending += render_exports([one], out / "missions", ex.formats, options, stem=m.name)
+        return pending
     layer = waypoints_geojson(outcome.waypoints, outcome.area.frame, outcome.route)
     mission = mission_from_objects(outcome.mission, layer, name="mission")
-    options = ExportOptions(drone=ex.drone, rc_lost_action=ex.rc_lost_action)
     return render_exports([mission], out, ex.formats, options)
