@@ -34,11 +34,10 @@ from lmpath.subjects.prior import blank_grid, resolve_subject, subject_labels, s
 from lmpath.types import GeoRaster, LabelSet, Route, SearchArea, Waypoints
 from lmpath.waypoints import (
     Footprint,
-    cell_probabilities,
     effective_cells,
     footprint,
     get_camera,
-    waypoint_lattice,
+    search_waypoints,
 )
 
 if TYPE_CHECKING:
@@ -87,6 +86,9 @@ class PlanOutcome:
     map_prior: GeoRaster | None = None
     fleet: FleetRoutes | None = None  # the fleet mode's missions (issue 14), else None
     missions: tuple[dict[str, Any], ...] = ()  # one .plan object per fleet mission
+    unreachable_cells: int = 0
+    unreachable_mass: float = 0.0
+    moved_cells: int = 0
 
 
 class _Timer:
@@ -437,25 +439,38 @@ def run_plan(
             front_overlap=params.survey.front_overlap,
             side_overlap=params.survey.side_overlap,
         )
-        xy = waypoint_lattice(area.area, along_m=fp.trigger_distance_m, across_m=fp.line_spacing_m)
+        from lmpath.planning import TravelGraph, build_problem, plan_route
         from lmpath.planning.estimate import check_memory
 
-        check_memory(len(xy), params.planner)  # refuse before the Voronoi cells and matrices
-        waypoints = cell_probabilities(
-            xy, extra["heatmap"], extra["mask"], weighting=params.survey.cell_weighting
+        # refuse before the cells and matrices (the lattice has about area / cell cells)
+        check_memory(
+            int(area.area.area / (fp.trigger_distance_m * fp.line_spacing_m)), params.planner
+        )
+        graph = TravelGraph(area, params.planner.safety_margin_m)
+        site = search_waypoints(
+            area.area,
+            graph.reachable_region(),
+            fp,
+            extra["heatmap"],
+            extra["mask"],
+            weighting=params.survey.cell_weighting,
         )
     with timer.stage("route"):
-        from lmpath.planning import build_problem, plan_route
-
         started = time.perf_counter()  # --time-limit covers the whole stage
         problem = build_problem(
-            waypoints,
+            site.waypoints,
             area,
             params.planner,
             speed_m_s=params.survey.speed_m_s,
             line_spacing_m=fp.line_spacing_m,
             footprint_m=(fp.side_m, fp.front_m),
+            graph=graph,
         )
+        site = site.without(problem.dropped) if len(problem.dropped) else site
+        waypoints = problem.waypoints
+        lost = site.unreachable_warning()
+        # into the run's warnings (the CLI prints them once, summary.json keeps them)
+        extra["warnings"] = [*extra["warnings"], *site.warnings, *([lost] if lost else [])]
         fleet = None
         if params.fleet.active:
             from lmpath.planning.fleet_route import plan_fleet_routes
@@ -505,6 +520,9 @@ def run_plan(
         stage_seconds=timer.seconds,
         image_prior=extra.get("image_prior"),
         map_prior=extra.get("map_prior"),
+        unreachable_cells=site.unreachable_cells,
+        unreachable_mass=site.unreachable_mass,
+        moved_cells=site.moved_cells,
     )
 
 
@@ -541,6 +559,9 @@ def summary(outcome: PlanOutcome) -> dict[str, Any]:
             float(outcome.waypoints.p[r.order].sum()) if len(r.order) else 0.0
         ),
         "prior_effective_cells": num(effective_cells(outcome.waypoints.p)),
+        "unreachable_cells": outcome.unreachable_cells,
+        "unreachable_mass": num(outcome.unreachable_mass),
+        "cells_moved": outcome.moved_cells,
         "path_length_m": num(r.path_length_m),
         "flight_time_s": num(_flight_time(r, outcome)),
         "objective": num(r.objective),

@@ -229,3 +229,18 @@ def test_a_rerun_leaves_no_file_of_the_old_set(
     assert "old" not in json.loads((out / "summary.json").read_text())
     assert not (out / "report.html").exists() and (out / "mine.txt").read_text() == "kept"
     assert sorted(p.name for p in tmp_path.iterdir()) == sorted(["out", plan.name, heat.name])
+
+
+def test_plan_on_a_real_site_reports_the_cells_left_out(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from tests.sites import write_site
+
+    plan, heat = write_site(tmp_path)
+    args = ["plan", str(plan), "--target", "car", "--prior", str(heat), "--altitude", "20"]
+    code, out, err = run_cli([*args, "--planner", "greedy", "--out", str(tmp_path / "out")], capsys)
+    assert code == 0, err
+    s = json.loads((tmp_path / "out" / "summary.json").read_text())
+    assert s["unreachable_cells"] > 0 and 0 < s["unreachable_mass"] < 0.3
+    assert f"{s['unreachable_cells']} cell(s) unreachable" in out
+    assert err.count("cannot be photographed") == 1

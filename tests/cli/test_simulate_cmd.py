@@ -191,3 +191,11 @@ def test_simulate_fleet_mode_flies_every_mission_against_the_split_baseline(
         assert all(m["flight_time_s"] <= 200 + 1e-6 for m in p["missions"])
         assert p["n_targets"] == 40 and 0 < p["found_fraction"] <= 1
     assert "fleet:min-time" in stdout and not (out / "report.html").exists()
+
+
+def test_simulate_help_says_per_pixel_is_for_area_classes(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    code, out, _ = run_cli(["simulate", "--help"], capsys)
+    assert code == 0
+    assert "'pixel' is meant for area classes" in " ".join(out.split())

@@ -113,7 +113,7 @@ def test_pipeline_refuses_before_the_voronoi_cells(
     def never(*a: object, **kw: object) -> None:
         raise AssertionError("the Voronoi cells were computed")
 
-    monkeypatch.setattr(pipeline, "cell_probabilities", never)
+    monkeypatch.setattr(pipeline, "search_waypoints", never)  # the cells' probabilities
     params = Params().replace("planner", memory_fraction=1e-9)
     with pytest.raises(ResourceLimitError):
         pipeline.run_plan(plan, "car", params, prior=heat)

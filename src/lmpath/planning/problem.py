@@ -13,7 +13,7 @@ keeping ``safety_margin_m`` from both except near an end point that itself lies 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
 
 import numpy as np
@@ -52,6 +52,9 @@ class PlanningProblem:
         The visibility graph, for routing points that are not nodes (lawnmower lines).
     blocked
         The legs that go round the corners.
+    dropped
+        Indices (into the waypoints given to :func:`build_problem`) of those no clear path
+        reaches from the launch point; they are not in ``waypoints``.
     """
 
     area: SearchArea
@@ -65,6 +68,8 @@ class PlanningProblem:
     footprint_m: tuple[float, float]
     graph: TravelGraph
     blocked: BlockedLegs
+    dropped: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
+    _via_launch: np.ndarray | None = None  # (len(blocked.i),) legs flown over the launch
 
     @property
     def m(self) -> int:
@@ -144,6 +149,8 @@ class PlanningProblem:
         idx, hit, rev = self.blocked.find(np.array([i]), np.array([j]))
         if not hit[0]:
             return np.empty((0, 2))
+        if self._via_launch is not None and self._via_launch[idx[0]]:
+            return np.vstack([self.leg_points(i, 0), self.nodes_xy[:1], self.leg_points(0, j)])
         b = self.blocked
         c = int(b.back[idx[0]] if rev[0] else b.last[idx[0]])
         if c < 0:
@@ -172,8 +179,11 @@ def build_problem(
     speed_m_s: float,
     line_spacing_m: float,
     footprint_m: tuple[float, float],
+    graph: TravelGraph | None = None,
 ) -> PlanningProblem:
     """Compute the travel model for ``waypoints`` in ``area``.
+
+    ``graph`` is the area's :class:`TravelGraph` at ``params.safety_margin_m`` when already built.
 
     Raises
     ------
@@ -183,7 +193,8 @@ def build_problem(
         The matrices the planner needs would not fit the memory limit (see
         :mod:`lmpath.planning.estimate`).
     PlanningError
-        A waypoint that no clear path reaches from the launch point.
+        No waypoint can be reached on a clear path from the launch point. Waypoints that cannot
+        are left out (``dropped``), their probability spread over the others by normalisation.
     """
     if not speed_m_s > 0:
         raise ConfigError(f"speed_m_s must be positive, got {speed_m_s}")
@@ -192,7 +203,8 @@ def build_problem(
     if len(footprint_m) != 2 or not min(footprint_m) > 0:
         raise ConfigError(f"footprint_m must be two positive sizes, got {footprint_m}")
     check_memory(len(waypoints), params)
-    graph = TravelGraph(area, params.safety_margin_m)
+    if graph is None or graph.margin != params.safety_margin_m:
+        graph = TravelGraph(area, params.safety_margin_m)
     nodes = (
         np.vstack([area.launch_xy.reshape(1, 2), waypoints.xy])
         if len(waypoints)
@@ -200,14 +212,30 @@ def build_problem(
     )
     blocked = graph.blocked_legs(nodes)
     bad = blocked.j[(blocked.i == 0) & ~np.isfinite(blocked.length)]
+    dropped = np.sort(bad).astype(np.int64) - 1
     if len(bad):
-        i = int(bad[0])
-        lon, lat = area.frame.to_wgs84(nodes[i : i + 1])[0]
-        raise PlanningError(
-            f"{len(bad)} waypoint(s) cannot be reached from the launch point without entering a "
-            f"no-fly zone or leaving the fence (safety margin {params.safety_margin_m} m), "
-            f"first: waypoint {i - 1} at lat {lat:.7f}, lon {lon:.7f}"
+        if len(bad) == len(waypoints):
+            i = int(bad[0])
+            lon, lat = area.frame.to_wgs84(nodes[i : i + 1])[0]
+            raise PlanningError(
+                f"none of the {len(bad)} waypoint(s) can be reached from the launch point without "
+                f"entering a no-fly zone or leaving the fence (safety margin "
+                f"{params.safety_margin_m} m), first: waypoint {i - 1} at lat {lat:.7f}, "
+                f"lon {lon:.7f}"
+            )
+        kw = np.setdiff1d(np.arange(len(waypoints)), dropped)
+        p = waypoints.p[kw]
+        waypoints = Waypoints(
+            xy=waypoints.xy[kw],
+            p=p / p.sum() if p.sum() > 0 else np.full(len(kw), 1.0 / len(kw)),
+            crs=waypoints.crs,
+            cell_area_m2=waypoints.cell_area_m2[kw]
+            if len(waypoints.cell_area_m2) == len(nodes) - 1
+            else waypoints.cell_area_m2,
         )
+        nodes = np.vstack([nodes[:1], waypoints.xy])
+        blocked = graph.blocked_legs(nodes)
+    via = _via_launch(blocked, nodes)
     return PlanningProblem(
         area=area,
         waypoints=waypoints,
@@ -220,4 +248,30 @@ def build_problem(
         footprint_m=(float(footprint_m[0]), float(footprint_m[1])),
         graph=graph,
         blocked=blocked,
+        dropped=dropped,
+        _via_launch=via,
     )
+
+
+def _via_launch(b: BlockedLegs, nodes: np.ndarray) -> np.ndarray | None:
+    """Route the legs no clear path joins over the launch (node 0), in place: a launch inside
+    the margin can join free regions that no corner path joins. The mask of those legs, or None."""
+    inf = ~np.isfinite(b.length)
+    if not inf.any():
+        return None
+    ii, jj = b.i[inf].astype(np.int64), b.j[inf].astype(np.int64)
+
+    def to_launch(x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        idx, hit, _ = b.find(np.zeros_like(x), x)
+        straight = np.hypot(*(nodes[x] - nodes[0]).T)
+        length = np.where(hit, b.length[np.maximum(idx, 0)], straight)
+        n_out = np.where(hit, b.n_ij[np.maximum(idx, 0)], 0)  # 0 -> x
+        n_back = np.where(hit, b.n_ji[np.maximum(idx, 0)], 0)  # x -> 0
+        return length, n_out, n_back
+
+    li, out_i, back_i = to_launch(ii)
+    lj, out_j, back_j = to_launch(jj)
+    b.length[inf] = li + lj
+    b.n_ij[inf] = back_i + out_j + 1
+    b.n_ji[inf] = back_j + out_i + 1
+    return inf

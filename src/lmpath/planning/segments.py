@@ -15,6 +15,8 @@ from shapely.geometry.base import BaseGeometry
 from shapely.geometry.polygon import orient
 
 CORNER_TOLERANCE_M = 1.0
+#: How much of the tolerance the travel graph's offsets leave unbudgeted (its ``EPS_M``).
+SLACK_M = 0.05
 CHUNK = 200_000
 
 
@@ -138,6 +140,8 @@ def touching_only(
     lines = shapely.linestrings(np.stack([a, b], axis=1))
     inter = shapely.intersection(lines, region)
     parts, idx = shapely.get_parts(inter, return_index=True)
+    real = ~shapely.is_empty(parts)  # an empty intersection comes back as one empty part
+    parts, idx = parts[real], idx[real]
     bad = np.zeros(len(a), dtype=bool)
     if len(parts):
         near_a = ea[idx] & (shapely.distance(parts, shapely.points(a[idx])) <= 1e-6)
@@ -160,9 +164,22 @@ def convex_edges(poly: BaseGeometry) -> tuple[np.ndarray, np.ndarray] | None:
     return p, n
 
 
-def simple(g: BaseGeometry) -> BaseGeometry:
-    """``g`` simplified to within ``CORNER_TOLERANCE_M`` (circles become a few dozen corners)."""
-    return shapely.simplify(g, CORNER_TOLERANCE_M)
+def simple(g: BaseGeometry, side: str = "either") -> BaseGeometry:
+    """``g`` simplified to within ``CORNER_TOLERANCE_M`` (circles become a few dozen corners).
+
+    ``side="out"`` (no-fly zones) grows, ``side="in"`` (the fence) shrinks the result by however
+    far it strays from ``g`` beyond ``CORNER_TOLERANCE_M - SLACK_M``: the offsets of the travel
+    graph budget that much, and Douglas-Peucker on a concave union of zones can stray further,
+    which would eat into the safety margin.
+    """
+    out = shapely.simplify(g, CORNER_TOLERANCE_M)
+    if side == "either" or out.is_empty:
+        return out
+    excess = float(shapely.hausdorff_distance(g, out)) - (CORNER_TOLERANCE_M - SLACK_M)
+    if excess > 0:
+        grow = excess if side == "out" else -excess
+        out = out.buffer(grow, join_style="mitre", mitre_limit=2.0)
+    return out
 
 
 def pockets(fence: BaseGeometry) -> list[Polygon]:

@@ -98,13 +98,17 @@ class TravelGraph:
 
     def __init__(self, area: SearchArea, safety_margin_m: float) -> None:
         self.margin = float(safety_margin_m)
+        self.launch_xy = np.asarray(area.launch_xy, dtype=float)
+        self._reach: BaseGeometry | None = None
         fence = area.fence
         zones = shapely.union_all(list(area.no_fly)) if area.no_fly else Polygon()
         launch_out = float(fence.distance(shapely.Point(area.launch_xy)))
         # soft regions: simplified shapes offset by margin + tolerance (mitred: few vertices),
         # EPS_M short of the corner nodes so that legs between corners are clear
         soft_off = self.margin + CORNER_TOLERANCE_M - EPS_M
-        self._fence_soft = simple(fence).buffer(-soft_off, join_style="mitre", mitre_limit=2.0)
+        self._fence_soft = simple(fence, "in").buffer(
+            -soft_off, join_style="mitre", mitre_limit=2.0
+        )
         self._fence_hard = fence.buffer(EPS_M + launch_out)
         shapely.prepare(self._fence_soft)
         shapely.prepare(self._fence_hard)
@@ -112,7 +116,7 @@ class TravelGraph:
             parts(
                 shapely.union_all(
                     [
-                        simple(z).buffer(soft_off, join_style="mitre", mitre_limit=2.0)
+                        simple(z, "out").buffer(soft_off, join_style="mitre", mitre_limit=2.0)
                         for z in parts(zones)
                     ]
                 )
@@ -220,15 +224,39 @@ class TravelGraph:
             ok[cand] = touching_only(a[cand], b[cand], ia, ib, part)
         return ok
 
+    def reachable_region(self) -> BaseGeometry:
+        """Where a photo point may sit: outside every margin and connected to the launch point.
+
+        The free space (the fence shrunk by the margin, minus the no-fly zones grown by it, as
+        the clear test sees them: ``margin + CORNER_TOLERANCE_M`` mitred) split into its
+        connected parts; a part is kept when a clear path joins a point of it to the launch.
+        Every point of a kept part is then reachable (the corners ring each obstacle of the
+        part), so the waypoint stage can place photo points there without a graph search.
+        """
+        if self._reach is not None:
+            return self._reach
+        free = self._fence_soft
+        if self._soft_zones.parts:
+            free = free.difference(shapely.union_all(list(self._soft_zones.parts)))
+        pieces = [p for p in parts(free) if p.area > 0]
+        if not pieces:
+            self._reach = Polygon()
+            return self._reach
+        reps = np.array([[q.x, q.y] for q in (p.point_on_surface() for p in pieces)])
+        dist = self.node_distances(np.vstack([self.launch_xy[None], reps]))[0][0, 1:]
+        kept = [p for p, d in zip(pieces, dist, strict=True) if np.isfinite(d)]
+        self._reach = shapely.union_all(kept) if kept else Polygon()
+        return self._reach
+
     # -- corners --------------------------------------------------------------------------------
 
     def _corners(self, fence: BaseGeometry, zones: BaseGeometry) -> np.ndarray:
         off = self.margin + CORNER_TOLERANCE_M
         pts = []
         for z in parts(zones):
-            grown = simple(z).buffer(off, join_style="mitre", mitre_limit=2.0)
+            grown = simple(z, "out").buffer(off, join_style="mitre", mitre_limit=2.0)
             pts += [turning_vertices(g, convex=True) for g in parts(grown)]
-        shrunk = simple(fence).buffer(-off, join_style="mitre", mitre_limit=2.0)
+        shrunk = simple(fence, "in").buffer(-off, join_style="mitre", mitre_limit=2.0)
         pts += [turning_vertices(g, convex=False) for g in parts(shrunk)]
         xy = np.vstack(pts) if pts else np.empty((0, 2))
         if not len(xy):
@@ -409,10 +437,21 @@ class TravelGraph:
         return dnc, first
 
     def path(self, a: np.ndarray, b: np.ndarray) -> tuple[float, np.ndarray]:
-        """Length and corner points of the shortest clear path between two arbitrary points."""
-        xy = np.vstack([a, b]).astype(float)
+        """Length and corner points of the shortest clear path between two arbitrary points.
+
+        Where no corner path joins them, the path over the launch point (a launch inside the
+        margin can join free regions the corners do not), if there is one.
+        """
+        xy = np.vstack([a, b, self.launch_xy]).astype(float)
         dist, last, first, _ = self.node_distances(xy)
-        return float(dist[0, 1]), self.leg_corners(0, 1, xy, last, first)
+        if np.isfinite(dist[0, 1]) or not np.isfinite(dist[0, 2] + dist[2, 1]):
+            return float(dist[0, 1]), self.leg_corners(0, 1, xy, last, first)
+        pts = [
+            self.leg_corners(0, 2, xy, last, first),
+            xy[2:3],
+            self.leg_corners(2, 1, xy, last, first),
+        ]
+        return float(dist[0, 2] + dist[2, 1]), np.vstack(pts)
 
     def leg_corners(
         self, i: int, j: int, xy: np.ndarray, last: np.ndarray, first: np.ndarray
