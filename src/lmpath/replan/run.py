@@ -34,10 +34,11 @@ def run_replan(
     """
     import numpy as np
 
-    from lmpath.pipeline import _prior_from_file, run_plan
+    from lmpath.pipeline import run_plan
+    from lmpath.pipeline_priors import prior_from_file
 
     area = build_search_area(read_plan(plan))
-    heat, _, _ = _prior_from_file(Path(prior), area)
+    heat, _, _ = prior_from_file(Path(prior), area)
     photos = photos_lonlat(flown, reached=reached)
     xy = area.frame.to_local(photos) if len(photos) else np.empty((0, 2))
     s = params.survey
