@@ -138,8 +138,8 @@ def output_set(target: str | Path) -> Iterator[Path]:
     """Yield an empty staging folder beside ``target``; on success it becomes ``target``.
 
     The old set in ``target`` (the entries its manifest names) is replaced as a whole, so a
-    reader never sees one run's files beside another's; other entries (the user's own files, the
-    demo's scene) are kept. Concurrent swaps into one parent folder are serialised by a lock.
+    reader never sees one run's files beside another's; other entries (the user's own files) are
+    kept. Concurrent swaps into one parent folder are serialised by a lock.
     On an exception the staging folder is removed and ``target`` is left as it was.
     """
     target = Path(target)

@@ -62,3 +62,42 @@ def test_off_a_terminal_the_demo_logs_its_stages_and_progress(
     assert "windows: 100 %" in err and "windows: 50 %" in err
     code, _, err = run_cli(["-q", *args], capsys)
     assert code == 0 and "stage" not in err
+
+
+def _scratch(parent: Path) -> list[str]:
+    return sorted(p.name for p in parent.iterdir() if p.name.startswith("."))
+
+
+def test_the_demo_scene_is_part_of_the_output_set(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from lmpath.atomic import MANIFEST
+
+    out = tmp_path / "demo"
+    base = ["demo", "--size", "300x220", "--time-limit", "2", "--out", str(out)]
+    run_ok([*base, "--seed", "0"], capsys)
+    first = (out / "scene" / "cars.geojson").read_bytes()
+    assert "scene" in (out / MANIFEST).read_text().split()
+    run_ok([*base, "--seed", "1"], capsys)  # a rerun replaces the scene with the mission
+    second = (out / "scene" / "cars.geojson").read_bytes()
+    assert second != first
+    plan = json.loads((out / "scene" / "demo.plan").read_text())
+    assert plan["fileType"] == "Plan"
+    assert _scratch(tmp_path) == []  # no staging or scene scratch folder left beside --out
+
+
+def test_a_failed_demo_leaves_no_scene_behind(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from lmpath import pipeline
+    from lmpath.errors import PlanningError
+
+    def fail(*args: object, **kwargs: object) -> None:
+        raise PlanningError("no route today")
+
+    monkeypatch.setattr(pipeline, "run_plan", fail)
+    out = tmp_path / "demo"
+    code, _, err = run_cli(["demo", "--size", "300x220", "--out", str(out)], capsys)
+    assert code == 2 and "no route today" in err
+    assert not out.exists() or not (out / "scene").exists()
+    assert _scratch(tmp_path) == []

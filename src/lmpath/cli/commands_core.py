@@ -5,6 +5,10 @@ from __future__ import annotations
 import dataclasses
 import json
 import logging
+import shutil
+import tempfile
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -320,8 +324,8 @@ def demo_cmd(
     **planner_values: Any,
 ) -> None:
     """Plan a search over an embedded synthetic scene (no network, no downloads)."""
-    from lmpath.demo import make_town, write_town
-    from lmpath.pipeline import check_outputs, run_plan, write_outputs
+    from lmpath.demo import make_town
+    from lmpath.pipeline import check_outputs
 
     check_outputs(out_dir)  # before any work
     if scene == "wilderness":
@@ -345,7 +349,16 @@ def demo_cmd(
     params = apply_export_options(params, export_formats, drone)
     # --seed seeds both the synthetic town and the planner: same seed, same scene, same mission.
     town = make_town(params.planner.seed, layout=layout, size_m=_parse_size(size_text))
-    files = write_town(town, out_dir / "scene")
+    with _scene_folder(out_dir) as scene_dir:
+        _demo_town_run(out_dir, scene_dir, town, target, params)
+
+
+def _demo_town_run(out_dir: Path, scene_dir: Path, town: Any, target: str, params: Any) -> None:
+    """Plan over the written town and write the output set, its ``scene/`` folder included."""
+    from lmpath.demo import write_town
+    from lmpath.pipeline import run_plan, write_outputs
+
+    files = write_town(town, scene_dir)
     # The town's own map (map.osm) is the map context, fused with the image prior.
     outcome = run_plan(
         files["plan"],
@@ -364,7 +377,10 @@ def demo_cmd(
         outcome,
         out_dir,
         input_plan=files["plan"],
-        extra=lambda folder: {"report": _demo_report(outcome, cars, note, folder / "report.html")},
+        extra=lambda folder: {
+            "report": _demo_report(outcome, cars, note, folder / "report.html"),
+            "scene": _move_scene(scene_dir, folder),
+        },
     )
     _report_done(outcome, paths)
     click.echo(f"scene (image, classes, cars, plan, map.osm) in {out_dir / 'scene'}/")
@@ -403,8 +419,7 @@ def _demo_wilderness(
     planner_values: dict[str, Any],
 ) -> None:
     """``lmpath demo --scene wilderness``: lost hikers around the trailhead (issue 16)."""
-    from lmpath.demo.wilderness import ECO, TERRAIN, make_wilderness, write_wilderness
-    from lmpath.pipeline import run_plan, write_outputs
+    from lmpath.demo.wilderness import make_wilderness
 
     params = load_params(config_path)
     if planner_values.get("restarts") is None and config_path is None:
@@ -415,7 +430,18 @@ def _demo_wilderness(
     )
     size = _parse_size(size_text) if size_text else (2400.0, 1800.0)
     wild = make_wilderness(params.planner.seed, size_m=size)
-    files = write_wilderness(wild, out_dir / "scene")
+    with _scene_folder(out_dir) as scene_dir:
+        _demo_wilderness_run(out_dir, scene_dir, wild, target, params, config_path)
+
+
+def _demo_wilderness_run(
+    out_dir: Path, scene_dir: Path, wild: Any, target: str, params: Any, config_path: Path | None
+) -> None:
+    """Plan over the written wilderness and write the output set, ``scene/`` included."""
+    from lmpath.demo.wilderness import ECO, TERRAIN, write_wilderness
+    from lmpath.pipeline import run_plan, write_outputs
+
+    files = write_wilderness(wild, scene_dir)
     # the find-location shares weigh the context labels; the ring is centred on the car park
     params = params.replace("prior", fusion="weighted")
     if config_path is None:  # 80 m AGL: a 2.4 km park in ~450 photo cells (40 m: ~1,800)
@@ -447,11 +473,34 @@ def _demo_wilderness(
         out_dir,
         input_plan=files["plan"],
         extra=lambda folder: {
-            "report": _demo_report(outcome, hikers, note, folder / "report.html")
+            "report": _demo_report(outcome, hikers, note, folder / "report.html"),
+            "scene": _move_scene(scene_dir, folder),
         },
     )
     _report_done(outcome, paths)
     click.echo(f"scene (image, classes, hikers, plan, map.osm) in {out_dir / 'scene'}/")
+
+
+@contextmanager
+def _scene_folder(out_dir: Path) -> Iterator[Path]:
+    """A scratch folder beside ``out_dir`` for the demo's scene, removed unless moved into the set.
+
+    The scene is written before planning (the pipeline reads its files) and then moved into the
+    output set's staging folder, so a rerun or an interrupted run never leaves one run's scene
+    beside another run's mission.
+    """
+    parent = out_dir.absolute().parent
+    parent.mkdir(parents=True, exist_ok=True)
+    scratch = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.", suffix=".scene", dir=parent))
+    try:
+        yield scratch / "scene"
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+
+
+def _move_scene(scene_dir: Path, folder: Path) -> Path:
+    """Move the written scene into the staging ``folder`` of the output set."""
+    return Path(shutil.move(str(scene_dir), str(folder / "scene")))
 
 
 def _demo_report(outcome: Any, targets_lonlat: Any, note: str, path: Path) -> Path:
