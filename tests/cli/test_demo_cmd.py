@@ -48,6 +48,16 @@ def test_a_demo_size_over_the_pixel_cap_names_the_limit(
     assert "gsd_m" not in err  # the demo has no such option
 
 
+def test_a_demo_size_that_would_take_many_minutes_is_refused_up_front(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # issue 17: 3000x3000 passed the documented range and ran past 10 minutes
+    code, _, err = run_cli(["demo", "--size", "3000x3000", "--out", str(tmp_path / "d")], capsys)
+    assert code == 2 and "too large for the demo" in err
+    assert "~13,689 prior windows" in err and "4.5 km^2" in err and "lmpath plan" in err
+    assert not (tmp_path / "d").exists()
+
+
 def test_off_a_terminal_the_demo_logs_its_stages_and_progress(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:

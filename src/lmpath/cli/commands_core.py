@@ -5,6 +5,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import logging
+import math
 import shutil
 import tempfile
 from collections.abc import Iterator
@@ -304,7 +305,7 @@ def _report_done(outcome: Any, paths: dict[str, Path]) -> None:
     "size_text",
     default=None,
     help="Scene size WIDTHxHEIGHT in metres (town 600x400, wilderness 2400x1800): each side "
-    "200-4000 m, at most 10 km^2 in all.",
+    "200-4000 m, at most 4.5 km^2 in all (a few minutes on 2 cores).",
 )
 @click.option(
     "--export", "export_formats", default=None, help="Also write these formats, e.g. kmz,kml."
@@ -404,7 +405,33 @@ def _parse_size(text: str) -> tuple[float, float]:
             f"at most {MAX_PIXELS:,} pixels, so WIDTH x HEIGHT must stay within "
             f"{max_m2 / 1e6:g} km^2 (e.g. 4000x2500)"
         )
+    if w * h > DEMO_MAX_M2:
+        raise ConfigError(
+            f"--size {text} is too large for the demo: {w * h / 1e6:g} km^2 means a "
+            f"{w * h / DEMO_GSD_M**2 / 1e6:.0f}-Mpx town and ~{_demo_windows(w, h):,} prior windows "
+            f"(the default 4.3 km^2 wilderness takes ~{_demo_windows(2400, 1800):,}); the demo "
+            f"takes at most {DEMO_MAX_M2 / 1e6:g} km^2 (e.g. 2400x1800). For a larger area run "
+            "`lmpath plan` on your own plan and imagery"
+        )
     return w, h
+
+
+#: The demo's largest scene: the town is drawn and segmented in a few minutes on 2 cores (issue 17:
+#: 3000x3000 ran past 10 min, most of it drawing the town and segmenting ~11,600 windows).
+DEMO_MAX_M2 = 4.5e6
+
+
+def _demo_windows(w: float, h: float) -> int:
+    """Sliding windows the default prior segments over a ``w`` x ``h`` m scene."""
+    from lmpath.params import PriorParams
+
+    prior = PriorParams()
+    stride = prior.window_m * (1 - prior.overlap)
+
+    def n(side: float) -> int:
+        return max(1, math.ceil(max(0.0, side - prior.window_m) / stride - 1e-9) + 1)
+
+    return n(w) * n(h)
 
 
 #: Planners the demo compares against its own route (coverage-tsp is the paper's baseline).
