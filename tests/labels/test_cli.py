@@ -167,3 +167,12 @@ def test_label_params_precedence(env: dict[str, str], monkeypatch: pytest.Monkey
 def test_a_weak_match_is_warned_on_stderr(env: dict[str, str]) -> None:
     code, _, err = run(["labels", "qwertyuiop", "--similarity", "string"], env)
     assert code == 0 and "warning: no close match for the target 'qwertyuiop'" in err
+
+
+def test_an_overlong_target_is_a_user_error(
+    env: dict[str, str], capsys: pytest.CaptureFixture[str]
+) -> None:
+    from tests.cli.runner import run_cli
+
+    code, _, err = run_cli(["labels", "x" * 10_000], capsys)
+    assert code == 2 and "10,000 characters long" in err and len(err.strip().splitlines()) == 1

@@ -82,3 +82,13 @@ def test_given_labels_need_no_match_in_the_table() -> None:
 
     got = get_labels("qqqq", LabelParams(override=("road",), similarity="string"))
     assert got.names == ("road",) and got.warnings == ()
+
+
+def test_an_overlong_target_is_refused_by_the_offline_table() -> None:
+    # issue 17: 10,000 characters of gibberish were capped to 80 and matched, exit 0
+    target = "zq" * 5000
+    with pytest.raises(LabelError, match=r"10,000 characters long.*--labels"):
+        get_labels(target, LabelParams())
+    given = get_labels(target, LabelParams(override=("road",)))  # --labels still wins
+    assert given.names == ("road",)
+    assert get_labels("red car " * 10, LabelParams()).source.startswith("offline")  # 79 chars

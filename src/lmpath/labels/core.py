@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 from lmpath.errors import LabelError
 from lmpath.labels import cache
-from lmpath.labels.base import clean_target, label_sources
+from lmpath.labels.base import MAX_TARGET_CHARS, clean_target, label_sources
 from lmpath.types import Label, LabelSet
 from lmpath.vocabulary import normalise_label
 
@@ -82,6 +82,15 @@ def get_labels(
     clean = clean_target(target)
     if params.override:
         return parse_override(params.override, clean)
+    length = len(" ".join(str(target).split()))
+    if params.llm == "offline" and length > MAX_TARGET_CHARS:
+        # capped text would be matched as if it were the target (issue 17: 10,000 characters of
+        # gibberish got labels); an LLM gets the capped text as data, the table refuses it
+        raise LabelError(
+            f"the target is {length:,} characters long: the offline label table matches a word "
+            f"or a short phrase (at most {MAX_TARGET_CHARS} characters); give the context "
+            "labels with --labels, or use --llm openai"
+        )
     source = label_sources.create(params.llm, params, client=client, api_key=api_key)
     key = source.cache_key
     if key is not None and params.cache_dir is not None:
