@@ -357,35 +357,14 @@ def demo_cmd(
 def _demo_town_run(out_dir: Path, scene_dir: Path, town: Any, target: str, params: Any) -> None:
     """Plan over the written town and write the output set, its ``scene/`` folder included."""
     from lmpath.demo import write_town
-    from lmpath.pipeline import run_plan, write_outputs
 
     files = write_town(town, scene_dir)
-    # The town's own map (map.osm) is the map context, fused with the image prior.
-    outcome = run_plan(
-        files["plan"],
-        target,
-        params,
-        imagery=str(files["image"]),
-        services=_services(params, None),
-        context=str(files["map"]),
-    )
     note = (
         "Targets: the {n} ground-truth cars of the synthetic town inside the searchable "
         "area (placement rule in lmpath.demo.cars), each searched for in turn."
     )
     cars = town.frame.to_wgs84(town.cars_xy)
-    paths = write_outputs(
-        outcome,
-        out_dir,
-        input_plan=files["plan"],
-        extra=lambda folder: {
-            "report": _demo_report(outcome, cars, note, folder / "report.html"),
-            "scene": _move_scene(scene_dir, folder),
-        },
-    )
-    _report_done(outcome, paths)
-    click.echo(f"scene (image, classes, cars, plan, map.osm) in {out_dir / 'scene'}/")
-    log.debug("summary: %s", json.dumps(outcome.stage_seconds))
+    _plan_scene(out_dir, scene_dir, files, target, params, cars, note, "cars")
 
 
 def _parse_size(text: str) -> tuple[float, float]:
@@ -466,7 +445,6 @@ def _demo_wilderness_run(
 ) -> None:
     """Plan over the written wilderness and write the output set, ``scene/`` included."""
     from lmpath.demo.wilderness import ECO, TERRAIN, write_wilderness
-    from lmpath.pipeline import run_plan, write_outputs
 
     files = write_wilderness(wild, scene_dir)
     # the find-location shares weigh the context labels; the ring is centred on the car park
@@ -480,7 +458,29 @@ def _demo_wilderness_run(
         eco=ECO,
         ipp=params.subject.ipp or wild.ipp_latlon,
     )
-    # the scene's own map (map.osm) is the map context, fused with the image prior (as the town)
+    note = (
+        "Targets: the {n} lost hikers of the wilderness scene inside the searchable area, placed "
+        "by ISRID's hiker distance rings and find-location shares around the car park (rule in "
+        "lmpath.demo.wilderness), each searched for in turn."
+    )
+    hikers = wild.frame.to_wgs84(wild.hikers_xy)
+    _plan_scene(out_dir, scene_dir, files, target, params, hikers, note, "hikers")
+
+
+def _plan_scene(
+    out_dir: Path,
+    scene_dir: Path,
+    files: dict[str, Path],
+    target: str,
+    params: Any,
+    targets_lonlat: Any,
+    note: str,
+    what: str,
+) -> None:
+    """Plan over a written demo scene with its image and its own map (map.osm) as context, then
+    write the output set: mission, layers, the report against the baselines, ``scene/``."""
+    from lmpath.pipeline import run_plan, write_outputs
+
     outcome = run_plan(
         files["plan"],
         target,
@@ -489,23 +489,18 @@ def _demo_wilderness_run(
         services=_services(params, None),
         context=str(files["map"]),
     )
-    note = (
-        "Targets: the {n} lost hikers of the wilderness scene inside the searchable area, placed "
-        "by ISRID's hiker distance rings and find-location shares around the car park (rule in "
-        "lmpath.demo.wilderness), each searched for in turn."
-    )
-    hikers = wild.frame.to_wgs84(wild.hikers_xy)
     paths = write_outputs(
         outcome,
         out_dir,
         input_plan=files["plan"],
         extra=lambda folder: {
-            "report": _demo_report(outcome, hikers, note, folder / "report.html"),
+            "report": _demo_report(outcome, targets_lonlat, note, folder / "report.html"),
             "scene": _move_scene(scene_dir, folder),
         },
     )
     _report_done(outcome, paths)
-    click.echo(f"scene (image, classes, hikers, plan, map.osm) in {out_dir / 'scene'}/")
+    click.echo(f"scene (image, classes, {what}, plan, map.osm) in {out_dir / 'scene'}/")
+    log.debug("summary: %s", json.dumps(outcome.stage_seconds))
 
 
 @contextmanager
