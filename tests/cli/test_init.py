@@ -4,7 +4,7 @@ import warnings
 
 import pytest
 
-from lmpath.cli import commands_core
+from lmpath.cli import demo
 from tests.cli.runner import run_cli
 
 
@@ -15,7 +15,7 @@ def test_a_library_warning_is_one_log_line(
         warnings.warn("something a library says", RuntimeWarning, stacklevel=1)
         return 300.0, 300.0
 
-    monkeypatch.setattr(commands_core, "_parse_size", noisy)
+    monkeypatch.setattr(demo, "_parse_size", noisy)
     with warnings.catch_warnings():
         warnings.simplefilter("always")  # as outside the tests, where warnings are not errors
         code, _, err = run_cli(

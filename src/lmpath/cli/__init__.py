@@ -17,6 +17,7 @@ from lmpath.errors import LmpathError
 
 # Each command module registers itself on ``cli`` when imported.
 from lmpath.cli import commands_core  # noqa: F401  isort: skip
+from lmpath.cli import demo  # noqa: F401  isort: skip
 from lmpath.cli import tiles  # noqa: F401  isort: skip
 from lmpath.cli import simulate  # noqa: F401  isort: skip
 from lmpath.cli import prior  # noqa: F401  isort: skip
