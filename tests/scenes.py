@@ -23,27 +23,16 @@ def _ll(frame: LocalFrame, xy: list[tuple[float, float]]) -> list[list[float]]:
     return [[float(lat), float(lon)] for lon, lat in pts]
 
 
-def field_plan(*, launch: tuple[float, float] = (20.0, 20.0)) -> dict[str, Any]:
-    """QGC plan JSON: fence 10..290 x 10..190 m, a square no-fly zone and a circular one."""
-    frame = LocalFrame(CRS)
-    fence = _ll(frame, [(10, 10), (290, 10), (290, 190), (10, 190)])
-    box = _ll(frame, [(120, 80), (170, 80), (170, 130), (120, 130)])
-    centre = _ll(frame, [(240, 150)])[0]
-    home = _ll(frame, [launch])[0]
+def qgc_plan(
+    polygons: list[dict[str, Any]], circles: list[dict[str, Any]], home: list[float]
+) -> dict[str, Any]:
+    """A QGC plan JSON with this geofence (version 2 items), no mission items, launch ``home``
+    ([lat, lon]) at 400 m AMSL."""
     return {
         "fileType": "Plan",
         "version": 1,
         "groundStation": "QGroundControl",
-        "geoFence": {
-            "version": 2,
-            "polygons": [
-                {"inclusion": True, "polygon": fence, "version": 1},
-                {"inclusion": False, "polygon": box, "version": 1},
-            ],
-            "circles": [
-                {"inclusion": False, "circle": {"center": centre, "radius": 20.0}, "version": 1}
-            ],
-        },
+        "geoFence": {"version": 2, "polygons": polygons, "circles": circles},
         "mission": {
             "version": 2,
             "firmwareType": 12,
@@ -56,6 +45,21 @@ def field_plan(*, launch: tuple[float, float] = (20.0, 20.0)) -> dict[str, Any]:
         },
         "rallyPoints": {"version": 2, "points": []},
     }
+
+
+def field_plan(*, launch: tuple[float, float] = (20.0, 20.0)) -> dict[str, Any]:
+    """QGC plan JSON: fence 10..290 x 10..190 m, a square no-fly zone and a circular one."""
+    frame = LocalFrame(CRS)
+    fence = _ll(frame, [(10, 10), (290, 10), (290, 190), (10, 190)])
+    box = _ll(frame, [(120, 80), (170, 80), (170, 130), (120, 130)])
+    centre = _ll(frame, [(240, 150)])[0]
+    home = _ll(frame, [launch])[0]
+    polygons = [
+        {"inclusion": True, "polygon": fence, "version": 1},
+        {"inclusion": False, "polygon": box, "version": 1},
+    ]
+    circles = [{"inclusion": False, "circle": {"center": centre, "radius": 20.0}, "version": 1}]
+    return qgc_plan(polygons, circles, home)
 
 
 def write_field(tmp: Path) -> tuple[Path, Path]:

@@ -27,7 +27,7 @@ from shapely.geometry import Point, Polygon, box
 from lmpath.geo.frame import LocalFrame
 from lmpath.raster_io import write_geotiff
 from lmpath.types import GeoRaster, SearchArea
-from tests.scenes import CRS, ORIGIN
+from tests.scenes import CRS, ORIGIN, qgc_plan
 
 FENCE = Polygon([(0, 0), (300, 0), (300, 120), (160, 120), (160, 220), (0, 220)])
 ZONES: tuple[Polygon, ...] = (
@@ -81,23 +81,7 @@ def site_plan() -> dict[str, Any]:
             coords = np.asarray(z.exterior.coords)[:-1]
             polygons.append({"inclusion": False, "polygon": _ll(frame, coords), "version": 1})
     home = _ll(frame, np.array([LAUNCH]))[0]
-    return {
-        "fileType": "Plan",
-        "version": 1,
-        "groundStation": "QGroundControl",
-        "geoFence": {"version": 2, "polygons": polygons, "circles": circles},
-        "mission": {
-            "version": 2,
-            "firmwareType": 12,
-            "vehicleType": 2,
-            "cruiseSpeed": 15,
-            "hoverSpeed": 5,
-            "globalPlanAltitudeMode": 1,
-            "items": [],
-            "plannedHomePosition": [home[0], home[1], 400.0],
-        },
-        "rallyPoints": {"version": 2, "points": []},
-    }
+    return qgc_plan(polygons, circles, home)
 
 
 def write_site(tmp: Path, *, pixel_m: float = 2.0) -> tuple[Path, Path]:
