@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -213,21 +214,41 @@ def write_town(town: Town, out_dir: str | Path) -> dict[str, Path]:
 
     Returns the paths under the keys ``image``, ``classes``, ``cars``, ``plan`` and ``map``.
     """
+    return write_scene_files(
+        out_dir,
+        town.image,
+        town.classes,
+        ("cars", cars_geojson(town)),
+        town.plan,
+        lambda out: _town_map(town, out),
+    )
+
+
+def write_scene_files(
+    out_dir: str | Path,
+    image: GeoRaster,
+    classes: GeoRaster,
+    targets: tuple[str, dict[str, Any]],
+    plan: dict[str, Any],
+    write_map: Callable[[Path], dict[str, Path]],
+) -> dict[str, Path]:
+    """Write a demo scene's ``image.tif``, ``classes.tif``, ``<targets>.geojson``, ``demo.plan``
+    and its map (``write_map(out)``) into ``out_dir``, each atomically; a folder that cannot be
+    written is a :class:`ConfigError` naming it."""
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise ConfigError("demo output path exists and is not a folder", path=out)
+    name, layer = targets
     try:
         out.mkdir(parents=True, exist_ok=True)
         return {
-            "image": write_geotiff(out / "image.tif", town.image),
-            "classes": write_geotiff(out / "classes.tif", town.classes),
-            "cars": write_text(
-                out / "cars.geojson", json.dumps(cars_geojson(town), indent=1) + "\n"
-            ),
-            "plan": write_json(out / "demo.plan", town.plan, indent=4),
-            **_town_map(town, out),
+            "image": write_geotiff(out / "image.tif", image),
+            "classes": write_geotiff(out / "classes.tif", classes),
+            name: write_text(out / f"{name}.geojson", json.dumps(layer, indent=1) + "\n"),
+            "plan": write_json(out / "demo.plan", plan, indent=4),
+            **write_map(out),
         }
     except OSError as exc:
         raise ConfigError(
-            f"cannot write the demo town there: {exc.strerror or exc}", path=out
+            f"cannot write the demo scene there: {exc.strerror or exc}", path=out
         ) from None

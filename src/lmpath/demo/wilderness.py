@@ -38,7 +38,6 @@ Same seed and arguments, same bytes.
 
 from __future__ import annotations
 
-import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -49,14 +48,13 @@ from affine import Affine
 from shapely.geometry import Point
 from shapely.geometry.base import BaseGeometry
 
-from lmpath.atomic import write_json, write_text
 from lmpath.demo.osm_writer import write_osm
 from lmpath.demo.plan import HOME_ALT_M, make_plan
 from lmpath.demo.render import Grid, burn_classes, render_image
+from lmpath.demo.scene import write_scene_files
 from lmpath.demo.wilderness_layout import Features, wilderness
 from lmpath.errors import ConfigError
 from lmpath.geo.frame import LocalFrame
-from lmpath.raster_io import write_geotiff
 from lmpath.subjects import get_profile
 from lmpath.subjects.isrid import FIND_SHARES
 from lmpath.subjects.ring import RING_SHARES, DistanceRing
@@ -253,21 +251,11 @@ def hikers_geojson(scene: Wilderness) -> dict[str, Any]:
 
 def write_wilderness(scene: Wilderness, out_dir: str | Path) -> dict[str, Path]:
     """Write ``image.tif``, ``classes.tif``, ``hikers.geojson``, ``demo.plan`` and ``map.osm``."""
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise ConfigError("demo output path exists and is not a folder", path=out)
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-        return {
-            "image": write_geotiff(out / "image.tif", scene.image),
-            "classes": write_geotiff(out / "classes.tif", scene.classes),
-            "hikers": write_text(
-                out / "hikers.geojson", json.dumps(hikers_geojson(scene), indent=1) + "\n"
-            ),
-            "plan": write_json(out / "demo.plan", scene.plan, indent=4),
-            "map": write_osm(out / "map.osm", scene.osm),
-        }
-    except OSError as exc:
-        raise ConfigError(
-            f"cannot write the demo scene there: {exc.strerror or exc}", path=out
-        ) from None
+    return write_scene_files(
+        out_dir,
+        scene.image,
+        scene.classes,
+        ("hikers", hikers_geojson(scene)),
+        scene.plan,
+        lambda out: {"map": write_osm(out / "map.osm", scene.osm)},
+    )
