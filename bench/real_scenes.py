@@ -12,8 +12,11 @@ prior is built from ``image_context.tif``, every target erased; ``visible``: fro
 Sources: ``default`` (the offline segmenter as a new user runs it: ``lmpath prior IMAGE --target
 WORD``, labels from the offline table), ``learned`` (the same with ``--segmenter learned``, trained
 on ``../shared/data/imagery`` only by ``bench/train_segmenter.py``), ``default+ev`` (the default
-with ``[prior] target_evidence = 0.5``: the target itself as compact objects of its size) and the trivial priors of :mod:`lmpath.prior.trivial` in the
-same run: ``uniform``, ``grey`` (unsaturated, not dark), ``not-veg`` (excess green < 0.05) and
+with ``[prior] target_evidence = 0.5``: the target itself as compact objects of its size),
+``default+ev-loso`` (the same with the evidence setting that ``bench/target_evidence.py`` picks on
+the *other* scenes, visible protocol), the bounds ``oracle-10m`` and ``oracle-20m`` (NOT priors: the
+true target density blurred by a Gaussian of 10 or 20 m, an upper reference for what a context
+map at that scale could give) and the trivial priors of :mod:`lmpath.prior.trivial` in the same run: ``uniform``, ``grey`` (unsaturated, not dark), ``not-veg`` (excess green < 0.05) and
 ``threshold``: the single-feature hand threshold with the best mean rank score over the *other*
 scenes of the same protocol (leave one scene out; the chosen rule is printed).
 
@@ -47,6 +50,7 @@ from typing import Any
 
 import numpy as np
 from pyproj import Transformer
+from scipy import ndimage as ndi
 
 from lmpath.labels import get_labels
 from lmpath.params import LabelParams, Params, PriorParams
@@ -87,6 +91,7 @@ BENCH_VERSION = "1"
 
 
 TRIVIAL = ("uniform", "grey", "not-veg", "threshold")
+ORACLE_M = {"oracle-10m": 10.0, "oracle-20m": 20.0}
 
 
 def fingerprint(source: str) -> str:
@@ -96,7 +101,7 @@ def fingerprint(source: str) -> str:
     ``lmpath.prior``, the vocabulary and the label table.
     """
     src = ROOT / "src" / "lmpath"
-    if source in TRIVIAL:
+    if source in TRIVIAL or source in ORACLE_M:
         files = [src / "prior" / "trivial.py"]
     else:
         files = sorted((src / "prior").rglob("*.py")) + sorted((src / "prior").rglob("*.npz"))
@@ -277,7 +282,10 @@ def score_row(
 
 
 def sources_for(
-    scene: RealScene, protocol: str, tables: dict[str, dict[Rule, dict[str, float]]]
+    scene: RealScene,
+    protocol: str,
+    tables: dict[str, dict[Rule, dict[str, float]]],
+    cache: Path = ROOT / ".cache" / "real_scenes",
 ) -> dict[str, Callable[[], tuple[np.ndarray, str]]]:
     """Prior source name -> a function making its (H, W) map and a note."""
     img = np.asarray(scene.images[protocol].data)
@@ -288,8 +296,23 @@ def sources_for(
         cand = (f > v) if above else (f < v)
         return cand.astype(np.float32), f"{feat} {'>' if above else '<'} {v:g}"
 
+    from target_evidence import default_heat, evidence_prior, loso_picks
+
+    def loso() -> tuple[np.ndarray, str]:
+        st = loso_picks(scene.folder.parent, cache)[scene.name]
+        heat = evidence_prior(scene, protocol, st, default_heat(scene, protocol, cache))
+        return heat, "sharpness {:g}, larger {:g}, weight {:g}, floor {:g}".format(*st)
+
+    def oracle(sigma_m: float) -> tuple[np.ndarray, str]:
+        dens = np.zeros(scene.mask.shape, np.float64)
+        np.add.at(dens, (scene.targets_rc[:, 0], scene.targets_rc[:, 1]), 1.0)
+        heat = ndi.gaussian_filter(dens, sigma_m / scene.gsd_m, mode="constant") + 1e-12
+        return heat.astype(np.float32), f"bound: target density blurred {sigma_m:g} m"
+
     return {
-        "default": lambda: (segmenter_prior(scene, protocol), "offline table labels"),
+        "default+ev-loso": loso,
+        **{k: (lambda v=v: oracle(v)) for k, v in ORACLE_M.items()},
+        "default": lambda: (default_heat(scene, protocol, cache), "offline table labels"),
         "learned": lambda: (segmenter_prior(scene, protocol, "learned"), "offline table labels"),
         "default+ev": lambda: (
             segmenter_prior(scene, protocol, evidence=EVIDENCE),
@@ -411,7 +434,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--data", type=Path, default=ROOT.parent / "shared" / "data" / "scenes")
     ap.add_argument("--scenes", default="", help="comma-separated scene names (default: all)")
     ap.add_argument(
-        "--sources", default="default,uniform,threshold,grey,not-veg,default+ev,learned"
+        "--sources",
+        default="default,uniform,threshold,grey,not-veg,default+ev,default+ev-loso,learned,"
+        "oracle-10m,oracle-20m",
     )
     ap.add_argument("--protocols", default=",".join(PROTOCOLS))
     ap.add_argument("--time-limit", type=float, default=1.0, help="solver limit per planner (s)")
@@ -444,7 +469,7 @@ def main(argv: list[str] | None = None) -> int:
         # source by source, so that an interrupted run still has whole columns (rows are cached)
         for source, name, protocol in itertools.product(sources, wanted, protocols):
             scene = scenes[name]
-            makers = sources_for(scene, protocol, tables)
+            makers = sources_for(scene, protocol, tables, args.cache)
             if source not in makers:
                 print(f"unknown source {source!r}; have {', '.join(makers)}", file=sys.stderr)
                 return 2

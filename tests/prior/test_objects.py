@@ -31,11 +31,27 @@ def test_cars_are_found_and_a_long_line_is_not_at_any_gsd(gsd: float) -> None:
     img, centres = _lot(gsd)
     ev, n = object_evidence(img, gsd, (4.5, 1.8))
     assert n == 3
-    for r, c in centres:
-        assert ev[r, c] > 0.5
     line = ev[round(26.1 / gsd), round(10 / gsd) : round(16 / gsd)]
-    assert float(line.max()) < 0.05  # the kerb is 30 m long: not a car
-    assert float(ev[round(2 / gsd), round(36 / gsd)]) == 0.0
+    for r, c in centres:
+        assert ev[r, c] > 0.1 and ev[r, c] > 5 * float(line.max())  # the kerb is 30 m long
+    assert float(ev[round(2 / gsd), round(36 / gsd)]) < 1e-6
+    soft, _ = object_evidence(img, gsd, (4.5, 1.8), sharpness=1.0)
+    for r, c in centres:
+        assert soft[r, c] > 0.5  # unsharpened, every car is at least half the strongest
+
+
+def test_a_larger_object_weighs_less_with_larger() -> None:
+    """A 1.5 m crate beside a 0.6 m person: plain, its corners outscore the person; with
+    ``larger`` (its score at 2.5 x the person's size subtracted) the person wins."""
+    gsd = 0.05
+    img = np.full((300, 300, 3), 110, np.uint8)
+    img[50:62, 50:62] = 30  # a person, 0.6 m
+    img[185:215, 185:215] = 30  # a 1.5 m crate
+    person, crate = (slice(45, 68), slice(45, 68)), (slice(175, 225), slice(175, 225))
+    plain, _ = object_evidence(img, gsd, (0.6, 0.6), sharpness=1.0, larger=0.0)
+    pen, _ = object_evidence(img, gsd, (0.6, 0.6), sharpness=1.0, larger=1.0)
+    assert float(plain[crate].max()) > float(plain[person].max()) + 0.2
+    assert float(pen[person].max()) > float(pen[crate].max()) + 0.3
 
 
 def test_a_plain_image_has_no_objects() -> None:

@@ -10,7 +10,6 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 from lmpath.labels import get_labels
@@ -72,10 +71,44 @@ def test_default_prior_holds_its_floor_on_every_real_scene(shared_dir: Path, nam
     _check(shared_dir, name)
 
 
-def test_target_evidence_raises_the_lift_on_visible_cars(shared_dir: Path) -> None:
-    """Visible protocol (the cars are in the image): evidence lifts the prior at the cars."""
-    scene = _scene(shared_dir, "vedai_00000057")
+#: scene -> measured (lift, rank) with target evidence at weight 0.95 (the setting
+#: bench/target_evidence.py picks on the other scenes for every scene), visible protocol.
+EVIDENCE_VISIBLE = {
+    "dota_p0706": (2.32, 0.46),
+    "kit_munich_mos179": (4.51, 0.70),
+    "kit_munich_munichstreet02_mos90": (4.01, 0.49),
+    "minsk_dji_0005_0018": (3.57, 0.39),
+    "minsk_dji_0013_0028": (8.54, 0.40),
+    "minsk_dji_00760_00022": (3.13, 0.64),
+    "sdd_deathcircle_video2": (0.97, 0.69),
+    "sdd_nexus_video5": (1.44, 0.45),
+    "vedai_00000057": (9.70, 0.35),
+    "vedai_00000096": (32.75, 1.00),
+}
+EVIDENCE_WEIGHT = 0.95
+
+
+def _check_evidence(shared_dir: Path, name: str) -> None:
+    scene = _scene(shared_dir, name)
     plain = _scores(scene, "visible", PriorParams())
-    with_ev = _scores(scene, "visible", PriorParams(target_evidence=0.5))
-    assert with_ev[0] >= 2.23 - LIFT_MARGIN and with_ev[0] > plain[0] + 0.5, (plain, with_ev)
-    assert np.isfinite(with_ev[1]) and with_ev[1] > plain[1]
+    got = _scores(scene, "visible", PriorParams(target_evidence=EVIDENCE_WEIGHT))
+    want_lift, want_rank = EVIDENCE_VISIBLE[name]
+    assert got[0] >= want_lift * 0.97 - LIFT_MARGIN, (name, got)
+    assert got[1] >= want_rank - RANK_MARGIN, (name, got)
+    assert got[1] > plain[1], (name, plain, got)  # the targets rank higher than without it
+
+
+@pytest.mark.parametrize("name", SMALL)
+def test_target_evidence_holds_its_floor_on_small_visible_scenes(
+    shared_dir: Path, name: str
+) -> None:
+    """Visible protocol (the targets are in the image): evidence lifts the prior at them."""
+    _check_evidence(shared_dir, name)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(set(EVIDENCE_VISIBLE) - set(SMALL)))
+def test_target_evidence_holds_its_floor_on_every_visible_scene(
+    shared_dir: Path, name: str
+) -> None:
+    _check_evidence(shared_dir, name)

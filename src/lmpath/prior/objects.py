@@ -1,11 +1,23 @@
 """Target evidence: the target itself found as compact objects of its size, in ground metres.
 
 For imagery taken just before the flight the target may be in the picture. :func:`object_evidence`
-marks blobs that stand out from their surroundings at the target's scale: the colour of a box as
-wide as the target differs from that of a box four target lengths wide, and the connected part
-of such pixels covers about one target's area (a quarter to three times the box ``length x
-width``) and is no longer than twice the target. Long edges (kerbs, roof lines) fail the size
-test; what is left is grown by half a target length and blurred, so the map is soft.
+is a blob detector at the target's scale, the same in metres at any GSD:
+
+1. the image is averaged down to a working grid with ``WORK_PX`` pixels across the target's width
+   (never finer than the image), so every later size is a fixed number of working pixels;
+2. each pixel's colour (luma and two opponent chroma axes) is compared with the *surface around
+   it*: a median over ``BACKGROUND_LENGTHS`` target lengths, on a grid of half a target length, so
+   a car differs from its road and a boat from its water, whatever their colour;
+3. the contrast is averaged in a box of the target's ``length x width`` at ``ANGLES`` orientations
+   (the best one kept) minus its mean in a box ``RING_LENGTHS`` target lengths wide: a compact
+   blob of the target's size scores, a uniform surface or a long edge (kerb, roof line) does not;
+4. ``larger`` times the same score at ``LARGER_SCALE`` times the target's size is subtracted,
+   so objects much larger than the target (buildings, a car for a person) weigh less;
+5. the score, over its peak, is raised to ``sharpness`` (how strongly the strongest blobs win),
+   blurred by half a target width and brought back to the image grid.
+
+The defaults (``sharpness`` 4, ``larger`` 0.5) and the fusion weight 0.95 with floor 0.25 are what
+``bench/target_evidence.py`` picks on the real scenes, the same on every leave-one-scene-out fold.
 
 :func:`fuse_evidence` mixes it with the context heatmap: ``(1 - w) * context + w * evidence *
 (floor + (1 - floor) * context / peak)``, both normalised, so evidence weighs most where the context
@@ -27,46 +39,101 @@ from scipy import ndimage as ndi
 
 from lmpath.errors import SegmentationError
 
-#: Minimum colour distance (RGB / 255, Euclidean) from the surroundings to count as an object.
-MIN_CONTRAST = 0.08
+#: Working-grid pixels across the target's width.
+WORK_PX = 3.0
+#: The surrounding surface: a median over a box this many target lengths wide.
+BACKGROUND_LENGTHS = 5.0
+#: The ring the blob is compared with: a box this many target lengths wide.
+RING_LENGTHS = 2.0
+#: Orientations of the target-sized box.
+ANGLES = 4
+#: Scale (times the target's size) of the "larger object" score ``larger`` subtracts.
+LARGER_SCALE = 2.5
+#: A blob counts as an object where its score reaches this share of the peak.
+OBJECT_SHARE = 0.5
 
 
-def _box(x: np.ndarray, metres: float, gsd_m: float) -> np.ndarray:
-    size = max(1, round(metres / gsd_m))
-    return np.asarray(ndi.uniform_filter(x, size=(size, size, 1)[: x.ndim], mode="reflect"))
+def _resize(x: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
+    """Bilinear resize of an (H, W) or (H, W, C) float array to ``shape`` (area-averaged down)."""
+    fy, fx = shape[0] / x.shape[0], shape[1] / x.shape[1]
+    if fy < 1 or fx < 1:
+        k = (max(1, round(1 / fy)), max(1, round(1 / fx)))
+        x = ndi.uniform_filter(x, size=k + (1,) * (x.ndim - 2), mode="reflect")
+    zoom = (fy, fx) + (1.0,) * (x.ndim - 2)
+    out = np.asarray(ndi.zoom(x, zoom, order=1, mode="nearest", grid_mode=True))
+    return out[: shape[0], : shape[1]]
+
+
+def _shape_at(shape: tuple[int, ...], gsd_m: float, cell_m: float) -> tuple[int, int]:
+    f = gsd_m / cell_m
+    return max(1, round(shape[0] * f)), max(1, round(shape[1] * f))
+
+
+def _box_kernels(length_px: float, width_px: float, n_angles: int) -> list[np.ndarray]:
+    """Normalised boxes of ``length_px x width_px`` at ``n_angles`` orientations."""
+    r = int(np.ceil(0.5 * np.hypot(length_px, width_px))) + 1
+    yy, xx = np.mgrid[-r : r + 1, -r : r + 1].astype(np.float64)
+    kernels = []
+    for a in np.arange(n_angles) * np.pi / n_angles:
+        u = xx * np.cos(a) + yy * np.sin(a)
+        v = -xx * np.sin(a) + yy * np.cos(a)
+        k = (np.abs(u) <= max(0.5, length_px / 2)) & (np.abs(v) <= max(0.5, width_px / 2))
+        kernels.append(k / k.sum())
+    return kernels
+
+
+def _blob_score(d: np.ndarray, length_px: float, width_px: float) -> np.ndarray:
+    """Best oriented target-box mean of ``d`` minus its mean over the surrounding ring box."""
+    kernels = _box_kernels(length_px, width_px, ANGLES)
+    inner = np.max([ndi.correlate(d, k, mode="reflect") for k in kernels], axis=0)
+    ring = ndi.uniform_filter(d, size=max(3, round(RING_LENGTHS * length_px)), mode="reflect")
+    return np.clip(inner - ring, 0.0, None)
 
 
 def object_evidence(
-    image: np.ndarray, gsd_m: float, size_m: tuple[float, float]
+    image: np.ndarray,
+    gsd_m: float,
+    size_m: tuple[float, float],
+    *,
+    sharpness: float = 4.0,
+    larger: float = 0.5,
 ) -> tuple[np.ndarray, int]:
-    """(float32 (H, W) evidence in [0, 1], number of objects) for targets ``size_m`` = (length, width)."""
+    """(float32 (H, W) evidence in [0, 1], number of objects) for targets ``size_m`` = (length, width).
+
+    ``sharpness`` >= 1 is the power the blob score is raised to, ``larger`` >= 0 the weight of
+    the score of objects ``LARGER_SCALE`` times the target's size subtracted from it.
+    """
     if image.ndim != 3 or image.shape[2] != 3:
         raise SegmentationError(f"target evidence needs an (H, W, 3) image, got {image.shape}")
     length, width = max(size_m), min(size_m)
     if not (gsd_m > 0 and width > 0):
         raise SegmentationError(f"bad GSD {gsd_m} or target size {size_m}")
-    rgb = image.astype(np.float32) / np.float32(255.0)
-    inner = _box(rgb, max(width, gsd_m), gsd_m)
-    outer = _box(rgb, 4.0 * length, gsd_m)
-    contrast = np.sqrt(((inner - outer) ** 2).sum(axis=2))
-    hot = contrast > max(MIN_CONTRAST, float(np.quantile(contrast, 0.9)))
-    labels, n = ndi.label(hot)
-    if n == 0:
-        return np.zeros(hot.shape, np.float32), 0
-    idx = np.arange(1, n + 1)
-    area_m2 = np.asarray(ndi.sum(hot, labels, idx), dtype=np.float64) * gsd_m**2
-    objs = ndi.find_objects(labels)
-    extent_m = np.array(
-        [np.hypot(s[0].stop - s[0].start, s[1].stop - s[1].start) * gsd_m for s in objs]
-    )
-    box = length * width
-    keep = (area_m2 >= 0.25 * box) & (area_m2 <= 3.0 * box) & (extent_m <= 2.0 * length)
-    found = np.concatenate([[False], keep])[labels]
-    grown = ndi.distance_transform_edt(~found) * gsd_m <= 0.5 * length if found.any() else found
-    soft = ndi.gaussian_filter(grown.astype(np.float32), sigma=max(1.0, 0.5 * width / gsd_m))
-    peak = float(soft.max())
-    ev = soft / peak if peak > 0 else soft
-    return np.clip(ev, 0.0, 1.0).astype(np.float32), int(keep.sum())
+    if not (sharpness >= 1 and larger >= 0):
+        raise SegmentationError(f"bad sharpness {sharpness} or larger {larger}")
+    cell = max(gsd_m, width / WORK_PX)
+    rgb = _resize(image.astype(np.float32) / np.float32(255.0), _shape_at(image.shape, gsd_m, cell))
+    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    feats = np.stack([0.299 * r + 0.587 * g + 0.114 * b, r - g, 0.5 * (r + g) - b], axis=2)
+    bg_cell = max(cell, 0.5 * length)
+    coarse = _resize(feats, _shape_at(feats.shape, cell, bg_cell))
+    side = max(3, round(BACKGROUND_LENGTHS * length / bg_cell)) | 1
+    med = np.stack([ndi.median_filter(coarse[..., c], size=side) for c in range(3)], axis=2)
+    bg = _resize(med, feats.shape[:2]) if med.shape[:2] != feats.shape[:2] else med
+    d = np.sqrt(((feats - bg) ** 2).sum(axis=2))
+    lp, wp = length / cell, width / cell
+    score = _blob_score(d, lp, wp)
+    if larger > 0:
+        big = _blob_score(d, LARGER_SCALE * lp, LARGER_SCALE * wp)
+        score = np.clip(score - larger * big, 0.0, None)
+    peak = float(score.max())
+    if peak <= 1e-6:
+        return np.zeros(image.shape[:2], np.float32), 0
+    n = int(ndi.label(score >= OBJECT_SHARE * peak)[1])
+    soft = ndi.gaussian_filter((score / peak) ** sharpness, sigma=max(0.5, 0.5 * wp))
+    out = _resize(soft, image.shape[:2]) if soft.shape != image.shape[:2] else soft
+    top = float(out.max())
+    ev = out / top if top > 0 else out
+    return np.clip(ev, 0.0, 1.0).astype(np.float32), n
 
 
 def fuse_evidence(
