@@ -1,14 +1,19 @@
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 import pytest
+from affine import Affine
 
 from lmpath.errors import SegmentationError
 from lmpath.params import PriorParams
-from lmpath.prior import DefaultSegmenter, segmenters
+from lmpath.prior import DefaultSegmenter, Prior, build_prior, ground_pixel_size, segmenters
 from lmpath.prior.default import class_scores
+from lmpath.prior.features import colour_features, compute_features, window_features
+from lmpath.prior.regions import SCIPY
+from lmpath.types import GeoRaster, Label, LabelSet
 from lmpath.vocabulary import SurfaceClass as C
 
 from .helpers import assert_segmenter_contract
@@ -117,3 +122,89 @@ def test_a_thin_paved_band_crossing_the_window_is_road() -> None:
     win = np.clip(win + rng.normal(0, 4, win.shape), 0, 255).astype(np.uint8)
     road, building = DefaultSegmenter(gsd_m=0.1).segment(win, ["road", "building"])
     assert road[35:65].mean() > 0.5 and building[35:65].mean() < 0.2
+
+
+class _PerWindow:
+    """The default segmenter through the plain per-window path (no ``segment_block``)."""
+
+    name = "default"
+
+    def __init__(self, seg: DefaultSegmenter) -> None:
+        self.seg = seg
+
+    def supports(self, label: str) -> bool:
+        return self.seg.supports(label)
+
+    def segment(self, window: np.ndarray, labels: Sequence[str]) -> np.ndarray:
+        return self.seg.segment(window, labels)
+
+
+def _reference_prior(image: GeoRaster, labels: LabelSet, params: PriorParams) -> Prior:
+    """The prior through the per-window path with the plain scipy morphology."""
+    gsd = float(np.mean(ground_pixel_size(image)))  # as build_prior measures it
+    seg = _PerWindow(DefaultSegmenter(gsd, ops=SCIPY))
+    return build_prior(image, labels, params, segmenter=seg)
+
+
+_ALL = ("parking lot", "road", "building", "grass", "trees", "water", "bare soil")
+
+
+def _town_raster(gsd: float) -> GeoRaster:
+    img, _ = mini_town(seed=1)
+    return GeoRaster(img[:, :200], Affine(gsd, 0, 500_000, 0, -gsd, 5_000_000), "EPSG:32633")
+
+
+@pytest.mark.parametrize(
+    ("gsd", "window_m"),
+    [(0.02, 2.0), (0.3, 30.0), (1.0, 100.0), (0.3, 500.0)],
+    ids=["2cm", "30cm", "1m", "area-smaller-than-a-window"],
+)
+def test_fast_path_equals_the_plain_scipy_per_window_path(gsd: float, window_m: float) -> None:
+    image = _town_raster(gsd)
+    labels = LabelSet("t", tuple(Label(n) for n in _ALL), "t")
+    params = PriorParams(window_m=window_m)
+    fast = build_prior(image, labels, params)
+    ref = _reference_prior(image, labels, params)
+    assert fast.n_windows == ref.n_windows and fast.n_windows > (1 if window_m < 400 else 0)
+    for name in _ALL:
+        np.testing.assert_array_equal(fast.per_label[name].data, ref.per_label[name].data)
+    np.testing.assert_array_equal(fast.heatmap.data, ref.heatmap.data)
+    # Not a vacuous match: several of the scene's classes are found.
+    found = [n for n in _ALL if float(fast.per_label[n].data.max()) > 0.5]
+    assert len(found) >= 3, found
+
+
+def test_fast_path_equals_the_scipy_path_on_a_real_loveda_crop(shared_dir: Path) -> None:
+    from PIL import Image
+
+    base = shared_dir / "imagery" / "mmseg_testdata_isprs_loveda" / "pseudo_loveda_dataset"
+    img = np.asarray(Image.open(base / "img_dir" / "0.png").convert("RGB"))[:250, :250]
+    image = GeoRaster(
+        np.ascontiguousarray(img), Affine(0.3, 0, 500_000, 0, -0.3, 5_000_000), "EPSG:32633"
+    )
+    labels = LabelSet("t", tuple(Label(n) for n in _ALL), "t")
+    params = PriorParams(window_m=40.0)
+    fast = build_prior(image, labels, params)
+    ref = _reference_prior(image, labels, params)
+    assert fast.n_windows == ref.n_windows > 1
+    for name in _ALL:
+        np.testing.assert_array_equal(fast.per_label[name].data, ref.per_label[name].data)
+
+
+def test_colour_features_sliced_from_a_block_equal_the_windows_own() -> None:
+    img, _ = mini_town(seed=2)
+    block = colour_features(img)
+    for rows, cols in [(np.s_[0:100], np.s_[0:100]), (np.s_[37:240], np.s_[150:221])]:
+        own = compute_features(img[rows, cols], 0.3)
+        cut = window_features(block.crop(rows, cols), 0.3)
+        for key, value in vars(own).items():
+            np.testing.assert_array_equal(getattr(cut, key), value, err_msg=key)
+
+
+def test_rows_of_windows_in_a_process_pool_equal_the_serial_run() -> None:
+    image = _town_raster(0.3)
+    labels = LabelSet("t", tuple(Label(n) for n in _ALL[:3]), "t")
+    serial = build_prior(image, labels, PriorParams(window_m=30.0))
+    pooled = build_prior(image, labels, PriorParams(window_m=30.0, workers=2))
+    assert pooled.n_windows == serial.n_windows > 1
+    np.testing.assert_array_equal(pooled.heatmap.data, serial.heatmap.data)

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import logging
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -88,6 +88,56 @@ class _WindowTask:
         ]
 
 
+@dataclass(frozen=True)
+class _Block:
+    """One row of windows and the image pixels they span (sent once for all of them)."""
+
+    row0: int
+    col0: int
+    pixels: np.ndarray
+    specs: tuple[WindowSpec, ...]
+
+
+@dataclass(frozen=True)
+class _BlockTask:
+    """Segment a row of windows through the segmenter's ``segment_block`` (shared pixel work)."""
+
+    segmenter: Segmenter
+    labels: tuple[str, ...]
+
+    def __call__(self, block: _Block) -> Batch:
+        boxes = [
+            (slice(s.row0 - block.row0, s.row0 - block.row0 + s.height),
+             slice(s.col0 - block.col0, s.col0 - block.col0 + s.width))
+            for s in block.specs
+        ]  # fmt: skip
+        masks = list(self.segmenter.segment_block(block.pixels, boxes, self.labels))  # type: ignore[attr-defined]
+        if len(masks) != len(boxes):
+            raise SegmentationError(
+                f"segmenter returned {len(masks)} results for {len(boxes)} windows"
+            )
+        who = getattr(self.segmenter, "name", "?")
+        return [
+            (spec, check_masks(m, block.pixels[box], self.labels, who))
+            for spec, box, m in zip(block.specs, boxes, masks, strict=True)
+        ]
+
+
+def _blocks(image: GeoRaster, specs: Sequence[WindowSpec]) -> Iterator[_Block]:
+    """The windows grouped by row (``window_grid`` lists them row by row), with their pixels."""
+    i = 0
+    while i < len(specs):
+        j = i
+        while j < len(specs) and specs[j].row0 == specs[i].row0:
+            j += 1
+        row = specs[i:j]
+        r0, c0 = row[0].row0, min(s.col0 for s in row)
+        r1 = max(s.row0 + s.height for s in row)
+        c1 = max(s.col0 + s.width for s in row)
+        yield _Block(r0, c0, image.data[r0:r1, c0:c1], tuple(row))
+        i = j
+
+
 def _search_mask(image: GeoRaster, mask: np.ndarray | None) -> np.ndarray:
     shape = (image.height, image.width)
     if mask is None:
@@ -158,8 +208,8 @@ def _batch_size(segmenter: Segmenter) -> int:
 
 def _run_windows(
     runner: WindowExecutor,
-    task: _WindowTask,
-    batches: Iterator[Batch],
+    task: Callable[[Any], Batch],
+    batches: Iterator[Any],
     acc: MaskAccumulator,
     progress: ProgressFactory | None,
     total: int,
@@ -233,11 +283,16 @@ def build_prior(
         len(served), segmenter.name,
     )  # fmt: skip
     acc = MaskAccumulator(len(names), search.shape)
-    task = _WindowTask(segmenter, names)
     runner = executor if executor is not None else _executor(params, segmenter)
-    _run_windows(
-        runner, task, _batches(image, specs, _batch_size(segmenter)), acc, progress, len(specs)
-    )
+    if getattr(segmenter, "segment_block", None) is not None:
+        # Rows of windows share their pixel-wise work (the default segmenter's colour features).
+        _run_windows(
+            runner, _BlockTask(segmenter, names), _blocks(image, specs), acc, progress, len(specs)
+        )
+    else:
+        task = _WindowTask(segmenter, names)
+        batches = _batches(image, specs, _batch_size(segmenter))
+        _run_windows(runner, task, batches, acc, progress, len(specs))
     all_means = acc.means()
     means = all_means[: len(served)]
     weights = [1.0 if rule is not Fusion.WEIGHTED else lab.weight for lab in served]

@@ -28,7 +28,15 @@ from scipy import ndimage as ndi
 from lmpath.errors import SegmentationError
 from lmpath.params import PriorParams
 from lmpath.prior.base import check_window, segmenters
-from lmpath.prior.features import Features, compute_features, px, sigmoid
+from lmpath.prior.features import (
+    Features,
+    colour_features,
+    compute_features,
+    px,
+    sigmoid,
+    window_features,
+)
+from lmpath.prior.regions import FAST, ScipyOps
 from lmpath.vocabulary import SurfaceClass, classes_for
 
 log = logging.getLogger("lmpath")
@@ -37,24 +45,7 @@ C = SurfaceClass
 N_CLASSES = len(SurfaceClass)
 
 
-def _opening(mask: np.ndarray, radius_px: float) -> np.ndarray:
-    """Binary opening by a disk, through two Euclidean distance transforms (fast for big disks)."""
-    if not mask.any():
-        return mask
-    eroded = ndi.distance_transform_edt(mask) > radius_px
-    if not eroded.any():
-        return eroded
-    return np.asarray(ndi.distance_transform_edt(~eroded) <= radius_px)
-
-
-def _closing(mask: np.ndarray, iterations: int) -> np.ndarray:
-    """Binary closing by a square, with the border extended so the window's rim is kept."""
-    padded = np.pad(mask, iterations, mode="edge")
-    closed = ndi.binary_closing(padded, structure=np.ones((3, 3), bool), iterations=iterations)
-    return np.asarray(closed[iterations:-iterations, iterations:-iterations])
-
-
-def _colour_scores(f: Features, gsd_m: float) -> dict[SurfaceClass, np.ndarray]:
+def _colour_scores(f: Features, gsd_m: float, ops: ScipyOps) -> dict[SurfaceClass, np.ndarray]:
     """Soft memberships of the colour-defined classes; ROAD holds the impervious candidate.
 
     Real imagery is far less saturated than a map, and often has a colour cast: the vegetation
@@ -65,7 +56,7 @@ def _colour_scores(f: Features, gsd_m: float) -> dict[SurfaceClass, np.ndarray]:
     smooth = sigmoid(f.texture, 0.03, -0.008)
     water = sigmoid(f.blue, 0.06, 0.015) * smooth * (1 - dark)
     # No thin water: a thin blue-dark strip is shadow or a roof edge.
-    water = water * _opening(water > 0.5, 1.5 / gsd_m)
+    water = water * ops.opening(water > 0.5, 1.5 / gsd_m)
     veg = sigmoid(f.exg, exg_ref, 0.015) * (1 - water)
     # Trees: darker than grass over ~2 m, or rough over ~3 m (crowns and the gaps between them).
     shade = ndi.uniform_filter(f.luma, size=px(2.0, gsd_m), mode="reflect")
@@ -74,7 +65,7 @@ def _colour_scores(f: Features, gsd_m: float) -> dict[SurfaceClass, np.ndarray]:
     bare = sigmoid(f.warm, 0.09, 0.02) * sigmoid(f.saturation, 0.18, 0.04) * (1 - veg) * (1 - dark)
     grey = sigmoid(f.saturation, 0.22, -0.04) * (1 - veg) * (1 - water) * (1 - bare) * (1 - dark)
     # Roughness also rings every border between surfaces: crowns are at least ~2 m across.
-    rough = rough * _opening(veg * rough > 0.5, 1.0 / gsd_m)
+    rough = rough * ops.opening(veg * rough > 0.5, 1.0 / gsd_m)
     # Dark pixels that are still green are shaded canopy rather than cast shadow.
     canopy = dark * sigmoid(f.exg, 0.03, 0.01) * (1 - water)
     return {
@@ -100,17 +91,9 @@ def _per_component(labels: np.ndarray, values: np.ndarray) -> np.ndarray:
     return np.asarray(table[labels], dtype=bool)
 
 
-def _shadow_beside(labels: np.ndarray, n: int, shadow: np.ndarray, ring_px: int) -> np.ndarray:
-    """Per component: the fraction of a ring around it that is cast shadow."""
-    grown = ndi.grey_dilation(labels, size=2 * ring_px + 1)
-    ring = (labels == 0) & (grown > 0)
-    idx = np.arange(1, n + 1)
-    ring_n = np.asarray(ndi.sum(ring, grown, idx), dtype=np.float64)
-    shade_n = np.asarray(ndi.sum(ring & shadow, grown, idx), dtype=np.float64)
-    return shade_n / np.maximum(ring_n, 1.0)
-
-
-def _split_impervious(scores: np.ndarray, f: Features, gsd_m: float, road_width_m: float) -> None:
+def _split_impervious(
+    scores: np.ndarray, f: Features, gsd_m: float, road_width_m: float, ops: ScipyOps
+) -> None:
     """Split the impervious candidate (in ROAD) into road, parking and building, in place.
 
     Thin and long parts are road; wide parts with many edges inside (stall lines, cars) are
@@ -119,21 +102,16 @@ def _split_impervious(scores: np.ndarray, f: Features, gsd_m: float, road_width_
     """
     imperv = scores[C.ROAD].copy()
     shadow = scores[C.BACKGROUND] > 0.5
-    hard = _closing(imperv > 0.5, px(1.0, gsd_m))
+    hard = ops.closing(imperv > 0.5, px(1.0, gsd_m))
     hard &= imperv > 0.1
     # Cars, manholes and markings leave holes in paved areas: fill those smaller than ~30 m^2.
-    holes, nh = ndi.label(ndi.binary_fill_holes(hard) & ~hard)
-    if nh:
-        small = np.asarray(ndi.sum(holes > 0, holes, np.arange(1, nh + 1))) < 30.0 / gsd_m**2
-        hard |= _per_component(holes, small)
-    wide = _opening(hard, road_width_m / (2 * gsd_m)) & hard
+    hard |= ops.small_holes(hard, 30.0 / gsd_m**2)
+    wide = ops.opening(hard, road_width_m / (2 * gsd_m)) & hard
     thin = hard & ~wide
-    labels, n = ndi.label(thin)
+    labels, n = ops.label(thin)
     road = np.zeros(imperv.shape, bool)
     if n:
-        half_w = np.asarray(
-            ndi.maximum(ndi.distance_transform_edt(thin), labels, np.arange(1, n + 1))
-        )
+        half_w = ops.comp_max(ops.edt(thin), labels, n)
         objs = ndi.find_objects(labels)
         length = np.array([np.hypot(s[0].stop - s[0].start, s[1].stop - s[1].start) for s in objs])
         # A thin part that crosses the whole window (opposite edges) is a road whatever its
@@ -146,53 +124,59 @@ def _split_impervious(scores: np.ndarray, f: Features, gsd_m: float, road_width_
             ]
         )
         road = _per_component(labels, (length > 8.0 * np.maximum(half_w, 1.0)) | crosses)
-    wlabels, wn = ndi.label(wide)
+    wlabels, wn = ops.label(wide)
     parking = np.zeros(imperv.shape, bool)
     if wn:
-        idx = np.arange(1, wn + 1)
-        inner = ndi.binary_erosion(wide, iterations=px(2.0, gsd_m))
-        edges = np.nan_to_num(np.asarray(ndi.mean(f.edges, wlabels * inner, idx)))
+        inner = ops.erode(wide, px(2.0, gsd_m))
+        edges = ops.comp_mean(f.edges, wlabels * inner, wn)
         # Junctions: small wide parts touching a road, without a lot's dense stall lines.
-        area = np.asarray(ndi.sum(wide, wlabels, idx))
-        touches = np.asarray(ndi.maximum(ndi.binary_dilation(road, iterations=2), wlabels, idx)) > 0
+        area = ops.comp_count(wide, wlabels, wn)
+        touches = ops.comp_any(ops.dilate(road, 2), wlabels, wn)
         junction = touches & (area < (2.5 * road_width_m / gsd_m) ** 2) & (edges < 0.2)
         road |= _per_component(wlabels, junction)
         parking = _per_component(wlabels, (edges > 0.06) & ~junction)
     # Corners that the disk opening cut off a parking lot belong to the lot.
-    rest, rn = ndi.label(hard & ~road)
+    rest, rn = ops.label(hard & ~road)
     if rn and parking.any():
-        parking = _per_component(
-            rest, np.asarray(ndi.maximum(parking, rest, np.arange(1, rn + 1))) > 0
-        )
+        parking = _per_component(rest, ops.comp_any(parking, rest, rn))
     building = hard & ~road & ~parking
     scores[C.ROAD] = imperv * road
     scores[C.PARKING] = imperv * parking
     scores[C.BUILDING] = imperv * building
     bare = scores[C.BARE]
-    blabels, bn = ndi.label(bare > 0.5)
+    blabels, bn = ops.label(bare > 0.5)
     if bn:
-        idx = np.arange(1, bn + 1)
-        beside = _shadow_beside(blabels, bn, shadow, px(2.0, gsd_m)) > 0.2
-        hue = np.asarray(ndi.median(f.hue, blabels, idx))
-        sat = np.asarray(ndi.median(f.saturation, blabels, idx))
-        terracotta = (hue < 27.0) & (sat > 0.3)  # tile roofs; soil is yellower or duller
+        beside = ops.ring_share(blabels, bn, shadow, px(2.0, gsd_m)) > 0.2
+        # Tile roofs; soil is yellower or duller (only asked where no shadow decides).
+        hue = ops.comp_median(f.hue, blabels, bn, ~beside)
+        sat = ops.comp_median(f.saturation, blabels, bn, ~beside)
+        terracotta = (hue < 27.0) & (sat > 0.3)
         roofs = _per_component(blabels, beside | terracotta)
         scores[C.BUILDING] += np.where(roofs, bare, 0.0)
         scores[C.BARE] = np.where(roofs, 0.0, bare)
 
 
-def class_scores(window: np.ndarray, gsd_m: float, *, road_width_m: float = 20.0) -> np.ndarray:
+def class_scores(
+    window: np.ndarray,
+    gsd_m: float,
+    *,
+    road_width_m: float = 20.0,
+    ops: ScipyOps = FAST,
+    features: Features | None = None,
+) -> np.ndarray:
     """Soft memberships (N_CLASSES, h, w) float32, one row per SurfaceClass, summing to <= 1.
 
     Row 0 (BACKGROUND) holds cast shadow and anything unclassified is left at 0 everywhere.
+    ``ops`` implements the morphology (:mod:`lmpath.prior.regions`; both give the same result);
+    ``features`` are the window's :func:`~lmpath.prior.features.compute_features` when known.
     """
     check_window(window)
-    f = compute_features(window, gsd_m)
-    colour = _grey_scores(f, gsd_m) if f.grey else _colour_scores(f, gsd_m)
+    f = compute_features(window, gsd_m) if features is None else features
+    colour = _grey_scores(f, gsd_m) if f.grey else _colour_scores(f, gsd_m, ops)
     out = np.zeros((N_CLASSES, *window.shape[:2]), dtype=np.float32)
     for cls, score in colour.items():
         out[cls] = score
-    _split_impervious(out, f, gsd_m, road_width_m)
+    _split_impervious(out, f, gsd_m, road_width_m, ops)
     total = out.sum(axis=0)
     np.divide(out, np.maximum(total, 1.0), out=out)
     return out
@@ -209,6 +193,9 @@ class DefaultSegmenter:
         Nominal window side, used only to infer ``gsd_m``.
     road_width_m
         Impervious parts narrower than this (and long) are roads.
+    ops
+        Morphology implementation (:data:`~lmpath.prior.regions.FAST`, or the plain
+        ``scipy.ndimage`` :data:`~lmpath.prior.regions.SCIPY` the fast one is tested against).
 
     Examples
     --------
@@ -222,13 +209,19 @@ class DefaultSegmenter:
     name = "default"
 
     def __init__(
-        self, gsd_m: float | None = None, *, window_m: float = 100.0, road_width_m: float = 20.0
+        self,
+        gsd_m: float | None = None,
+        *,
+        window_m: float = 100.0,
+        road_width_m: float = 20.0,
+        ops: ScipyOps = FAST,
     ) -> None:
         if gsd_m is not None and not gsd_m > 0:
             raise SegmentationError(f"gsd_m must be positive, got {gsd_m}")
         self.gsd_m = gsd_m
         self.window_m = window_m
         self.road_width_m = road_width_m
+        self.ops = ops
 
     def supports(self, label: str) -> bool:
         """True when the label maps to surface classes."""
@@ -236,9 +229,34 @@ class DefaultSegmenter:
 
     def segment(self, window: np.ndarray, labels: Sequence[str]) -> np.ndarray:
         """One soft mask per label, (L, h, w) float32 in [0, 1]."""
+        return self._masks(window, labels, None)
+
+    def segment_block(
+        self, block: np.ndarray, windows: Sequence[tuple[slice, slice]], labels: Sequence[str]
+    ) -> list[np.ndarray]:
+        """``segment`` of each window ``block[rows, cols]``, the colour features computed once.
+
+        The colour features are pixel-wise, so slicing them is the same as computing them per
+        window; the filters and every rule still see the window alone.
+        """
+        check_window(block)
+        colour = colour_features(block)
+        out = []
+        for rows, cols in windows:
+            window = block[rows, cols]
+            gsd = self.gsd_m or self.window_m / max(window.shape[:2])
+            f = window_features(colour.crop(rows, cols), gsd)
+            out.append(self._masks(window, labels, f))
+        return out
+
+    def _masks(
+        self, window: np.ndarray, labels: Sequence[str], features: Features | None
+    ) -> np.ndarray:
         check_window(window)
         gsd = self.gsd_m or self.window_m / max(window.shape[:2])
-        scores = class_scores(window, gsd, road_width_m=self.road_width_m)
+        scores = class_scores(
+            window, gsd, road_width_m=self.road_width_m, ops=self.ops, features=features
+        )
         out = np.zeros((len(labels), *window.shape[:2]), dtype=np.float32)
         for i, label in enumerate(labels):
             classes = classes_for(label)

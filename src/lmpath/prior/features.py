@@ -71,19 +71,47 @@ def local_std(x: np.ndarray, size: int) -> np.ndarray:
 
 def compute_features(window: np.ndarray, gsd_m: float) -> Features:
     """The features of an (h, w, 3) uint8 window whose pixels are ``gsd_m`` ground metres."""
-    rgb = window.astype(np.float32) * np.float32(1.0 / 255.0)
-    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
-    vmax = rgb.max(axis=2)
-    vmin = rgb.min(axis=2)
+    return window_features(colour_features(window), gsd_m)
+
+
+@dataclass(frozen=True)
+class ColourFeatures:
+    """The pixel-wise part of :class:`Features` (each pixel's own colour only), float32 (h, w).
+
+    Being pixel-wise, it can be computed once over a large block of the image and sliced per window
+    (:meth:`crop`) with the same values as computing it per window.
+    """
+
+    value: np.ndarray
+    saturation: np.ndarray
+    luma: np.ndarray
+    exg: np.ndarray
+    vari: np.ndarray
+    warm: np.ndarray
+    blue: np.ndarray
+    hue: np.ndarray
+    chroma_dev: np.ndarray  # max over bands of |band - luma|: the window is grey when all are tiny
+
+    def crop(self, rows: slice, cols: slice) -> ColourFeatures:
+        """The features of the pixels ``[rows, cols]`` (views, no copy)."""
+        return ColourFeatures(**{k: v[rows, cols] for k, v in vars(self).items()})
+
+
+def colour_features(image: np.ndarray) -> ColourFeatures:
+    """The pixel-wise colour features of an (h, w, 3) uint8 array (any size)."""
+    scale = np.float32(1.0 / 255.0)
+    r = image[..., 0].astype(np.float32) * scale
+    g = image[..., 1].astype(np.float32) * scale
+    b = image[..., 2].astype(np.float32) * scale
+    vmax = np.maximum(np.maximum(r, g), b)
+    vmin = np.minimum(np.minimum(r, g), b)
     total = r + g + b + _EPS
     cr, cg, cb = r / total, g / total, b / total
     luma = (0.299 * r + 0.587 * g + 0.114 * b).astype(np.float32)
     den = g + r - b
     vari = np.where(np.abs(den) > 0.02, (g - r) / np.where(np.abs(den) > 0.02, den, 1.0), 0.0)
-    grey = bool(np.abs(rgb - luma[..., None]).max() < 2.5 / 255.0)
-    grad = np.hypot(ndi.sobel(luma, axis=0), ndi.sobel(luma, axis=1)).astype(np.float32)
-    strong = (grad > 0.5).astype(np.float32)  # Sobel gain 4: a step of ~0.12 in luma
-    return Features(
+    dev = np.maximum(np.maximum(np.abs(r - luma), np.abs(g - luma)), np.abs(b - luma))
+    return ColourFeatures(
         value=vmax,
         saturation=((vmax - vmin) / (vmax + _EPS)).astype(np.float32),
         luma=luma,
@@ -91,7 +119,29 @@ def compute_features(window: np.ndarray, gsd_m: float) -> Features:
         vari=np.clip(vari, -1.0, 1.0).astype(np.float32),
         warm=(cr - cb).astype(np.float32),
         blue=(cb - cr).astype(np.float32),
-        hue=hue_degrees(rgb, vmax, vmin),
+        hue=_hue(r, g, b, vmax, vmin),
+        chroma_dev=dev,
+    )
+
+
+def window_features(c: ColourFeatures, gsd_m: float) -> Features:
+    """:class:`Features` of one window from its colour features: the window's own filters.
+
+    The filters reflect at the window's edge, so they are computed per window, as before.
+    """
+    luma = c.luma
+    grey = bool(c.chroma_dev.max() < 2.5 / 255.0)
+    grad = np.hypot(ndi.sobel(luma, axis=0), ndi.sobel(luma, axis=1)).astype(np.float32)
+    strong = (grad > 0.5).astype(np.float32)  # Sobel gain 4: a step of ~0.12 in luma
+    return Features(
+        value=c.value,
+        saturation=c.saturation,
+        luma=luma,
+        exg=c.exg,
+        vari=c.vari,
+        warm=c.warm,
+        blue=c.blue,
+        hue=c.hue,
         texture=local_std(luma, px(1.5, gsd_m) | 1),
         edges=ndi.uniform_filter(strong, size=px(6.0, gsd_m), mode="reflect"),
         grey=grey,
@@ -105,7 +155,12 @@ def hue_degrees(rgb: np.ndarray, vmax: np.ndarray, vmin: np.ndarray) -> np.ndarr
     >>> float(hue_degrees(c, c.max(axis=2), c.min(axis=2))[0, 0])
     30.0
     """
-    r, g, b = rgb[..., 0], rgb[..., 1], rgb[..., 2]
+    return _hue(rgb[..., 0], rgb[..., 1], rgb[..., 2], vmax, vmin)
+
+
+def _hue(
+    r: np.ndarray, g: np.ndarray, b: np.ndarray, vmax: np.ndarray, vmin: np.ndarray
+) -> np.ndarray:
     d = np.where(vmax - vmin > 1e-6, vmax - vmin, 1.0)
     h = np.where(
         vmax == r, ((g - b) / d) % 6.0, np.where(vmax == g, (b - r) / d + 2.0, (r - g) / d + 4.0)

@@ -1,0 +1,353 @@
+"""Binary morphology and per-component statistics for the default segmenter, in two implementations.
+
+The segmenter's rules (:mod:`lmpath.prior.default`) call these through an ops object:
+
+* :data:`FAST` (the default): the same results with less work: bounding-box crops around sparse
+  masks, separable min/max filters for square closings, one labelling for small holes, and
+  ``np.bincount`` / ``np.maximum.at`` / one ``lexsort`` over the labelled pixels for the
+  per-component statistics (scipy's ``ndimage.maximum`` and ``median`` sort the whole window);
+* :data:`SCIPY`: the calls the segmenter made before (``scipy.ndimage`` as documented). It is the
+  oracle of the equivalence tests and the ``old`` row of ``bench/segmentation.py --speed``.
+
+Both return the same arrays (bit for bit on the binary and integer results; the per-component means
+are float64 sums in the same order).
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+from scipy import ndimage as ndi
+
+_CROSS = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], np.uint8)
+
+
+def _u8(mask: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(mask).view(np.uint8)
+
+
+def _fast_edt(mask: np.ndarray) -> np.ndarray:
+    """scipy's ``distance_transform_edt(mask)``, bit for bit, through OpenCV's exact transform.
+
+    OpenCV returns float32 distances; the squared distance is an integer that rounds back exactly
+    (well below 2**20 px), and its float64 root is what scipy computes. A mask with no background
+    pixel goes to scipy, whose answer there is its own.
+    """
+    if mask.all():
+        return np.asarray(ndi.distance_transform_edt(mask))
+    d = cv2.distanceTransform(_u8(mask), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    sq = d.astype(np.float64)
+    np.square(sq, out=sq)
+    np.rint(sq, out=sq)
+    return np.sqrt(sq, out=sq)
+
+
+def _bbox(mask: np.ndarray, margin: int) -> tuple[slice, slice] | None:
+    """The bounding box of ``mask``'s True pixels grown by ``margin``, clipped; None when empty."""
+    rows = np.flatnonzero(mask.any(axis=1))
+    if not len(rows):
+        return None
+    cols = np.flatnonzero(mask.any(axis=0))
+    h, w = mask.shape
+    return (
+        slice(max(0, int(rows[0]) - margin), min(h, int(rows[-1]) + 1 + margin)),
+        slice(max(0, int(cols[0]) - margin), min(w, int(cols[-1]) + 1 + margin)),
+    )
+
+
+def _scipy_opening(mask: np.ndarray, radius_px: float) -> np.ndarray:
+    if not mask.any():
+        return mask
+    eroded = ndi.distance_transform_edt(mask) > radius_px
+    if not eroded.any():
+        return eroded
+    return np.asarray(ndi.distance_transform_edt(~eroded) <= radius_px)
+
+
+def _fast_opening(mask: np.ndarray, radius_px: float) -> np.ndarray:
+    """The EDT opening of :func:`_scipy_opening`, computed on bounding-box crops.
+
+    Inside the mask's box grown by one pixel the nearest background pixel is the same as in the
+    whole array (clamping any outside pixel to the box brings it closer), and the array's own border
+    is kept where the box touches it; the dilation reaches at most ``radius_px`` past the eroded box.
+    """
+    box = _bbox(mask, 1)
+    if box is None:
+        return mask
+    eroded = np.zeros(mask.shape, bool)
+    eroded[box] = _fast_edt(mask[box]) > radius_px
+    grow = _bbox(eroded, int(np.ceil(radius_px)) + 1)
+    if grow is None:
+        return eroded
+    out = np.zeros(mask.shape, bool)
+    out[grow] = _fast_edt(~eroded[grow]) <= radius_px
+    return out
+
+
+def _scipy_closing(mask: np.ndarray, iterations: int) -> np.ndarray:
+    padded = np.pad(mask, iterations, mode="edge")
+    closed = ndi.binary_closing(padded, structure=np.ones((3, 3), bool), iterations=iterations)
+    return np.asarray(closed[iterations:-iterations, iterations:-iterations])
+
+
+def _fast_closing(mask: np.ndarray, iterations: int) -> np.ndarray:
+    """``iterations`` 3 x 3 dilations then erosions = one (2k+1)-square each (zero outside)."""
+    k = iterations
+    padded = np.pad(mask, k, mode="edge").view(np.uint8)
+    square = np.ones((2 * k + 1, 2 * k + 1), np.uint8)
+    grown = cv2.dilate(padded, square, borderType=cv2.BORDER_CONSTANT, borderValue=0)
+    closed = cv2.erode(grown, square, borderType=cv2.BORDER_CONSTANT, borderValue=0)
+    return closed[k:-k, k:-k].view(bool)
+
+
+def _scipy_small_holes(mask: np.ndarray, max_area: float) -> np.ndarray:
+    holes, nh = ndi.label(ndi.binary_fill_holes(mask) & ~mask)
+    if not nh:
+        return np.zeros(mask.shape, bool)
+    small = np.asarray(ndi.sum(holes > 0, holes, np.arange(1, nh + 1))) < max_area
+    return np.asarray(np.concatenate([[False], small])[holes], dtype=bool)
+
+
+def _fast_small_holes(mask: np.ndarray, max_area: float) -> np.ndarray:
+    """Holes are the 4-connected components of the background that touch no edge of the array."""
+    n, labels = cv2.connectedComponents(_u8(~mask), connectivity=4, ltype=cv2.CV_32S)
+    n -= 1
+    if not n:
+        return np.zeros(mask.shape, bool)
+    size = np.bincount(labels.ravel(), minlength=n + 1)
+    keep = size < max_area
+    edge = np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]])
+    keep[edge] = False
+    keep[0] = False
+    return np.asarray(keep[labels])
+
+
+def _idx(n: int) -> np.ndarray:
+    return np.arange(1, n + 1)
+
+
+def _scipy_comp_max(values: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+    return np.asarray(ndi.maximum(values, labels, _idx(n)))
+
+
+def _fast_comp_max(values: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+    """Per-component maximum of non-negative ``values`` (0 for a component with no pixel)."""
+    out = np.zeros(n + 1, dtype=np.result_type(values.dtype, np.float64))
+    np.maximum.at(out, labels.ravel(), values.ravel())
+    return out[1:]
+
+
+def _scipy_comp_any(mask: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+    return np.asarray(ndi.maximum(mask, labels, _idx(n))) > 0
+
+
+def _fast_comp_any(mask: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+    return np.bincount(labels[mask], minlength=n + 1)[1:] > 0
+
+
+def _scipy_comp_count(mask: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+    return np.asarray(ndi.sum(mask, labels, _idx(n)), dtype=np.float64)
+
+
+def _fast_comp_count(mask: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+    return np.bincount(labels[mask], minlength=n + 1)[1:].astype(np.float64)
+
+
+def _scipy_comp_mean(values: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+    with np.errstate(invalid="ignore"):  # 0 / 0 for a component with no pixel: nan -> 0
+        return np.nan_to_num(np.asarray(ndi.mean(values, labels, _idx(n))))
+
+
+def _fast_comp_mean(values: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+    """Per-component mean (float64 sums, as scipy's); 0 for a component with no pixel."""
+    flat = labels.ravel()
+    sums = np.bincount(flat, weights=values.ravel(), minlength=n + 1)[1 : n + 1]
+    counts = np.bincount(flat, minlength=n + 1)[1 : n + 1]
+    return np.divide(sums, counts, out=np.zeros(n), where=counts > 0)
+
+
+def _scipy_comp_median(
+    values: np.ndarray, labels: np.ndarray, n: int, wanted: np.ndarray
+) -> np.ndarray:
+    return np.asarray(ndi.median(values, labels, _idx(n)))
+
+
+def _fast_comp_median(
+    values: np.ndarray, labels: np.ndarray, n: int, wanted: np.ndarray
+) -> np.ndarray:
+    """Per-component median as scipy's (mean of the two middle values), for ``wanted`` ones only.
+
+    The others (and components with no pixel) get 0; one ``lexsort`` over the wanted pixels.
+    """
+    out = np.zeros(n, dtype=values.dtype)
+    keep = np.concatenate([[False], wanted])[labels]
+    if not keep.any():
+        return out
+    lab, val = labels[keep], values[keep]
+    order = np.lexsort((val, lab))
+    lab, val = lab[order], val[order]
+    counts = np.bincount(lab, minlength=n + 1)[1:]
+    ids = np.flatnonzero(counts)
+    start = np.concatenate([[0], np.cumsum(counts)])[ids]
+    c = counts[ids]
+    lo, hi = start + (c - 1) // 2, start + c // 2
+    out[ids] = (val[lo] + val[hi]) / 2.0
+    return out
+
+
+def _scipy_ring_share(labels: np.ndarray, n: int, inside: np.ndarray, ring_px: int) -> np.ndarray:
+    grown = ndi.grey_dilation(labels, size=2 * ring_px + 1)
+    ring = (labels == 0) & (grown > 0)
+    ring_n = np.asarray(ndi.sum(ring, grown, _idx(n)), dtype=np.float64)
+    hit_n = np.asarray(ndi.sum(ring & inside, grown, _idx(n)), dtype=np.float64)
+    return hit_n / np.maximum(ring_n, 1.0)
+
+
+def _fast_ring_share(labels: np.ndarray, n: int, inside: np.ndarray, ring_px: int) -> np.ndarray:
+    """:func:`_scipy_ring_share` on the labels' bounding box grown by twice the ring.
+
+    The margin holds only zeros, so the dilation's reflection at the crop's edge brings in zeros, as
+    the whole array would; where the box meets the array's edge the whole array is dilated.
+    """
+    size = 2 * ring_px + 1
+    box = _bbox(labels > 0, size)
+    if box is None:
+        return np.zeros(n)
+    lab = labels[box]
+    h, w = labels.shape
+    if box[0].start == 0 or box[1].start == 0 or box[0].stop == h or box[1].stop == w:
+        grown = ndi.grey_dilation(labels, size=size)[box]
+    else:
+        grown = ndi.grey_dilation(lab, size=size)
+    ring = (lab == 0) & (grown > 0)
+    ring_n = np.bincount(grown[ring], minlength=n + 1)[1:].astype(np.float64)
+    hit_n = np.bincount(grown[ring & inside[box]], minlength=n + 1)[1:].astype(np.float64)
+    return hit_n / np.maximum(ring_n, 1.0)
+
+
+class ScipyOps:
+    """The segmenter's morphology and per-component statistics as plain ``scipy.ndimage`` calls.
+
+    Components are numbered 1..n (``ndi.label``); every per-component result has length n.
+    """
+
+    name = "scipy"
+
+    def edt(self, mask: np.ndarray) -> np.ndarray:
+        """Euclidean distance of each True pixel to the nearest False one (float64)."""
+        return np.asarray(ndi.distance_transform_edt(mask))
+
+    def label(self, mask: np.ndarray) -> tuple[np.ndarray, int]:
+        """4-connected components numbered 1..n (int32), and n."""
+        labels, n = ndi.label(mask)
+        return labels, int(n)
+
+    def erode(self, mask: np.ndarray, iterations: int) -> np.ndarray:
+        """``iterations`` erosions by the 3 x 3 cross, False outside the array."""
+        return np.asarray(ndi.binary_erosion(mask, iterations=iterations))
+
+    def dilate(self, mask: np.ndarray, iterations: int) -> np.ndarray:
+        """``iterations`` dilations by the 3 x 3 cross, False outside the array."""
+        return np.asarray(ndi.binary_dilation(mask, iterations=iterations))
+
+    def opening(self, mask: np.ndarray, radius_px: float) -> np.ndarray:
+        """Binary opening by a disk, through two Euclidean distance transforms."""
+        return _scipy_opening(mask, radius_px)
+
+    def closing(self, mask: np.ndarray, iterations: int) -> np.ndarray:
+        """Binary closing by a 3 x 3 square ``iterations`` times, the border extended."""
+        return _scipy_closing(mask, iterations)
+
+    def small_holes(self, mask: np.ndarray, max_area: float) -> np.ndarray:
+        """The holes of ``mask`` (background not 4-connected to the edge) under ``max_area`` px."""
+        return _scipy_small_holes(mask, max_area)
+
+    def comp_max(self, values: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+        """Per-component maximum of non-negative ``values``."""
+        return _scipy_comp_max(values, labels, n)
+
+    def comp_any(self, mask: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+        """Per component: whether it holds a True pixel of ``mask``."""
+        return _scipy_comp_any(mask, labels, n)
+
+    def comp_count(self, mask: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+        """Per component: its number of True pixels of ``mask`` (float64)."""
+        return _scipy_comp_count(mask, labels, n)
+
+    def comp_mean(self, values: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+        """Per-component mean; 0 for a component with no pixel."""
+        return _scipy_comp_mean(values, labels, n)
+
+    def comp_median(
+        self, values: np.ndarray, labels: np.ndarray, n: int, wanted: np.ndarray
+    ) -> np.ndarray:
+        """Per-component median; only the ``wanted`` (n,) ones are needed."""
+        return _scipy_comp_median(values, labels, n, wanted)
+
+    def ring_share(
+        self, labels: np.ndarray, n: int, inside: np.ndarray, ring_px: int
+    ) -> np.ndarray:
+        """Per component: the share of a ``ring_px`` ring around it that is ``inside``."""
+        return _scipy_ring_share(labels, n, inside, ring_px)
+
+
+class FastOps(ScipyOps):
+    """The same results as :class:`ScipyOps` with less work (see the module docstring)."""
+
+    name = "fast"
+
+    def edt(self, mask: np.ndarray) -> np.ndarray:
+        return _fast_edt(mask)
+
+    def label(self, mask: np.ndarray) -> tuple[np.ndarray, int]:
+        n, labels = cv2.connectedComponents(_u8(mask), connectivity=4, ltype=cv2.CV_32S)
+        return labels, int(n) - 1
+
+    def erode(self, mask: np.ndarray, iterations: int) -> np.ndarray:
+        out = cv2.erode(
+            _u8(mask), _CROSS, iterations=iterations,
+            borderType=cv2.BORDER_CONSTANT, borderValue=0,
+        )  # fmt: skip
+        return out.view(bool)
+
+    def dilate(self, mask: np.ndarray, iterations: int) -> np.ndarray:
+        out = cv2.dilate(
+            _u8(mask), _CROSS, iterations=iterations,
+            borderType=cv2.BORDER_CONSTANT, borderValue=0,
+        )  # fmt: skip
+        return out.view(bool)
+
+    def opening(self, mask: np.ndarray, radius_px: float) -> np.ndarray:
+        return _fast_opening(mask, radius_px)
+
+    def closing(self, mask: np.ndarray, iterations: int) -> np.ndarray:
+        return _fast_closing(mask, iterations)
+
+    def small_holes(self, mask: np.ndarray, max_area: float) -> np.ndarray:
+        return _fast_small_holes(mask, max_area)
+
+    def comp_max(self, values: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+        return _fast_comp_max(values, labels, n)
+
+    def comp_any(self, mask: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+        return _fast_comp_any(mask, labels, n)
+
+    def comp_count(self, mask: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+        return _fast_comp_count(mask, labels, n)
+
+    def comp_mean(self, values: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
+        return _fast_comp_mean(values, labels, n)
+
+    def comp_median(
+        self, values: np.ndarray, labels: np.ndarray, n: int, wanted: np.ndarray
+    ) -> np.ndarray:
+        return _fast_comp_median(values, labels, n, wanted)
+
+    def ring_share(
+        self, labels: np.ndarray, n: int, inside: np.ndarray, ring_px: int
+    ) -> np.ndarray:
+        return _fast_ring_share(labels, n, inside, ring_px)
+
+
+SCIPY = ScipyOps()
+FAST = FastOps()
