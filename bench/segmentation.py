@@ -21,6 +21,7 @@ prior at the cars: mean H at the car pixels over mean H in the image (1 = no bet
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -32,7 +33,8 @@ from affine import Affine
 from PIL import Image
 
 from lmpath.params import PriorParams
-from lmpath.prior import as_rgb8, build_prior
+from lmpath.prior import DefaultSegmenter, Segmenter, as_rgb8, build_prior, ground_pixel_size
+from lmpath.prior.regions import SCIPY
 from lmpath.raster_io import read_geotiff
 from lmpath.types import GeoRaster, Label, LabelSet
 
@@ -198,11 +200,35 @@ def run_demo(seeds: Sequence[int], echo: Callable[[str], None] = print) -> None:
             )
 
 
+class _PerWindow:
+    """A segmenter through the plain per-window path (hides ``segment_block``)."""
+
+    def __init__(self, seg: Segmenter) -> None:
+        self.seg = seg
+        self.name = seg.name
+
+    def supports(self, label: str) -> bool:
+        return self.seg.supports(label)
+
+    def segment(self, window: np.ndarray, labels: Sequence[str]) -> np.ndarray:
+        return self.seg.segment(window, labels)
+
+
+def _speed_segmenter(name: str, gsd: float) -> Segmenter | None:
+    """``scipy``: the default segmenter as it ran before the speed work (per window, plain
+    ``scipy.ndimage`` morphology; bit-identical output); any other name: from the registry."""
+    if name == "scipy":
+        return _PerWindow(DefaultSegmenter(gsd, ops=SCIPY))
+    return None
+
+
 def run_speed(data: Path, segmenters: Sequence[str], echo: Callable[[str], None] = print) -> None:
     """Seconds to build a car prior over 1 km^2 at 0.3 m (3334 x 3334 px), one process.
 
     The image is LoveDA tile 0 (real, 0.3 m) mirrored 4 x 4 and cropped: real texture at the size the
-    issue's goal names (under 60 s for the default segmenter).
+    issue's goal names (under 60 s for the default segmenter). Wall and CPU seconds are printed
+    with the load average around each row (the machine is shared), and every row after the first
+    is compared with the first: the largest difference of the heatmaps.
     """
     from lmpath.labels import get_labels
     from lmpath.params import LabelParams
@@ -215,14 +241,29 @@ def run_speed(data: Path, segmenters: Sequence[str], echo: Callable[[str], None]
     image = GeoRaster(
         np.ascontiguousarray(big), Affine(0.3, 0, 500_000, 0, -0.3, 5_000_000), "EPSG:32633"
     )
+    gsd = float(np.mean(ground_pixel_size(image)))
     car = get_labels("car", LabelParams())
     echo(f"\n1 km^2 at 0.3 m ({big.shape[1]} x {big.shape[0]} px), labels for car, 1 worker")
-    echo(f"{'segmenter':10} {'windows':>7} {'s':>7} {'goal 60 s':>10}")
+    echo(
+        f"{'segmenter':10} {'windows':>7} {'wall s':>7} {'cpu s':>7} {'load':>9} "
+        f"{'goal 60 s':>10} {'max |dH| vs first':>18}"
+    )
+    first: np.ndarray | None = None
     for name in segmenters:
-        t0 = time.perf_counter()
-        prior = build_prior(image, car, PriorParams(segmenter=name))
-        secs = time.perf_counter() - t0
-        echo(f"{name:10} {prior.n_windows:7d} {secs:7.1f} {'met' if secs < 60 else 'missed':>10}")
+        seg = _speed_segmenter(name, gsd)
+        load0 = os.getloadavg()[0]
+        t0, c0 = time.perf_counter(), time.process_time()
+        params = PriorParams(segmenter=name if seg is None else "default")
+        prior = build_prior(image, car, params, segmenter=seg)
+        secs, cpu = time.perf_counter() - t0, time.process_time() - c0
+        load = f"{load0:.1f}-{os.getloadavg()[0]:.1f}"
+        heat = prior.heatmap.data
+        diff = "" if first is None else f"{float(np.abs(heat - first).max()):.3g}"
+        first = heat if first is None else first
+        echo(
+            f"{name:10} {prior.n_windows:7d} {secs:7.1f} {cpu:7.1f} {load:>9} "
+            f"{'met' if secs < 60 else 'missed':>10} {diff:>18}"
+        )
         sys.stdout.flush()  # a stopped run keeps the figures it has
 
 
@@ -237,7 +278,10 @@ def main() -> None:
     ap.add_argument("--demo", action="store_true", help="also measure on the demo towns")
     ap.add_argument("--seeds", type=int, nargs="+", default=[0])
     ap.add_argument(
-        "--speed", nargs="*", default=None, help="only time SEGMENTERS on 1 km^2 at 0.3 m"
+        "--speed",
+        nargs="*",
+        default=None,
+        help="only time SEGMENTERS on 1 km^2 at 0.3 m ('scipy': the default before the speed work)",
     )
     args = ap.parse_args()
     if args.speed is not None:

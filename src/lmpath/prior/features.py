@@ -174,5 +174,11 @@ def sigmoid(x: np.ndarray, centre: float, width: float) -> np.ndarray:
     >>> sigmoid(np.array([0.0, 1.0, 2.0], np.float32), 1.0, 0.1).round(3).tolist()
     [0.0, 0.5, 1.0]
     """
-    z = np.clip((x - np.float32(centre)) / np.float32(width), -30.0, 30.0)
-    return (1.0 / (1.0 + np.exp(-z))).astype(np.float32)
+    z = np.subtract(x, np.float32(centre))  # the same operations as 1 / (1 + exp(-z)), in place
+    np.divide(z, np.float32(width), out=z)
+    np.clip(z, -30.0, 30.0, out=z)
+    np.negative(z, out=z)
+    np.exp(z, out=z)
+    z += 1.0
+    np.divide(1.0, z, out=z)
+    return z.astype(np.float32, copy=False)

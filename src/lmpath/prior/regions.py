@@ -15,6 +15,8 @@ are float64 sums in the same order).
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import cv2
 import numpy as np
 from scipy import ndimage as ndi
@@ -64,23 +66,72 @@ def _scipy_opening(mask: np.ndarray, radius_px: float) -> np.ndarray:
     return np.asarray(ndi.distance_transform_edt(~eroded) <= radius_px)
 
 
+#: Up to this radius (px) a disk opening runs as two OpenCV morphology passes with the disk
+#: itself; above it, two distance transforms are cheaper.
+_KERNEL_RADIUS_PX = 10.0
+
+
+@lru_cache(maxsize=64)
+def _disk(radius_px: float) -> np.ndarray:
+    """The pixel offsets within ``radius_px``, measured as scipy's transform measures them."""
+    k = int(np.floor(radius_px))
+    i, j = np.mgrid[-k : k + 1, -k : k + 1]
+    return (np.sqrt((i * i + j * j).astype(np.float64)) <= radius_px).astype(np.uint8)
+
+
+@lru_cache(maxsize=64)
+def _edt_cut(radius_px: float) -> float:
+    """A cut between the distances ``<= radius_px`` and the next one (sqrt of whole numbers).
+
+    ``d > cut`` is ``d > radius_px`` for every exact distance d; the gap between neighbouring
+    distances (> 1e-4 px below 1000 px) dwarfs float32 rounding, so OpenCV's float32 output works.
+    """
+    k = int(radius_px * radius_px)
+    while np.sqrt(float(k + 1)) <= radius_px:
+        k += 1
+    while k > 0 and np.sqrt(float(k)) > radius_px:
+        k -= 1
+    return float(np.sqrt(float(k)) + np.sqrt(float(k + 1))) / 2.0
+
+
+def _erode_disk(mask: np.ndarray, radius_px: float) -> np.ndarray:
+    """``edt(mask) > radius_px`` (pixels outside the array are not background)."""
+    if radius_px <= _KERNEL_RADIUS_PX:
+        out = cv2.erode(_u8(mask), _disk(radius_px), borderType=cv2.BORDER_CONSTANT, borderValue=1)
+        return out.view(bool)
+    d = cv2.distanceTransform(_u8(mask), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    return np.asarray(d > _edt_cut(radius_px))
+
+
+def _dilate_disk(mask: np.ndarray, radius_px: float) -> np.ndarray:
+    """``edt(~mask) <= radius_px``: within ``radius_px`` of a True pixel."""
+    if radius_px <= _KERNEL_RADIUS_PX:
+        out = cv2.dilate(_u8(mask), _disk(radius_px), borderType=cv2.BORDER_CONSTANT, borderValue=0)
+        return out.view(bool)
+    d = cv2.distanceTransform(_u8(~mask), cv2.DIST_L2, cv2.DIST_MASK_PRECISE)
+    return np.asarray(d <= _edt_cut(radius_px))
+
+
 def _fast_opening(mask: np.ndarray, radius_px: float) -> np.ndarray:
-    """The EDT opening of :func:`_scipy_opening`, computed on bounding-box crops.
+    """The EDT opening of :func:`_scipy_opening`, on bounding-box crops.
 
     Inside the mask's box grown by one pixel the nearest background pixel is the same as in the
     whole array (clamping any outside pixel to the box brings it closer), and the array's own border
     is kept where the box touches it; the dilation reaches at most ``radius_px`` past the eroded box.
+    Small disks run as morphology with the disk, large ones as distance transforms.
     """
     box = _bbox(mask, 1)
     if box is None:
         return mask
+    if mask.all():
+        return _scipy_opening(mask, radius_px)  # no background pixel: scipy's own answer
     eroded = np.zeros(mask.shape, bool)
-    eroded[box] = _fast_edt(mask[box]) > radius_px
+    eroded[box] = _erode_disk(mask[box], radius_px)
     grow = _bbox(eroded, int(np.ceil(radius_px)) + 1)
     if grow is None:
         return eroded
     out = np.zeros(mask.shape, bool)
-    out[grow] = _fast_edt(~eroded[grow]) <= radius_px
+    out[grow] = _dilate_disk(eroded[grow], radius_px)
     return out
 
 
