@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import resource
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -222,8 +223,16 @@ def _speed_segmenter(name: str, gsd: float) -> Segmenter | None:
     return None
 
 
-def run_speed(data: Path, segmenters: Sequence[str], echo: Callable[[str], None] = print) -> None:
-    """Seconds to build a car prior over 1 km^2 at 0.3 m (3334 x 3334 px), one process.
+def _cpu() -> float:
+    """CPU seconds of this process and of its finished children (a worker pool)."""
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + kids.ru_utime + kids.ru_stime
+
+
+def run_speed(
+    data: Path, segmenters: Sequence[str], workers: int = 1, echo: Callable[[str], None] = print
+) -> None:
+    """Seconds to build a car prior over 1 km^2 at 0.3 m (3334 x 3334 px), ``workers`` processes.
 
     The image is LoveDA tile 0 (real, 0.3 m) mirrored 4 x 4 and cropped: real texture at the size the
     issue's goal names (under 60 s for the default segmenter). Wall and CPU seconds are printed
@@ -243,7 +252,10 @@ def run_speed(data: Path, segmenters: Sequence[str], echo: Callable[[str], None]
     )
     gsd = float(np.mean(ground_pixel_size(image)))
     car = get_labels("car", LabelParams())
-    echo(f"\n1 km^2 at 0.3 m ({big.shape[1]} x {big.shape[0]} px), labels for car, 1 worker")
+    echo(
+        f"\n1 km^2 at 0.3 m ({big.shape[1]} x {big.shape[0]} px), labels for car, "
+        f"{workers} worker(s), {os.cpu_count()} CPUs"
+    )
     echo(
         f"{'segmenter':10} {'windows':>7} {'wall s':>7} {'cpu s':>7} {'load':>9} "
         f"{'goal 60 s':>10} {'max |dH| vs first':>18}"
@@ -252,10 +264,10 @@ def run_speed(data: Path, segmenters: Sequence[str], echo: Callable[[str], None]
     for name in segmenters:
         seg = _speed_segmenter(name, gsd)
         load0 = os.getloadavg()[0]
-        t0, c0 = time.perf_counter(), time.process_time()
-        params = PriorParams(segmenter=name if seg is None else "default")
+        t0, c0 = time.perf_counter(), _cpu()
+        params = PriorParams(segmenter=name if seg is None else "default", workers=workers)
         prior = build_prior(image, car, params, segmenter=seg)
-        secs, cpu = time.perf_counter() - t0, time.process_time() - c0
+        secs, cpu = time.perf_counter() - t0, _cpu() - c0
         load = f"{load0:.1f}-{os.getloadavg()[0]:.1f}"
         heat = prior.heatmap.data
         diff = "" if first is None else f"{float(np.abs(heat - first).max()):.3g}"
@@ -283,9 +295,10 @@ def main() -> None:
         default=None,
         help="only time SEGMENTERS on 1 km^2 at 0.3 m ('scipy': the default before the speed work)",
     )
+    ap.add_argument("--workers", type=int, default=1, help="processes for --speed")
     args = ap.parse_args()
     if args.speed is not None:
-        run_speed(args.data, args.speed or ["default", "learned"])
+        run_speed(args.data, args.speed or ["default", "learned"], args.workers)
         return
     run(args.data, args.window_m)
     if args.demo:

@@ -80,3 +80,18 @@ def test_component_statistics_are_the_same(mask: np.ndarray) -> None:
         np.testing.assert_array_equal(
             FAST.ring_share(labels, n, inside, ring), SCIPY.ring_share(labels, n, inside, ring)
         )
+
+
+@pytest.mark.parametrize("mask", MASKS, ids=IDS)
+def test_component_boxes_and_areas_are_the_same(mask: np.ndarray) -> None:
+    fast, ref = FAST.components(mask), SCIPY.components(mask)
+    assert fast.n == ref.n
+    if not fast.n:
+        return
+    # Match the numberings through one pixel of each component.
+    first = {}
+    for lab, ref_lab in zip(fast.labels[mask].tolist(), ref.labels[mask].tolist(), strict=True):
+        first.setdefault(lab, ref_lab)
+    order = np.array([first[i] - 1 for i in range(1, fast.n + 1)])
+    for key in ("top", "left", "bottom", "right", "area"):
+        np.testing.assert_array_equal(getattr(fast, key), getattr(ref, key)[order], err_msg=key)

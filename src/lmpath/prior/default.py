@@ -108,29 +108,30 @@ def _split_impervious(
     hard |= ops.small_holes(hard, 30.0 / gsd_m**2)
     wide = ops.opening(hard, road_width_m / (2 * gsd_m)) & hard
     thin = hard & ~wide
-    labels, n = ops.label(thin)
+    parts = ops.components(thin)
+    labels, n = parts.labels, parts.n
     road = np.zeros(imperv.shape, bool)
     if n:
         half_w = ops.comp_max(ops.edt(thin), labels, n)
-        objs = ndi.find_objects(labels)
-        length = np.array([np.hypot(s[0].stop - s[0].start, s[1].stop - s[1].start) for s in objs])
+        length = np.hypot(
+            (parts.bottom - parts.top).astype(np.float64),
+            (parts.right - parts.left).astype(np.float64),
+        )
         # A thin part that crosses the whole window (opposite edges) is a road whatever its
         # length: in a small window a street is cut short by the window, not by its end.
         h, w = thin.shape
-        crosses = np.array(
-            [
-                (s[0].start == 0 and s[0].stop == h) or (s[1].start == 0 and s[1].stop == w)
-                for s in objs
-            ]
+        crosses = ((parts.top == 0) & (parts.bottom == h)) | (
+            (parts.left == 0) & (parts.right == w)
         )
         road = _per_component(labels, (length > 8.0 * np.maximum(half_w, 1.0)) | crosses)
-    wlabels, wn = ops.label(wide)
+    blocks = ops.components(wide)
+    wlabels, wn = blocks.labels, blocks.n
     parking = np.zeros(imperv.shape, bool)
     if wn:
         inner = ops.erode(wide, px(2.0, gsd_m))
         edges = ops.comp_mean(f.edges, wlabels * inner, wn)
         # Junctions: small wide parts touching a road, without a lot's dense stall lines.
-        area = ops.comp_count(wide, wlabels, wn)
+        area = blocks.area
         touches = ops.comp_any(ops.dilate(road, 2), wlabels, wn)
         junction = touches & (area < (2.5 * road_width_m / gsd_m) ** 2) & (edges < 0.2)
         road |= _per_component(wlabels, junction)

@@ -66,7 +66,7 @@ def local_std(x: np.ndarray, size: int) -> np.ndarray:
     """Standard deviation of ``x`` over a ``size`` x ``size`` box (float32)."""
     m = ndi.uniform_filter(x, size=size, mode="reflect")
     m2 = ndi.uniform_filter(x * x, size=size, mode="reflect")
-    return np.sqrt(np.maximum(m2 - m * m, 0.0)).astype(np.float32)
+    return np.sqrt(np.maximum(m2 - m * m, 0.0)).astype(np.float32, copy=False)
 
 
 def compute_features(window: np.ndarray, gsd_m: float) -> Features:
@@ -107,18 +107,18 @@ def colour_features(image: np.ndarray) -> ColourFeatures:
     vmin = np.minimum(np.minimum(r, g), b)
     total = r + g + b + _EPS
     cr, cg, cb = r / total, g / total, b / total
-    luma = (0.299 * r + 0.587 * g + 0.114 * b).astype(np.float32)
+    luma = (0.299 * r + 0.587 * g + 0.114 * b).astype(np.float32, copy=False)
     den = g + r - b
     vari = np.where(np.abs(den) > 0.02, (g - r) / np.where(np.abs(den) > 0.02, den, 1.0), 0.0)
     dev = np.maximum(np.maximum(np.abs(r - luma), np.abs(g - luma)), np.abs(b - luma))
     return ColourFeatures(
         value=vmax,
-        saturation=((vmax - vmin) / (vmax + _EPS)).astype(np.float32),
+        saturation=((vmax - vmin) / (vmax + _EPS)).astype(np.float32, copy=False),
         luma=luma,
-        exg=(2 * cg - cr - cb).astype(np.float32),
-        vari=np.clip(vari, -1.0, 1.0).astype(np.float32),
-        warm=(cr - cb).astype(np.float32),
-        blue=(cb - cr).astype(np.float32),
+        exg=(2 * cg - cr - cb).astype(np.float32, copy=False),
+        vari=np.clip(vari, -1.0, 1.0).astype(np.float32, copy=False),
+        warm=(cr - cb).astype(np.float32, copy=False),
+        blue=(cb - cr).astype(np.float32, copy=False),
         hue=_hue(r, g, b, vmax, vmin),
         chroma_dev=dev,
     )
@@ -131,7 +131,7 @@ def window_features(c: ColourFeatures, gsd_m: float) -> Features:
     """
     luma = c.luma
     grey = bool(c.chroma_dev.max() < 2.5 / 255.0)
-    grad = np.hypot(ndi.sobel(luma, axis=0), ndi.sobel(luma, axis=1)).astype(np.float32)
+    grad = np.hypot(ndi.sobel(luma, axis=0), ndi.sobel(luma, axis=1)).astype(np.float32, copy=False)
     strong = (grad > 0.5).astype(np.float32)  # Sobel gain 4: a step of ~0.12 in luma
     return Features(
         value=c.value,
@@ -165,7 +165,7 @@ def _hue(
     h = np.where(
         vmax == r, ((g - b) / d) % 6.0, np.where(vmax == g, (b - r) / d + 2.0, (r - g) / d + 4.0)
     )
-    return np.where(vmax - vmin > 1e-6, h * 60.0, 0.0).astype(np.float32)
+    return np.where(vmax - vmin > 1e-6, h * 60.0, 0.0).astype(np.float32, copy=False)
 
 
 def sigmoid(x: np.ndarray, centre: float, width: float) -> np.ndarray:

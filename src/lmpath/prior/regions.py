@@ -15,6 +15,7 @@ are float64 sums in the same order).
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import lru_cache
 
 import cv2
@@ -161,14 +162,16 @@ def _scipy_small_holes(mask: np.ndarray, max_area: float) -> np.ndarray:
 
 def _fast_small_holes(mask: np.ndarray, max_area: float) -> np.ndarray:
     """Holes are the 4-connected components of the background that touch no edge of the array."""
-    n, labels = cv2.connectedComponents(_u8(~mask), connectivity=4, ltype=cv2.CV_32S)
-    n -= 1
-    if not n:
+    n, labels, stats, _ = cv2.connectedComponentsWithStats(
+        _u8(~mask), connectivity=4, ltype=cv2.CV_32S
+    )
+    if n <= 1:
         return np.zeros(mask.shape, bool)
-    size = np.bincount(labels.ravel(), minlength=n + 1)
-    keep = size < max_area
-    edge = np.concatenate([labels[0], labels[-1], labels[:, 0], labels[:, -1]])
-    keep[edge] = False
+    h, w = mask.shape
+    x, y = stats[:, cv2.CC_STAT_LEFT], stats[:, cv2.CC_STAT_TOP]
+    edge = (x == 0) | (y == 0)
+    edge |= (x + stats[:, cv2.CC_STAT_WIDTH] == w) | (y + stats[:, cv2.CC_STAT_HEIGHT] == h)
+    keep = (stats[:, cv2.CC_STAT_AREA] < max_area) & ~edge
     keep[0] = False
     return np.asarray(keep[labels])
 
@@ -276,6 +279,22 @@ def _fast_ring_share(labels: np.ndarray, n: int, inside: np.ndarray, ring_px: in
     return hit_n / np.maximum(ring_n, 1.0)
 
 
+@dataclass(frozen=True)
+class Components:
+    """4-connected components of a mask: ``labels`` 1..n, and per component its box and area.
+
+    ``top``/``left`` are the first row/column, ``bottom``/``right`` one past the last (as slices).
+    """
+
+    labels: np.ndarray
+    n: int
+    top: np.ndarray
+    left: np.ndarray
+    bottom: np.ndarray
+    right: np.ndarray
+    area: np.ndarray
+
+
 class ScipyOps:
     """The segmenter's morphology and per-component statistics as plain ``scipy.ndimage`` calls.
 
@@ -292,6 +311,16 @@ class ScipyOps:
         """4-connected components numbered 1..n (int32), and n."""
         labels, n = ndi.label(mask)
         return labels, int(n)
+
+    def components(self, mask: np.ndarray) -> Components:
+        """:meth:`label`, with each component's bounding box and pixel count."""
+        labels, n = ndi.label(mask)
+        objs = ndi.find_objects(labels)
+        box = np.array(
+            [(s[0].start, s[1].start, s[0].stop, s[1].stop) for s in objs], dtype=np.int64
+        ).reshape(-1, 4)
+        area = np.bincount(labels.ravel(), minlength=n + 1)[1:]
+        return Components(labels, int(n), box[:, 0], box[:, 1], box[:, 2], box[:, 3], area)
 
     def erode(self, mask: np.ndarray, iterations: int) -> np.ndarray:
         """``iterations`` erosions by the 3 x 3 cross, False outside the array."""
@@ -353,6 +382,15 @@ class FastOps(ScipyOps):
     def label(self, mask: np.ndarray) -> tuple[np.ndarray, int]:
         n, labels = cv2.connectedComponents(_u8(mask), connectivity=4, ltype=cv2.CV_32S)
         return labels, int(n) - 1
+
+    def components(self, mask: np.ndarray) -> Components:
+        n, labels, stats, _ = cv2.connectedComponentsWithStats(
+            _u8(mask), connectivity=4, ltype=cv2.CV_32S
+        )
+        st = stats[1:].astype(np.int64)
+        top, left = st[:, cv2.CC_STAT_TOP], st[:, cv2.CC_STAT_LEFT]
+        bottom, right = top + st[:, cv2.CC_STAT_HEIGHT], left + st[:, cv2.CC_STAT_WIDTH]
+        return Components(labels, int(n) - 1, top, left, bottom, right, st[:, cv2.CC_STAT_AREA])
 
     def erode(self, mask: np.ndarray, iterations: int) -> np.ndarray:
         out = cv2.erode(
