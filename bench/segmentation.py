@@ -34,8 +34,8 @@ from affine import Affine
 from PIL import Image
 
 from lmpath.params import PriorParams
-from lmpath.prior import DefaultSegmenter, Segmenter, as_rgb8, build_prior, ground_pixel_size
-from lmpath.prior.regions import SCIPY
+from lmpath.prior import Segmenter, as_rgb8, build_prior, ground_pixel_size
+from lmpath.prior.default import ReferenceSegmenter
 from lmpath.raster_io import read_geotiff
 from lmpath.types import GeoRaster, Label, LabelSet
 
@@ -201,26 +201,10 @@ def run_demo(seeds: Sequence[int], echo: Callable[[str], None] = print) -> None:
             )
 
 
-class _PerWindow:
-    """A segmenter through the plain per-window path (hides ``segment_block``)."""
-
-    def __init__(self, seg: Segmenter) -> None:
-        self.seg = seg
-        self.name = seg.name
-
-    def supports(self, label: str) -> bool:
-        return self.seg.supports(label)
-
-    def segment(self, window: np.ndarray, labels: Sequence[str]) -> np.ndarray:
-        return self.seg.segment(window, labels)
-
-
 def _speed_segmenter(name: str, gsd: float) -> Segmenter | None:
-    """``scipy``: the default segmenter as it ran before the speed work (per window, plain
-    ``scipy.ndimage`` morphology; bit-identical output); any other name: from the registry."""
-    if name == "scipy":
-        return _PerWindow(DefaultSegmenter(gsd, ops=SCIPY))
-    return None
+    """``scipy``: the default segmenter as it ran before the speed work (per window, every class,
+    plain ``scipy.ndimage`` morphology); any other name: from the registry."""
+    return ReferenceSegmenter(gsd) if name == "scipy" else None
 
 
 def _cpu() -> float:

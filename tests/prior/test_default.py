@@ -1,6 +1,5 @@
 from __future__ import annotations
 
-from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
@@ -10,9 +9,8 @@ from affine import Affine
 from lmpath.errors import SegmentationError
 from lmpath.params import PriorParams
 from lmpath.prior import DefaultSegmenter, Prior, build_prior, ground_pixel_size, segmenters
-from lmpath.prior.default import class_scores
+from lmpath.prior.default import ReferenceSegmenter, class_scores
 from lmpath.prior.features import colour_features, compute_features, window_features
-from lmpath.prior.regions import SCIPY
 from lmpath.types import GeoRaster, Label, LabelSet
 from lmpath.vocabulary import SurfaceClass as C
 
@@ -124,26 +122,10 @@ def test_a_thin_paved_band_crossing_the_window_is_road() -> None:
     assert road[35:65].mean() > 0.5 and building[35:65].mean() < 0.2
 
 
-class _PerWindow:
-    """The default segmenter through the plain per-window path (no ``segment_block``)."""
-
-    name = "default"
-
-    def __init__(self, seg: DefaultSegmenter) -> None:
-        self.seg = seg
-
-    def supports(self, label: str) -> bool:
-        return self.seg.supports(label)
-
-    def segment(self, window: np.ndarray, labels: Sequence[str]) -> np.ndarray:
-        return self.seg.segment(window, labels)
-
-
 def _reference_prior(image: GeoRaster, labels: LabelSet, params: PriorParams) -> Prior:
-    """The prior through the per-window path with the plain scipy morphology."""
+    """The prior through the per-window path with the plain scipy morphology, every class."""
     gsd = float(np.mean(ground_pixel_size(image)))  # as build_prior measures it
-    seg = _PerWindow(DefaultSegmenter(gsd, ops=SCIPY))
-    return build_prior(image, labels, params, segmenter=seg)
+    return build_prior(image, labels, params, segmenter=ReferenceSegmenter(gsd))
 
 
 _ALL = ("parking lot", "road", "building", "grass", "trees", "water", "bare soil")
@@ -208,3 +190,18 @@ def test_rows_of_windows_in_a_process_pool_equal_the_serial_run() -> None:
     pooled = build_prior(image, labels, PriorParams(window_m=30.0, workers=2))
     assert pooled.n_windows == serial.n_windows > 1
     np.testing.assert_array_equal(pooled.heatmap.data, serial.heatmap.data)
+
+
+@pytest.mark.parametrize("gsd", [0.3, 1.0])
+def test_car_labels_skip_the_roof_rule_within_float_tolerance(gsd: float) -> None:
+    # Road and parking need neither BUILDING nor BARE: the roof rule, which only moves mass
+    # between those two, is skipped; the classes' total is then summed in another order.
+    image = _town_raster(gsd)
+    labels = LabelSet("t", tuple(Label(n) for n in ("parking lot", "road", "driveway")), "t")
+    params = PriorParams(window_m=100 * gsd)
+    fast = build_prior(image, labels, params)
+    ref = _reference_prior(image, labels, params)
+    assert fast.n_windows == ref.n_windows > 1
+    for name in ("parking lot", "road", "driveway"):
+        np.testing.assert_allclose(fast.per_label[name].data, ref.per_label[name].data, rtol=1e-6)
+        assert float(fast.per_label[name].data.max()) > 0.5, name

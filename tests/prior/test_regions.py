@@ -21,11 +21,15 @@ def _masks() -> list[np.ndarray]:
     touching[30:, 44:] = True  # a block in the bottom-right corner
     corner_hole = np.ones((40, 50), bool)
     corner_hole[0, 0] = False
-    return [*out, full, ~full, touching, corner_hole, np.ones((1, 1), bool)]
+    island = np.zeros((60, 70), bool)
+    island[25:33, 30:41] = True  # far from every edge: the crops stay inside the array
+    island[28:30, 33:36] = False
+    island[27, 45] = True
+    return [*out, full, ~full, touching, corner_hole, np.ones((1, 1), bool), island]
 
 
 MASKS = _masks()
-IDS = ["sparse", "blobs", "tall", "small", "full", "empty", "edges", "corner-hole", "1px"]
+IDS = ["sparse", "blobs", "tall", "small", "full", "empty", "edges", "corner-hole", "1px", "island"]
 
 
 @pytest.mark.parametrize("mask", MASKS, ids=IDS)

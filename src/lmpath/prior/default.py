@@ -36,7 +36,7 @@ from lmpath.prior.features import (
     sigmoid,
     window_features,
 )
-from lmpath.prior.regions import FAST, ScipyOps
+from lmpath.prior.regions import FAST, SCIPY, ScipyOps
 from lmpath.vocabulary import SurfaceClass, classes_for
 
 log = logging.getLogger("lmpath")
@@ -92,7 +92,12 @@ def _per_component(labels: np.ndarray, values: np.ndarray) -> np.ndarray:
 
 
 def _split_impervious(
-    scores: np.ndarray, f: Features, gsd_m: float, road_width_m: float, ops: ScipyOps
+    scores: np.ndarray,
+    f: Features,
+    gsd_m: float,
+    road_width_m: float,
+    ops: ScipyOps,
+    find_roofs: bool = True,
 ) -> None:
     """Split the impervious candidate (in ROAD) into road, parking and building, in place.
 
@@ -144,6 +149,8 @@ def _split_impervious(
     scores[C.ROAD] = imperv * road
     scores[C.PARKING] = imperv * parking
     scores[C.BUILDING] = imperv * building
+    if not find_roofs:
+        return  # the roof rule only moves mass from BARE to BUILDING
     bare = scores[C.BARE]
     blabels, bn = ops.label(bare > 0.5)
     if bn:
@@ -164,12 +171,16 @@ def class_scores(
     road_width_m: float = 20.0,
     ops: ScipyOps = FAST,
     features: Features | None = None,
+    classes: frozenset[SurfaceClass] | None = None,
 ) -> np.ndarray:
     """Soft memberships (N_CLASSES, h, w) float32, one row per SurfaceClass, summing to <= 1.
 
     Row 0 (BACKGROUND) holds cast shadow and anything unclassified is left at 0 everywhere.
     ``ops`` implements the morphology (:mod:`lmpath.prior.regions`; both give the same result);
     ``features`` are the window's :func:`~lmpath.prior.features.compute_features` when known.
+    ``classes``: the rows the caller reads (None: all). Without BUILDING and BARE among them the
+    roof rule, which only moves mass between those two, is skipped; the other rows can then differ
+    in the last float32 bit where the classes' total exceeds 1 (it is summed in another order).
     """
     check_window(window)
     f = compute_features(window, gsd_m) if features is None else features
@@ -177,7 +188,8 @@ def class_scores(
     out = np.zeros((N_CLASSES, *window.shape[:2]), dtype=np.float32)
     for cls, score in colour.items():
         out[cls] = score
-    _split_impervious(out, f, gsd_m, road_width_m, ops)
+    find_roofs = classes is None or bool({C.BUILDING, C.BARE} & classes)
+    _split_impervious(out, f, gsd_m, road_width_m, ops, find_roofs)
     total = out.sum(axis=0)
     np.divide(out, np.maximum(total, 1.0), out=out)
     return out
@@ -255,15 +267,50 @@ class DefaultSegmenter:
     ) -> np.ndarray:
         check_window(window)
         gsd = self.gsd_m or self.window_m / max(window.shape[:2])
-        scores = class_scores(
-            window, gsd, road_width_m=self.road_width_m, ops=self.ops, features=features
-        )
-        out = np.zeros((len(labels), *window.shape[:2]), dtype=np.float32)
-        for i, label in enumerate(labels):
-            classes = classes_for(label)
+        wanted = [classes_for(label) for label in labels]
+        for label, classes in zip(labels, wanted, strict=True):
             if classes is None:
                 raise SegmentationError(f"the default segmenter cannot serve label {label!r}")
-            for cls in classes:
+        rows = frozenset(c for classes in wanted for c in classes or ())
+        scores = class_scores(
+            window,
+            gsd,
+            road_width_m=self.road_width_m,
+            ops=self.ops,
+            features=features,
+            classes=rows,
+        )
+        out = np.zeros((len(labels), *window.shape[:2]), dtype=np.float32)
+        for i, classes in enumerate(wanted):
+            for cls in classes or ():
+                out[i] += scores[cls]
+        np.minimum(out, 1.0, out=out)
+        return out
+
+
+class ReferenceSegmenter:
+    """The default segmenter as it ran before its speed work: the oracle of tests and benches.
+
+    One window at a time (no ``segment_block``), every class scored (the roof rule included), the
+    plain ``scipy.ndimage`` morphology (:data:`~lmpath.prior.regions.SCIPY`). Not registered.
+    """
+
+    name = "default"
+
+    def __init__(self, gsd_m: float, *, road_width_m: float = 20.0) -> None:
+        self.gsd_m = gsd_m
+        self.road_width_m = road_width_m
+
+    def supports(self, label: str) -> bool:
+        """True when the label maps to surface classes."""
+        return classes_for(label) is not None
+
+    def segment(self, window: np.ndarray, labels: Sequence[str]) -> np.ndarray:
+        """One soft mask per label, (L, h, w) float32 in [0, 1]."""
+        scores = class_scores(window, self.gsd_m, road_width_m=self.road_width_m, ops=SCIPY)
+        out = np.zeros((len(labels), *window.shape[:2]), dtype=np.float32)
+        for i, label in enumerate(labels):
+            for cls in classes_for(label) or ():
                 out[i] += scores[cls]
         np.minimum(out, 1.0, out=out)
         return out

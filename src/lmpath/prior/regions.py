@@ -257,6 +257,19 @@ def _scipy_ring_share(labels: np.ndarray, n: int, inside: np.ndarray, ring_px: i
     return hit_n / np.maximum(ring_n, 1.0)
 
 
+def _grey_dilation(labels: np.ndarray, size: int) -> np.ndarray:
+    """``ndi.grey_dilation(labels, size=size)`` (reflecting edges) through OpenCV.
+
+    Labels below 2**24 are exact in float32, and OpenCV's BORDER_REFLECT is scipy's "reflect".
+    """
+    if labels.max() >= 1 << 24:
+        return np.asarray(ndi.grey_dilation(labels, size=size))
+    grown = cv2.dilate(
+        labels.astype(np.float32), np.ones((size, size), np.uint8), borderType=cv2.BORDER_REFLECT
+    )
+    return grown.astype(labels.dtype)
+
+
 def _fast_ring_share(labels: np.ndarray, n: int, inside: np.ndarray, ring_px: int) -> np.ndarray:
     """:func:`_scipy_ring_share` on the labels' bounding box grown by twice the ring.
 
@@ -270,9 +283,9 @@ def _fast_ring_share(labels: np.ndarray, n: int, inside: np.ndarray, ring_px: in
     lab = labels[box]
     h, w = labels.shape
     if box[0].start == 0 or box[1].start == 0 or box[0].stop == h or box[1].stop == w:
-        grown = ndi.grey_dilation(labels, size=size)[box]
+        grown = _grey_dilation(labels, size)[box]
     else:
-        grown = ndi.grey_dilation(lab, size=size)
+        grown = _grey_dilation(lab, size)
     ring = (lab == 0) & (grown > 0)
     ring_n = np.bincount(grown[ring], minlength=n + 1)[1:].astype(np.float64)
     hit_n = np.bincount(grown[ring & inside[box]], minlength=n + 1)[1:].astype(np.float64)
