@@ -2,12 +2,13 @@
 
 The segmenter's rules (:mod:`lmpath.prior.default`) call these through an ops object:
 
-* :data:`FAST` (the default): the same results with less work: bounding-box crops around sparse
-  masks, separable min/max filters for square closings, one labelling for small holes, and
-  ``np.bincount`` / ``np.maximum.at`` / one ``lexsort`` over the labelled pixels for the
-  per-component statistics (scipy's ``ndimage.maximum`` and ``median`` sort the whole window);
-* :data:`SCIPY`: the calls the segmenter made before (``scipy.ndimage`` as documented). It is the
-  oracle of the equivalence tests and the ``old`` row of ``bench/segmentation.py --speed``.
+* :data:`FAST` (the default): the same results with less work: OpenCV's exact distance
+  transform, labelling (with boxes and areas) and morphology, small disks as morphology with the
+  disk itself, bounding-box crops around sparse masks, and ``np.bincount`` / ``np.maximum.at`` /
+  one ``lexsort`` over the labelled pixels for the per-component statistics (scipy's
+  ``ndimage.maximum`` and ``median`` sort the whole window);
+* :data:`SCIPY` (:mod:`lmpath.prior.regions_scipy`): the calls the segmenter made before. It is the
+  oracle of the equivalence tests and the ``scipy`` row of ``bench/segmentation.py --speed``.
 
 Both return the same arrays (bit for bit on the binary and integer results; the per-component means
 are float64 sums in the same order).
@@ -15,12 +16,15 @@ are float64 sums in the same order).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import lru_cache
 
 import cv2
 import numpy as np
 from scipy import ndimage as ndi
+
+from lmpath.prior.regions_scipy import SCIPY, Components, ScipyOps, _scipy_opening
+
+__all__ = ["FAST", "SCIPY", "Components", "FastOps", "ScipyOps"]
 
 _CROSS = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]], np.uint8)
 
@@ -56,15 +60,6 @@ def _bbox(mask: np.ndarray, margin: int) -> tuple[slice, slice] | None:
         slice(max(0, int(rows[0]) - margin), min(h, int(rows[-1]) + 1 + margin)),
         slice(max(0, int(cols[0]) - margin), min(w, int(cols[-1]) + 1 + margin)),
     )
-
-
-def _scipy_opening(mask: np.ndarray, radius_px: float) -> np.ndarray:
-    if not mask.any():
-        return mask
-    eroded = ndi.distance_transform_edt(mask) > radius_px
-    if not eroded.any():
-        return eroded
-    return np.asarray(ndi.distance_transform_edt(~eroded) <= radius_px)
 
 
 #: Up to this radius (px) a disk opening runs as two OpenCV morphology passes with the disk
@@ -136,12 +131,6 @@ def _fast_opening(mask: np.ndarray, radius_px: float) -> np.ndarray:
     return out
 
 
-def _scipy_closing(mask: np.ndarray, iterations: int) -> np.ndarray:
-    padded = np.pad(mask, iterations, mode="edge")
-    closed = ndi.binary_closing(padded, structure=np.ones((3, 3), bool), iterations=iterations)
-    return np.asarray(closed[iterations:-iterations, iterations:-iterations])
-
-
 def _fast_closing(mask: np.ndarray, iterations: int) -> np.ndarray:
     """``iterations`` 3 x 3 dilations then erosions = one (2k+1)-square each (zero outside)."""
     k = iterations
@@ -150,14 +139,6 @@ def _fast_closing(mask: np.ndarray, iterations: int) -> np.ndarray:
     grown = cv2.dilate(padded, square, borderType=cv2.BORDER_CONSTANT, borderValue=0)
     closed = cv2.erode(grown, square, borderType=cv2.BORDER_CONSTANT, borderValue=0)
     return closed[k:-k, k:-k].view(bool)
-
-
-def _scipy_small_holes(mask: np.ndarray, max_area: float) -> np.ndarray:
-    holes, nh = ndi.label(ndi.binary_fill_holes(mask) & ~mask)
-    if not nh:
-        return np.zeros(mask.shape, bool)
-    small = np.asarray(ndi.sum(holes > 0, holes, np.arange(1, nh + 1))) < max_area
-    return np.asarray(np.concatenate([[False], small])[holes], dtype=bool)
 
 
 def _fast_small_holes(mask: np.ndarray, max_area: float) -> np.ndarray:
@@ -176,14 +157,6 @@ def _fast_small_holes(mask: np.ndarray, max_area: float) -> np.ndarray:
     return np.asarray(keep[labels])
 
 
-def _idx(n: int) -> np.ndarray:
-    return np.arange(1, n + 1)
-
-
-def _scipy_comp_max(values: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
-    return np.asarray(ndi.maximum(values, labels, _idx(n)))
-
-
 def _fast_comp_max(values: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
     """Per-component maximum of non-negative ``values`` (0 for a component with no pixel)."""
     out = np.zeros(n + 1, dtype=np.result_type(values.dtype, np.float64))
@@ -191,25 +164,12 @@ def _fast_comp_max(values: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray
     return out[1:]
 
 
-def _scipy_comp_any(mask: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
-    return np.asarray(ndi.maximum(mask, labels, _idx(n))) > 0
-
-
 def _fast_comp_any(mask: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
     return np.bincount(labels[mask], minlength=n + 1)[1:] > 0
 
 
-def _scipy_comp_count(mask: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
-    return np.asarray(ndi.sum(mask, labels, _idx(n)), dtype=np.float64)
-
-
 def _fast_comp_count(mask: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
     return np.bincount(labels[mask], minlength=n + 1)[1:].astype(np.float64)
-
-
-def _scipy_comp_mean(values: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
-    with np.errstate(invalid="ignore"):  # 0 / 0 for a component with no pixel: nan -> 0
-        return np.nan_to_num(np.asarray(ndi.mean(values, labels, _idx(n))))
 
 
 def _fast_comp_mean(values: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
@@ -218,12 +178,6 @@ def _fast_comp_mean(values: np.ndarray, labels: np.ndarray, n: int) -> np.ndarra
     sums = np.bincount(flat, weights=values.ravel(), minlength=n + 1)[1 : n + 1]
     counts = np.bincount(flat, minlength=n + 1)[1 : n + 1]
     return np.divide(sums, counts, out=np.zeros(n), where=counts > 0)
-
-
-def _scipy_comp_median(
-    values: np.ndarray, labels: np.ndarray, n: int, wanted: np.ndarray
-) -> np.ndarray:
-    return np.asarray(ndi.median(values, labels, _idx(n)))
 
 
 def _fast_comp_median(
@@ -247,14 +201,6 @@ def _fast_comp_median(
     lo, hi = start + (c - 1) // 2, start + c // 2
     out[ids] = (val[lo] + val[hi]) / 2.0
     return out
-
-
-def _scipy_ring_share(labels: np.ndarray, n: int, inside: np.ndarray, ring_px: int) -> np.ndarray:
-    grown = ndi.grey_dilation(labels, size=2 * ring_px + 1)
-    ring = (labels == 0) & (grown > 0)
-    ring_n = np.asarray(ndi.sum(ring, grown, _idx(n)), dtype=np.float64)
-    hit_n = np.asarray(ndi.sum(ring & inside, grown, _idx(n)), dtype=np.float64)
-    return hit_n / np.maximum(ring_n, 1.0)
 
 
 def _grey_dilation(labels: np.ndarray, size: int) -> np.ndarray:
@@ -290,98 +236,6 @@ def _fast_ring_share(labels: np.ndarray, n: int, inside: np.ndarray, ring_px: in
     ring_n = np.bincount(grown[ring], minlength=n + 1)[1:].astype(np.float64)
     hit_n = np.bincount(grown[ring & inside[box]], minlength=n + 1)[1:].astype(np.float64)
     return hit_n / np.maximum(ring_n, 1.0)
-
-
-@dataclass(frozen=True)
-class Components:
-    """4-connected components of a mask: ``labels`` 1..n, and per component its box and area.
-
-    ``top``/``left`` are the first row/column, ``bottom``/``right`` one past the last (as slices).
-    """
-
-    labels: np.ndarray
-    n: int
-    top: np.ndarray
-    left: np.ndarray
-    bottom: np.ndarray
-    right: np.ndarray
-    area: np.ndarray
-
-
-class ScipyOps:
-    """The segmenter's morphology and per-component statistics as plain ``scipy.ndimage`` calls.
-
-    Components are numbered 1..n (``ndi.label``); every per-component result has length n.
-    """
-
-    name = "scipy"
-
-    def edt(self, mask: np.ndarray) -> np.ndarray:
-        """Euclidean distance of each True pixel to the nearest False one (float64)."""
-        return np.asarray(ndi.distance_transform_edt(mask))
-
-    def label(self, mask: np.ndarray) -> tuple[np.ndarray, int]:
-        """4-connected components numbered 1..n (int32), and n."""
-        labels, n = ndi.label(mask)
-        return labels, int(n)
-
-    def components(self, mask: np.ndarray) -> Components:
-        """:meth:`label`, with each component's bounding box and pixel count."""
-        labels, n = ndi.label(mask)
-        objs = ndi.find_objects(labels)
-        box = np.array(
-            [(s[0].start, s[1].start, s[0].stop, s[1].stop) for s in objs], dtype=np.int64
-        ).reshape(-1, 4)
-        area = np.bincount(labels.ravel(), minlength=n + 1)[1:]
-        return Components(labels, int(n), box[:, 0], box[:, 1], box[:, 2], box[:, 3], area)
-
-    def erode(self, mask: np.ndarray, iterations: int) -> np.ndarray:
-        """``iterations`` erosions by the 3 x 3 cross, False outside the array."""
-        return np.asarray(ndi.binary_erosion(mask, iterations=iterations))
-
-    def dilate(self, mask: np.ndarray, iterations: int) -> np.ndarray:
-        """``iterations`` dilations by the 3 x 3 cross, False outside the array."""
-        return np.asarray(ndi.binary_dilation(mask, iterations=iterations))
-
-    def opening(self, mask: np.ndarray, radius_px: float) -> np.ndarray:
-        """Binary opening by a disk, through two Euclidean distance transforms."""
-        return _scipy_opening(mask, radius_px)
-
-    def closing(self, mask: np.ndarray, iterations: int) -> np.ndarray:
-        """Binary closing by a 3 x 3 square ``iterations`` times, the border extended."""
-        return _scipy_closing(mask, iterations)
-
-    def small_holes(self, mask: np.ndarray, max_area: float) -> np.ndarray:
-        """The holes of ``mask`` (background not 4-connected to the edge) under ``max_area`` px."""
-        return _scipy_small_holes(mask, max_area)
-
-    def comp_max(self, values: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
-        """Per-component maximum of non-negative ``values``."""
-        return _scipy_comp_max(values, labels, n)
-
-    def comp_any(self, mask: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
-        """Per component: whether it holds a True pixel of ``mask``."""
-        return _scipy_comp_any(mask, labels, n)
-
-    def comp_count(self, mask: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
-        """Per component: its number of True pixels of ``mask`` (float64)."""
-        return _scipy_comp_count(mask, labels, n)
-
-    def comp_mean(self, values: np.ndarray, labels: np.ndarray, n: int) -> np.ndarray:
-        """Per-component mean; 0 for a component with no pixel."""
-        return _scipy_comp_mean(values, labels, n)
-
-    def comp_median(
-        self, values: np.ndarray, labels: np.ndarray, n: int, wanted: np.ndarray
-    ) -> np.ndarray:
-        """Per-component median; only the ``wanted`` (n,) ones are needed."""
-        return _scipy_comp_median(values, labels, n, wanted)
-
-    def ring_share(
-        self, labels: np.ndarray, n: int, inside: np.ndarray, ring_px: int
-    ) -> np.ndarray:
-        """Per component: the share of a ``ring_px`` ring around it that is ``inside``."""
-        return _scipy_ring_share(labels, n, inside, ring_px)
 
 
 class FastOps(ScipyOps):
@@ -451,5 +305,4 @@ class FastOps(ScipyOps):
         return _fast_ring_share(labels, n, inside, ring_px)
 
 
-SCIPY = ScipyOps()
 FAST = FastOps()
