@@ -149,10 +149,9 @@ def _split_impervious(
     scores[C.ROAD] = imperv * road
     scores[C.PARKING] = imperv * parking
     scores[C.BUILDING] = imperv * building
-    if not find_roofs:
-        return  # the roof rule only moves mass from BARE to BUILDING
     bare = scores[C.BARE]
-    blabels, bn = ops.label(bare > 0.5)
+    # The roof rule only moves mass from BARE to BUILDING: skipped when neither is read.
+    blabels, bn = ops.label(bare > 0.5) if find_roofs else (bare, 0)
     if bn:
         beside = ops.ring_share(blabels, bn, shadow, px(2.0, gsd_m)) > 0.2
         # Tile roofs; soil is yellower or duller (only asked where no shadow decides).
