@@ -251,8 +251,10 @@ def build_prior(
     progress
         Progress bar factory (one step per window).
     executor
-        Runs the windows (in batches of the segmenter's ``batch_size``, if it has one); None is
-        serial for ``params.workers == 1``, else a process pool.
+        Runs the windows (in batches of the segmenter's ``batch_size``, if it has one, or one row
+        of windows at a time for a segmenter with ``segment_block(block, boxes, labels)``, which
+        returns the masks of the windows ``block[rows, cols]``); None is serial for
+        ``params.workers == 1``, else a process pool.
 
     Raises
     ------
