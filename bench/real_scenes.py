@@ -106,6 +106,8 @@ def fingerprint(source: str) -> str:
     else:
         files = sorted((src / "prior").rglob("*.py")) + sorted((src / "prior").rglob("*.npz"))
         files += [src / "vocabulary.py", src / "labels" / "table.json"]
+        if source == "default+ev-loso":  # the sweep and its pick live there
+            files.append(ROOT / "bench" / "target_evidence.py")
     h = hashlib.sha256(BENCH_VERSION.encode())
     for f in files:
         if f.is_file():

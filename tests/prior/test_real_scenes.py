@@ -1,8 +1,8 @@
 """Regression guard on the real scenes (``../shared/data/scenes``): the floors the priors reach.
 
 Figures from ``bench/real_scenes.py`` (bench/RESULTS.md), each floor a little under the measured
-value (lift 0.05, rank 0.03), so a change that loses on real imagery fails here even when it gains
-on the synthetic towns. The small scenes run by default; every scene runs with ``-m slow``.
+value (lift 0.05, rank 0.03; with target evidence, whose lifts reach 33, lift 3 % + 0.05), so a
+change that loses on real imagery fails here even when it gains on the synthetic towns. The small scenes run by default; every scene runs with ``-m slow``.
 Skipped with a reason where ``../shared`` is absent.
 """
 
