@@ -1,9 +1,14 @@
 """Memory and time of the travel model, estimated from the waypoint count before it is built.
 
-The planners work on dense (m + 1) x (m + 1) matrices, so their memory follows from ``m`` and the
-planner alone; :func:`check_memory` refuses a problem whose estimate exceeds
-``[planner] memory_fraction`` of the memory available now, with the estimate and what to change,
-instead of letting it run into a MemoryError (or the machine's OOM killer) minutes later.
+Most planners work on dense (m + 1) x (m + 1) matrices, so their memory follows from ``m`` and the
+planner alone; min-time and greedy above :data:`LAZY_ABOVE` waypoints compute leg times on demand
+(:mod:`lmpath.planning.legs`) in memory linear in ``m``. :func:`check_memory` refuses a problem
+whose estimate exceeds ``[planner] memory_fraction`` of the memory available now, with the
+estimate and what to change, instead of letting it run into a MemoryError (or the machine's OOM
+killer) minutes later. It also refuses a ``--time-limit`` that the work the clock cannot cut
+short (the matrices, their checks, the greedy start and the neighbour lists) would overrun by
+itself: :func:`setup_seconds` prices that work by a rate measured on this machine when first
+needed (:func:`entries_per_second`), so a loaded or slow machine is judged at its own speed.
 
 Bytes per matrix entry, measured with ``bench/scale.py`` and the route stage's RSS growth (the
 constants round the measurements up: coverage-tsp took 71.5 bytes an entry at 1,728 waypoints,
@@ -15,6 +20,7 @@ min-time 0.67 GiB in all at 10,591):
   an integer matrix passed as Python lists or text (about 70 bytes an entry while it is built).
 * ``budget``: both matrices plus PyVRP's integer copies.
 * ``lawnmower``: the distance matrix.
+* ``min-time``, ``greedy`` above :data:`LAZY_ABOVE`: :data:`LAZY_BYTES_PER_NODE` a waypoint.
 
 Examples
 --------
@@ -26,9 +32,14 @@ True
 
 from __future__ import annotations
 
+import functools
 import logging
+import math
 import os
 import resource
+import time
+
+import numpy as np
 
 from lmpath.errors import ResourceLimitError
 from lmpath.params import PlannerParams
@@ -37,6 +48,9 @@ log = logging.getLogger("lmpath")
 
 #: Above this many waypoints the matrices are float32 (half the memory), below float64.
 FLOAT32_ABOVE = 2000
+#: Above this many waypoints min-time and greedy compute leg times on demand
+#: (:class:`~lmpath.planning.legs.LegTimes`): no matrix, near-linear memory and setup.
+LAZY_ABOVE = 5000
 #: Bytes per matrix entry besides the matrices themselves (solver inputs built from them; the
 #: matrix solvers' input checks make two bool temporaries, one at a time).
 _EXTRA = {"coverage-tsp": 72, "threshold": 72, "budget": 32}
@@ -45,23 +59,69 @@ _EXTRA_DEFAULT = 1
 FIXED_BYTES = 200 * 2**20
 #: Matrices each planner holds.
 _MATRICES = {"coverage-tsp": 2, "threshold": 2, "budget": 2}
-#: Matrix entries a second through the work the time limit cannot cut short (the time matrix,
-#: the input checks, the greedy start, the neighbour lists): 19,200 waypoints took 46 s on the
-#: shared 2-core VM at load 7 (2026-12-15), about 8 million entries a second.
-ENTRIES_PER_S = 8.0e6
+#: Planners that search on-demand leg times above :data:`LAZY_ABOVE` waypoints.
+LAZY_PLANNERS = ("min-time", "greedy")
+#: Bytes a waypoint of the on-demand model and its search (k-d tree, neighbour lists, tour
+#: arrays, candidate moves), measured with ``bench/scale.py`` and rounded up.
+LAZY_BYTES_PER_NODE = 16_384
+#: Work the clock cannot cut short, in units of one calibrated matrix entry
+#: (:func:`entries_per_second`): dense, ``DENSE_WORK`` per entry of the (m + 2)^2 matrix (build,
+#: input checks, greedy start, neighbour lists); on demand, ``LAZY_WORK`` per waypoint (k-d tree,
+#: neighbour lists, first tour, route). Measured with ``bench/scale.py`` and rounded up.
+DENSE_WORK = 3.0
+LAZY_WORK = 600.0
+#: Setups estimated below this many seconds are never refused (they overrun by at most that).
+REFUSE_ABOVE_S = 2.0
+#: The calibration block: rows x columns of the time matrix's own arithmetic.
+_CAL_ROWS, _CAL_COLS = 256, 8192
+
+
+def lazy(m: int, planner: str) -> bool:
+    """Whether ``planner`` on ``m`` waypoints uses on-demand leg times (no matrix)."""
+    return planner in LAZY_PLANNERS and m > LAZY_ABOVE
 
 
 def matrix_bytes(m: int, planner: str) -> int:
     """Bytes the travel model of ``m`` waypoints takes for ``planner`` (see the module text)."""
     n = m + 1
+    if lazy(m, planner):
+        return LAZY_BYTES_PER_NODE * n + FIXED_BYTES
     item = 4 if m > FLOAT32_ABOVE else 8
     per = _MATRICES.get(planner, 1) * item + _EXTRA.get(planner, _EXTRA_DEFAULT)
     return int(per * n * n) + FIXED_BYTES
 
 
-def setup_seconds(m: int) -> float:
-    """Rough seconds the route stage needs for ``m`` waypoints before its search can stop."""
-    return (m + 2) ** 2 / ENTRIES_PER_S
+@functools.cache
+def entries_per_second() -> float:
+    """Matrix entries a second on this machine now, timed on a block of the time matrix's work.
+
+    The block (256 x 8192 legs: float32 lengths, times, a nearest-neighbour partition) runs twice,
+    the faster counts; about 30 ms, once per process.
+    """
+    rng = np.random.default_rng(0)
+    a = rng.uniform(0, 5000, (_CAL_ROWS, 1, 2))
+    b = rng.uniform(0, 5000, (1, _CAL_COLS, 2))
+    leave = np.full((_CAL_ROWS, 1), 2.0)
+    best = math.inf
+    for _ in range(2):
+        t0 = time.perf_counter()
+        d = np.hypot(
+            (a[..., 0] - b[..., 0]).astype(np.float32), (a[..., 1] - b[..., 1]).astype(np.float32)
+        )
+        d /= 10.0
+        d += leave
+        np.argpartition(d, 19, axis=1)
+        best = min(best, time.perf_counter() - t0)
+    return _CAL_ROWS * _CAL_COLS / max(best, 1e-9)
+
+
+def setup_seconds(m: int, planner: str = "min-time", *, rate: float | None = None) -> float:
+    """Seconds the route stage needs for ``m`` waypoints before its search can stop.
+
+    ``rate`` is the machine's matrix entries a second (default: :func:`entries_per_second`).
+    """
+    work = LAZY_WORK * (m + 1) if lazy(m, planner) else DENSE_WORK * (m + 2) ** 2
+    return work / (entries_per_second() if rate is None else rate)
 
 
 def available_bytes() -> int:
@@ -91,18 +151,25 @@ def available_bytes() -> int:
     return int(avail)
 
 
-def check_memory(m: int, params: PlannerParams, *, available: int | None = None) -> int:
+def check_memory(
+    m: int, params: PlannerParams, *, available: int | None = None, rate: float | None = None
+) -> int:
     """Refuse ``m`` waypoints when their travel model would not fit; returns the estimate (bytes).
+
+    Also refuses (after the memory) a time limit that the setup alone would overrun by more
+    than :data:`REFUSE_ABOVE_S`, and warns when it takes over half the limit; ``rate`` overrides
+    the measured :func:`entries_per_second`.
 
     Raises
     ------
     ResourceLimitError
-        The estimate exceeds ``params.memory_fraction`` of the available memory.
+        The estimate exceeds ``params.memory_fraction`` of the available memory, or the setup's
+        the time limit.
     """
     need = matrix_bytes(m, params.name)
     avail = available_bytes() if available is None else available
     limit = params.memory_fraction * avail
-    setup = setup_seconds(m)
+    setup = setup_seconds(m, params.name, rate=rate)
     log.info(
         "travel model: %d waypoints, ~%.2f GB for planner %s (limit %.2f GB), ~%.0f s to set up",
         m,
@@ -111,14 +178,6 @@ def check_memory(m: int, params: PlannerParams, *, available: int | None = None)
         limit / 1e9,
         setup,
     )
-    if setup > params.time_limit_s and need <= limit:
-        log.warning(
-            "%d waypoints need ~%.0f s to set up the route search, more than the %.0f s time "
-            "limit: the route stage will run over it (raise --altitude or --time-limit)",
-            m,
-            setup,
-            params.time_limit_s,
-        )
     if need > limit:
         cheaper = [
             p for p in ("min-time", "lawnmower") if matrix_bytes(m, p) <= limit and p != params.name
@@ -130,4 +189,30 @@ def check_memory(m: int, params: PlannerParams, *, available: int | None = None)
             f"{avail / 1e9:.1f} GB available, [planner] memory_fraction); raise --altitude or "
             f"split the fence{other}"
         )
+    _check_time(m, params, setup)
     return need
+
+
+def _check_time(m: int, params: PlannerParams, setup: float) -> None:
+    cap = params.time_limit_s
+    if setup <= 0.5 * cap:
+        return
+    faster = (
+        f", or use --planner {LAZY_PLANNERS[0]}"
+        if lazy(m, LAZY_PLANNERS[0]) and not lazy(m, params.name)
+        else ""
+    )
+    if setup > cap and setup > REFUSE_ABOVE_S:
+        raise ResourceLimitError(
+            f"~{m:,} waypoints need ~{setup:.0f} s before planner {params.name} has a first "
+            f"route on this machine (timed now), more than the {cap:g} s time limit; raise "
+            f"--time-limit to {math.ceil(1.5 * setup)} s or more, raise --altitude or split the "
+            f"fence{faster}"
+        )
+    log.warning(
+        "%d waypoints need ~%.0f s to set up the route search of the %g s time limit "
+        "(raise --time-limit or --altitude for more search)",
+        m,
+        setup,
+        cap,
+    )

@@ -20,9 +20,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from lmpath.planning.legs import LegTimes
+
 
 def latency_cost(
-    times: np.ndarray, weights: np.ndarray, order: np.ndarray, start: int = 0
+    times: np.ndarray | LegTimes, weights: np.ndarray, order: np.ndarray, start: int = 0
 ) -> float:
     """sum_i w_i t_i of visiting ``order`` from ``start`` (the return leg not counted).
 
@@ -38,13 +40,21 @@ def latency_cost(
 
 
 def extend(
-    times: np.ndarray, weights: np.ndarray, start: int, count_return: bool
-) -> tuple[np.ndarray, np.ndarray, int]:
+    times: np.ndarray | LegTimes, weights: np.ndarray, start: int, count_return: bool
+) -> tuple[np.ndarray | LegTimes, np.ndarray, int]:
     """The matrix and weights with the ``end`` node appended (its index is returned).
 
     Without the return, a ``times`` that is the top-left block of a buffer whose extra last row
     and column are zero (:attr:`PlanningProblem.time_s`) is extended by that buffer, not copied.
+    :class:`~lmpath.planning.legs.LegTimes` has its end node already (``weights`` are given
+    without it).
     """
+    if isinstance(times, LegTimes):
+        if count_return:
+            raise ValueError("on-demand leg times have a zero-time end node: no return leg")
+        w = np.r_[np.asarray(weights, dtype=float), 0.0]
+        w[start] = 0.0
+        return times, w, times.end
     n = len(times)
     w = np.r_[np.asarray(weights, dtype=float), 0.0]
     w[start] = 0.0
@@ -71,7 +81,7 @@ def extend(
 class Tour:
     """A sequence ``seq`` (start first, end node last) with the prefix sums for O(1) move prices."""
 
-    def __init__(self, times: np.ndarray, weights: np.ndarray, seq: np.ndarray) -> None:
+    def __init__(self, times: np.ndarray | LegTimes, weights: np.ndarray, seq: np.ndarray) -> None:
         self.t = times
         self.w = weights
         self.set(seq)

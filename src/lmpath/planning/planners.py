@@ -34,6 +34,8 @@ class Planner(Protocol):
 
 planners: Registry[Planner] = Registry("planner")
 log = logging.getLogger("lmpath")
+#: Methods that search on-demand leg times above :data:`~lmpath.planning.estimate.LAZY_ABOVE`.
+LAZY_METHODS = ("auto", "gils-rvnd", "greedy")
 
 
 class MinLatencyPlanner:
@@ -43,14 +45,18 @@ class MinLatencyPlanner:
         self.name = name
         self.method = method
 
+    def lazy(self, problem: PlanningProblem) -> bool:
+        """Whether this problem is searched on on-demand leg times (large ``m``, no matrix)."""
+        return problem.lazy and self.method in LAZY_METHODS
+
     def plan(
         self, problem: PlanningProblem, params: PlannerParams, *, progress: ProgressFactory | None
     ) -> Route:
-        """Solve on the problem's time matrix; the return leg is not counted."""
+        """Solve on the problem's time matrix (its leg model when large); no return leg counted."""
         bar = get_progress(progress)(None, f"planning ({self.name})")
         try:
             res = solve_min_latency(
-                problem.time_s,
+                problem.leg_model if self.lazy(problem) else problem.time_s,
                 problem.weights,
                 0,
                 method=self.method,
@@ -261,6 +267,9 @@ NEEDS = {
 }
 #: Share of the time limit a solver still gets when the travel model took all of it.
 MIN_SOLVE_SHARE = 0.05
+#: Seconds kept back per waypoint, on demand, for building the route after the search (0.11 s
+#: at 19,200 waypoints on the shared 2-core VM at load 6, 2026-12-15).
+LAZY_RESERVE_S_PER_WAYPOINT = 1e-5
 
 
 def plan_route(
@@ -286,7 +295,8 @@ def plan_route(
     """
     planner = planners.create(params.name)
     if started is not None:
-        for name in NEEDS.get(params.name, ("dist_m", "time_s")):
+        lazy = isinstance(planner, MinLatencyPlanner) and planner.lazy(problem)
+        for name in () if lazy else NEEDS.get(params.name, ("dist_m", "time_s")):
             getattr(problem, name)  # built now, inside the stage's time limit
         spent = time.perf_counter() - started
         left = params.time_limit_s - spent
@@ -300,5 +310,7 @@ def plan_route(
                 params.time_limit_s,
                 floor,
             )
+        if lazy:  # the route built from the order and its leg times, after the search
+            left -= LAZY_RESERVE_S_PER_WAYPOINT * problem.m
         params = replace(params, time_limit_s=max(left, floor))
     return planner.plan(problem, params, progress=progress)

@@ -20,7 +20,8 @@ import numpy as np
 
 from lmpath.errors import ConfigError, PlanningError
 from lmpath.params import PlannerParams
-from lmpath.planning.estimate import FLOAT32_ABOVE, check_memory
+from lmpath.planning.estimate import FLOAT32_ABOVE, LAZY_ABOVE, check_memory
+from lmpath.planning.legs import LegTimes
 from lmpath.planning.visibility import BlockedLegs, TravelGraph
 from lmpath.types import SearchArea, Waypoints
 
@@ -82,6 +83,16 @@ class PlanningProblem:
         return np.float32 if self.m > FLOAT32_ABOVE else np.float64
 
     @property
+    def lazy(self) -> bool:
+        """True above :data:`LAZY_ABOVE` waypoints: min-time searches :meth:`leg_model`, no matrix."""
+        return self.m > LAZY_ABOVE
+
+    @cached_property
+    def leg_model(self) -> LegTimes:
+        """The time matrix's entries on demand, with the solvers' end node (O(m) memory)."""
+        return LegTimes(self)
+
+    @property
     def weights(self) -> np.ndarray:
         """(m + 1,) node weights for the matrix solvers: 0 for the launch, then p."""
         return np.r_[0.0, self.waypoints.p]
@@ -140,9 +151,14 @@ class PlanningProblem:
         return out
 
     def leg_times(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
-        """Times of the legs i[k] -> j[k] (float64 values of the matrix entries)."""
+        """Times of the legs i[k] -> j[k] (float64 values of the matrix entries).
+
+        From the matrix when it is built, else computed (:attr:`leg_model`, the same values).
+        """
         i, j = np.asarray(i, dtype=np.int64), np.asarray(j, dtype=np.int64)
-        return np.asarray(self.time_s[i, j], dtype=np.float64)
+        if "time_s" in self.__dict__ or not self.lazy:
+            return np.asarray(self.time_s[i, j], dtype=np.float64)
+        return np.asarray(self.leg_model[i, j], dtype=np.float64)
 
     def leg_points(self, i: int, j: int) -> np.ndarray:
         """Corner points (k, 2) flown between nodes ``i`` and ``j`` (ends excluded)."""
@@ -160,7 +176,7 @@ class PlanningProblem:
 
     def leg_time(self, i: int, j: int) -> float:
         """Time of the leg between nodes ``i`` and ``j``."""
-        return float(self.time_s[i, j])
+        return float(self.leg_times(np.array([i]), np.array([j]))[0])
 
 
 def _straight(a: np.ndarray, b: np.ndarray, dtype: type) -> np.ndarray:

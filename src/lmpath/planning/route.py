@@ -28,8 +28,14 @@ def route_from_order(
     nodes = np.r_[0, order + 1, 0]
     pts: list[np.ndarray] = [problem.nodes_xy[:1]]
     flags: list[bool] = [False]
-    for a, b in itertools.pairwise(nodes):
-        corners = problem.leg_points(int(a), int(b))
+    routed = (  # only the listed legs can have corners: one lookup for all (O(m log m))
+        problem.blocked.find(nodes[:-1], nodes[1:])[1]
+        if len(problem.blocked.i)
+        else np.zeros(len(nodes) - 1, dtype=bool)
+    )
+    none = np.empty((0, 2))
+    for k, (a, b) in enumerate(itertools.pairwise(nodes)):
+        corners = problem.leg_points(int(a), int(b)) if routed[k] else none
         pts.append(corners)
         flags += [False] * len(corners)
         pts.append(problem.nodes_xy[b : b + 1])

@@ -5,7 +5,8 @@ search whose descent is a randomised variable neighbourhood descent over swap, 2
 (1, 2, 3), and whose perturbation is a double bridge. Every move is priced in O(1) by subsequence
 concatenation (:class:`~lmpath.planning.latency.Tour`); a neighbourhood is one numpy expression.
 Beyond ``FULL_MAX`` nodes the neighbourhoods are granular: only moves that create an edge to one of
-the ``K_NEAR`` nearest nodes are tried.
+the ``K_NEAR`` nearest nodes are tried. ``times`` is a matrix or, on large problems, the on-demand
+:class:`~lmpath.planning.legs.LegTimes` (neighbour lists from a k-d tree, no n x n work).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ from collections.abc import Callable
 import numpy as np
 
 from lmpath.planning.latency import Tour, greedy_order, move_span, permute
+from lmpath.planning.legs import LegTimes
 
 FULL_MAX = 250
 K_NEAR = 20
@@ -28,13 +30,19 @@ NEIGHBOURHOODS = ("swap", "two_opt", "or1", "or2", "or3")
 class Neighbours:
     """Candidate moves for a tour: all of them for small tours, granular ones for large."""
 
-    def __init__(self, times: np.ndarray, movable: np.ndarray, start: int) -> None:
+    def __init__(self, times: np.ndarray | LegTimes, movable: np.ndarray, start: int) -> None:
         self.full = len(movable) <= FULL_MAX
         self._cache: dict[tuple[str, int], tuple[np.ndarray, np.ndarray]] = {}
+        #: on demand, a scan is not begun that the longest one so far would carry past the deadline
+        self.lazy = isinstance(times, LegTimes)
+        self.scan_s = 0.0
         if not self.full:
             nodes = np.r_[start, movable]
             k = min(K_NEAR, len(nodes) - 1)
             self.knn = np.full((len(times), k), start, dtype=np.int64)
+            if isinstance(times, LegTimes):
+                self.knn[nodes] = times.nearest(nodes, k)
+                return
             step = max(1, KNN_CHUNK // len(nodes))
             whole = bool(np.array_equal(nodes, np.arange(len(nodes))))  # slices, no gathers
             for s in range(0, len(nodes), step):  # row blocks: no n x n temporaries
@@ -132,15 +140,20 @@ def descend(
 ) -> None:
     """Improve ``tour`` in place until no move in ``kinds`` improves it (RVND if ``rng`` is set).
 
-    On granular (large) tours every scan applies all its improving moves on disjoint spans.
+    On granular (large) tours every scan applies all its improving moves on disjoint spans. On
+    :class:`~lmpath.planning.legs.LegTimes` a scan that the longest one so far would carry past
+    the deadline is not begun (one scan of 20,000 nodes takes about half a second).
     """
     left = list(kinds)
-    while left and time.perf_counter() < deadline:
+    while left and time.perf_counter() + nb.scan_s < deadline:
+        t0 = time.perf_counter()
         k = int(rng.integers(len(left))) if rng is not None else 0
         delta, move, i, j, size = _deltas(tour, nb, left[k])
         tol = 1e-9 * max(1.0, abs(tour.cost))
         if not len(delta) or delta.min() >= -tol:
             left.pop(k)
+            if nb.lazy:
+                nb.scan_s = max(nb.scan_s, time.perf_counter() - t0)
             continue
         picks = (
             _independent(delta, move, i, j, size, tour.n, tol)
@@ -152,24 +165,33 @@ def descend(
             permute(s, move, int(i[m]), int(j[m]), size)
         tour.set(s)
         left = list(kinds)
+        if nb.lazy:
+            nb.scan_s = max(nb.scan_s, time.perf_counter() - t0)
 
 
 def construct(
-    times: np.ndarray,
+    times: np.ndarray | LegTimes,
     weights: np.ndarray,
     start: int,
     movable: np.ndarray,
     alpha: float,
     rng: np.random.Generator,
-) -> np.ndarray:
-    """GRASP: pick at random among the best ``alpha`` share of candidates by Smith's ratio."""
+    deadline: float | None = None,
+) -> np.ndarray | None:
+    """GRASP: pick at random among the best ``alpha`` share of candidates by Smith's ratio.
+
+    None when ``deadline`` passes first (checked every 64 steps).
+    """
     if alpha <= 0:
+        assert not isinstance(times, LegTimes)
         return greedy_order(times, weights, start, movable)
     left = movable.copy()
     order = np.empty(len(left), dtype=np.int64)
     cur = start
     floor = 1e-12 * max(float(weights[left].max()) if len(left) else 1.0, 1e-300)
     for k in range(len(order)):
+        if deadline is not None and not k % 64 and time.perf_counter() >= deadline:
+            return None
         score = (weights[left] + floor) / np.maximum(times[cur, left], 1e-9)
         rcl = max(1, int(np.ceil(alpha * len(left))))
         top = np.argpartition(-score, rcl - 1)[:rcl] if rcl < len(left) else np.arange(len(left))
@@ -197,7 +219,7 @@ def double_bridge(seq: np.ndarray, rng: np.random.Generator) -> np.ndarray:
 
 
 def gils_rvnd(
-    times: np.ndarray,
+    times: np.ndarray | LegTimes,
     weights: np.ndarray,
     seq0: np.ndarray,
     *,
@@ -231,7 +253,12 @@ def gils_rvnd(
         else:
             alpha = float(rng.choice(ALPHAS[1:]))
             t0 = time.perf_counter()
-            order = construct(times, weights, start, movable, alpha, rng)
+            lazy = isinstance(times, LegTimes)  # the dense path keeps its old rule
+            order = construct(
+                times, weights, start, movable, alpha, rng, deadline if lazy else None
+            )
+            if order is None:  # the clock ran out while building: no restart from it
+                break
             build_s = time.perf_counter() - t0
             seq = np.r_[start, order, end]
         tour = Tour(times, weights, seq)

@@ -19,6 +19,7 @@ import numpy as np
 
 from lmpath.errors import ConfigError
 from lmpath.planning.latency import Tour, extend, greedy_order, latency_cost
+from lmpath.planning.legs import LegTimes, greedy_order_lazy
 from lmpath.planning.result import LatencyResult
 from lmpath.planning.search import Neighbours, descend, gils_rvnd
 
@@ -42,8 +43,20 @@ def exact_module() -> ModuleType:
 
 
 def _check_inputs(
-    times: np.ndarray, weights: np.ndarray, start: int
-) -> tuple[np.ndarray, np.ndarray]:
+    times: np.ndarray | LegTimes, weights: np.ndarray, start: int
+) -> tuple[np.ndarray | LegTimes, np.ndarray]:
+    if isinstance(times, LegTimes):  # O(m) checks: the legs are computed, not stored
+        n = len(times) - 1
+        w = np.asarray(weights, dtype=float)
+        if w.shape != (n,):
+            raise ConfigError(f"weights must have shape ({n},), got {w.shape}")
+        if not 0 <= start < n:
+            raise ConfigError(f"start index {start} is outside 0..{n - 1}")
+        if not times.finite():
+            raise ConfigError("times must be finite and non-negative")
+        if not np.isfinite(w).all() or (w < 0).any():
+            raise ConfigError("weights must be finite and non-negative")
+        return times, w
     t = np.asarray(times)
     if t.dtype not in (np.float32, np.float64):  # float32 stays float32 (large problems)
         t = t.astype(np.float64)
@@ -62,7 +75,11 @@ def _check_inputs(
 
 
 def objective(
-    times: np.ndarray, weights: np.ndarray, order: np.ndarray, start: int, count_return: bool
+    times: np.ndarray | LegTimes,
+    weights: np.ndarray,
+    order: np.ndarray,
+    start: int,
+    count_return: bool,
 ) -> float:
     """sum w_i t_i of ``order``, plus the arrival back at ``start`` with weight 1 if counted."""
     w = weights.copy()
@@ -75,7 +92,7 @@ def objective(
 
 
 def solve_min_latency(
-    times: np.ndarray,
+    times: np.ndarray | LegTimes,
     weights: np.ndarray,
     start: int = 0,
     *,
@@ -90,7 +107,9 @@ def solve_min_latency(
     Parameters
     ----------
     times
-        (n, n) non-negative leg times (need not be symmetric).
+        (n, n) non-negative leg times (need not be symmetric), or a problem's on-demand
+        :class:`~lmpath.planning.legs.LegTimes` (``gils-rvnd``, ``greedy`` and ``auto`` only,
+        without ``count_return``): no matrix, k-d tree neighbour lists and greedy start.
     weights
         (n,) non-negative node weights; the start's is ignored.
     start
@@ -117,12 +136,19 @@ def solve_min_latency(
     if not time_limit_s > 0:
         raise ConfigError(f"time_limit_s must be positive, got {time_limit_s}")
     t, w = _check_inputs(times, weights, start)
+    lazy = isinstance(t, LegTimes)
+    if lazy and (count_return or method in ("paper-ilp", "exact")):
+        raise ConfigError(
+            f"on-demand leg times serve gils-rvnd, greedy and auto without the return leg, "
+            f"not method {method!r}" + (" with count_return" if count_return else "")
+        )
     if method in ("paper-ilp", "exact"):
+        assert not isinstance(t, LegTimes)
         ex = exact_module()
         fn = ex.solve_paper_ilp if method == "paper-ilp" else ex.solve_exact
         res: LatencyResult = fn(t, w, start, time_limit_s=time_limit_s, count_return=count_return)
         return res
-    if len(t) == 1:
+    if len(t) - lazy == 1:
         return LatencyResult(np.empty(0, np.int64), 0.0, 0.0, 0.0, 0.0, method)
     deadline = t0 + time_limit_s
     if restarts < 1:
@@ -131,13 +157,13 @@ def solve_min_latency(
     obj = objective(t, w, order, start, count_return)
     name = "greedy-2opt" if method == "greedy" else "gils-rvnd"
     result = LatencyResult(order, obj, None, None, time.perf_counter() - t0, name)
-    if method == "auto" and len(t) - 1 <= AUTO_EXACT_MAX:
+    if method == "auto" and len(t) - 1 <= AUTO_EXACT_MAX and not isinstance(t, LegTimes):
         result = _with_exact(result, t, w, start, deadline, count_return, t0)
     return result
 
 
 def _heuristic(
-    t: np.ndarray,
+    t: np.ndarray | LegTimes,
     w: np.ndarray,
     start: int,
     method: str,
@@ -147,12 +173,26 @@ def _heuristic(
     restarts: int,
 ) -> np.ndarray:
     te, we, end = extend(t, w, start, count_return)
-    movable = np.array([i for i in range(len(t)) if i != start], dtype=np.int64)
+    n = len(t) - 1 if isinstance(t, LegTimes) else len(t)
+    movable = np.array([i for i in range(n) if i != start], dtype=np.int64)
+    lazy = isinstance(te, LegTimes)
+    nb = Neighbours(te, movable, start) if lazy else None  # k-d tree: before the greedy
     g0 = time.perf_counter()
-    seq = np.r_[start, greedy_order(te, we, start, movable), end]
+    if isinstance(te, LegTimes):  # past the deadline the rest follows a space-filling curve
+        first = greedy_order_lazy(te, we, start, movable, deadline)
+    else:
+        first = greedy_order(te, we, start, movable)
+    seq = np.r_[start, first, end]
     greedy_s = time.perf_counter() - g0  # a GRASP construction costs about as much
+    if lazy and time.perf_counter() >= deadline:  # the first route took all the time
+        return seq[1:-1].copy()
+    if lazy:  # ... on a matrix; on demand it computes ~n^2 / 2 legs
+        g0 = time.perf_counter()
+        te[start, movable]
+        greedy_s = 0.6 * len(movable) * (time.perf_counter() - g0)
     tour = Tour(te, we, seq)
-    nb = Neighbours(te, movable, start)
+    if nb is None:
+        nb = Neighbours(te, movable, start)
     descend(tour, nb, ("two_opt",), None, deadline)
     if method != "greedy":
         rng = np.random.default_rng(seed)
