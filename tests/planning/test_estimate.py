@@ -11,8 +11,11 @@ from lmpath.planning import build_problem
 from lmpath.planning.estimate import (
     FIXED_BYTES,
     FLOAT32_ABOVE,
+    LAZY_ABOVE,
+    LAZY_BYTES_PER_NODE,
     available_bytes,
     check_memory,
+    entries_per_second,
     matrix_bytes,
     setup_seconds,
 )
@@ -27,13 +30,22 @@ def test_bytes_follow_the_matrices_each_planner_holds() -> None:
     assert matrix_bytes(1000, "budget") == (2 * 8 + 32) * 1001**2 + FIXED_BYTES
     assert matrix_bytes(5000, "coverage-tsp") > 5 * matrix_bytes(5000, "min-time")
     assert setup_seconds(2000) > 3 * setup_seconds(1000) > 0
+    # on demand above LAZY_ABOVE: linear in m, for min-time and greedy only
+    for name in ("min-time", "greedy"):
+        assert matrix_bytes(20_000, name) == LAZY_BYTES_PER_NODE * 20_001 + FIXED_BYTES
+        assert matrix_bytes(LAZY_ABOVE, name) == 5 * (LAZY_ABOVE + 1) ** 2 + FIXED_BYTES
+    assert matrix_bytes(20_000, "min-time") < 0.3 * matrix_bytes(20_000, "lawnmower")
+    lazy, dense = setup_seconds(20_000, rate=1e7), setup_seconds(20_000, "lawnmower", rate=1e7)
+    assert 0 < lazy < 0.01 * dense
+    assert setup_seconds(20_000, rate=2e7) == pytest.approx(lazy / 2)
+    assert entries_per_second() > 1e5 and entries_per_second() == entries_per_second()
 
 
 def test_refusal_names_the_estimate_the_limit_and_what_to_change() -> None:
     with pytest.raises(ResourceLimitError) as info:
-        check_memory(10_591, PlannerParams(), available=1_000_000_000)
+        check_memory(10_591, PlannerParams(name="lawnmower"), available=1_000_000_000)
     msg = str(info.value)
-    assert "~10,591 waypoints need ~0.8 GB" in msg
+    assert "~10,591 waypoints need ~0.8 GB" in msg and "--planner min-time" in msg
     assert "70 % of the 1.0 GB available" in msg and "memory_fraction" in msg
     assert "--altitude" in msg and "split the fence" in msg
     assert isinstance(info.value, PlanningError)
@@ -119,13 +131,50 @@ def test_pipeline_refuses_before_the_voronoi_cells(
         pipeline.run_plan(plan, "car", params, prior=heat)
 
 
-def test_a_time_limit_the_setup_cannot_meet_is_warned_about(
+def test_a_time_limit_the_setup_cannot_meet_is_refused_at_the_machines_speed(
     caplog: pytest.LogCaptureFixture,
 ) -> None:
     import logging
 
+    fast, slow = 1e9, 2e5  # matrix entries a second
     with caplog.at_level(logging.WARNING, logger="lmpath"):
-        check_memory(100, PlannerParams(time_limit_s=10), available=10**12)
+        check_memory(100, PlannerParams(time_limit_s=10), available=10**12, rate=slow)
+        check_memory(19_200, PlannerParams(time_limit_s=10), available=10**12, rate=fast)
+        lawn = PlannerParams(name="lawnmower", time_limit_s=10)
+        check_memory(4_000, lawn, available=10**12, rate=fast)
         assert not caplog.records
-        check_memory(19_200, PlannerParams(time_limit_s=10), available=10**12)
-    assert "more than the 10 s time limit" in caplog.text
+        # between half the limit and the limit: a warning, no refusal
+        rate = setup_seconds(4_000, "lawnmower", rate=1.0) / 7.5  # 7.5 s at this rate
+        check_memory(4_000, lawn, available=10**12, rate=rate)
+    assert "to set up the route search of the 10 s time limit" in caplog.text
+    need = setup_seconds(19_200, "lawnmower", rate=1e7)
+    with pytest.raises(ResourceLimitError) as info:
+        check_memory(19_200, PlannerParams(name="lawnmower"), available=10**12, rate=1e7)
+    msg = str(info.value)
+    assert f"~19,200 waypoints need ~{need:.0f} s before planner lawnmower" in msg
+    assert "raise --time-limit to" in msg and "--altitude" in msg and "--planner min-time" in msg
+    # on demand the same machine sets up min-time in well under the limit
+    assert check_memory(19_200, PlannerParams(), available=10**12, rate=1e7) > 0
+    # a machine 1000x slower refuses min-time too, naming the option to change
+    with pytest.raises(ResourceLimitError, match="raise --time-limit to"):
+        check_memory(19_200, PlannerParams(), available=10**12, rate=1e4)
+    # estimates under REFUSE_ABOVE_S are never refused
+    assert check_memory(500, PlannerParams(time_limit_s=0.01), available=10**12, rate=1e7) > 0
+
+
+def test_plan_refuses_a_time_limit_too_short_for_this_machine_exit_2(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import lmpath.planning.estimate as estimate
+    from tests.cli.runner import run_cli
+    from tests.scenes import write_field
+
+    plan, heat = write_field(tmp_path)
+    monkeypatch.setattr(estimate, "entries_per_second", lambda: 1.0)  # a very slow machine
+    out = tmp_path / "o"
+    args = ["plan", str(plan), "--target", "car", "--prior", str(heat), "--time-limit", "5"]
+    code, _, err = run_cli([*args, "--out", str(out)], capsys)
+    lines = err.strip().splitlines()
+    assert code == 2 and len(lines) == 1, err
+    assert "more than the 5 s time limit" in lines[0] and "raise --time-limit to" in lines[0]
+    assert not (out / "mission.plan").exists()

@@ -43,6 +43,7 @@ class LegTimes:
     def __init__(self, problem: PlanningProblem) -> None:
         self.xy = np.vstack([np.asarray(problem.nodes_xy, dtype=np.float64), np.zeros((1, 2))])
         n = len(self.xy)
+        self._x, self._y = self.xy[:, 0].copy(), self.xy[:, 1].copy()
         self.end = n - 1
         self.dtype = problem.dtype
         self.speed = float(problem.speed_m_s)
@@ -85,9 +86,8 @@ class LegTimes:
 
     def straight(self, a: np.ndarray, b: np.ndarray) -> np.ndarray:
         """Straight-leg times a -> b (broadcast), in the matrix's dtype and rounding."""
-        xa, xb = self.xy[a], self.xy[b]
-        dx = (xa[..., 0] - xb[..., 0]).astype(self.dtype)
-        dy = (xa[..., 1] - xb[..., 1]).astype(self.dtype)
+        dx = (self._x[a] - self._x[b]).astype(self.dtype)
+        dy = (self._y[a] - self._y[b]).astype(self.dtype)
         d = np.hypot(dx, dy)
         d /= self.speed
         out: np.ndarray = (d + self.leave[a]).astype(self.dtype)
@@ -124,9 +124,8 @@ class LegTimes:
         straight legs inline when ``i`` is on no routed leg (``routed``: :meth:`routed_nodes`)."""
         if routed is None or routed[i] or i == self.end:
             return self[i, j]
-        x, y = self.xy[i]
-        dx = (self.xy[j, 0] - x).astype(self.dtype)
-        dy = (self.xy[j, 1] - y).astype(self.dtype)
+        dx = (self._x[j] - self._x[i]).astype(self.dtype)
+        dy = (self._y[j] - self._y[i]).astype(self.dtype)
         d = np.hypot(dx, dy)
         d /= self.speed
         out: np.ndarray = (d + self.leave[i]).astype(self.dtype)
