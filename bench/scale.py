@@ -13,6 +13,11 @@ the stage the pipeline's ``stage NAME ...`` log line last announced; it also cap
 
 45 km^2 is issue 17's 6.7 km fence (a MemoryError before); ``10k@60`` is issue 16's case: a
 5.2 x 5.2 km fence flown at the altitude whose line spacing is 60 m (about 10,000 cells).
+
+The ``limit`` column says whether the route stage kept to ``--time-limit`` plus the documented
+slack (:data:`SLACK`, 10 %); ``valid`` whether the route visits every waypoint once, starts and
+ends at the launch and its expected time agrees with its own path (``check.path_times``: no
+dense matrix is built for the check).
 """
 
 from __future__ import annotations
@@ -31,8 +36,11 @@ from pathlib import Path
 from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
-#: main before issue 17 item 4 (dense float64 travel model, solver-only time limit)
-OLD_REV = "95fa2c4"
+#: main before the on-demand leg times (dense float32 time matrix above 2,000 waypoints); the
+#: first part of issue 17 item 4 (lazy row blocks, memory refusal) was measured against 95fa2c4
+OLD_REV = "b7ac8dd"
+#: Share of ``--time-limit`` the route stage may run over and still count as within it.
+SLACK = 0.10
 CASES = ("1", "4", "25", "45", "100", "10k@60")
 ORIGIN = (465000.0, 5247000.0)  # EPSG:32632, near Zurich
 CRS = "EPSG:32632"
@@ -149,6 +157,8 @@ def child(folder: Path, side_m: float, spacing_m: float | None, time_limit: floa
             expected_time_s=out.route.expected_time_s,
             solver_seconds=out.route.solver_seconds,
         )
+        rec["peak_rss_before_check"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+        rec["valid"] = _valid(out)
     except MemoryError:
         rec.update(ok=False, error="MemoryError (traceback in the old code)")
     except Exception as exc:  # the typed refusals: LmpathError subclasses
@@ -160,6 +170,23 @@ def child(folder: Path, side_m: float, spacing_m: float | None, time_limit: floa
     rec["stage_peak_rss"] = peak
     rec["peak_rss"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
     print("RESULT " + json.dumps(rec))
+
+
+def _valid(out: Any) -> bool:
+    """Every waypoint once, launch to launch, expected time consistent with the flown path."""
+    import numpy as np
+
+    from lmpath.planning.check import path_times
+
+    r, pr = out.route, out.problem
+    if sorted(np.asarray(r.order).tolist()) != list(range(pr.m)):
+        return False
+    launch = pr.area.launch_xy
+    if not (np.allclose(r.path_xy[0], launch) and np.allclose(r.path_xy[-1], launch)):
+        return False
+    t = path_times(r, pr)[np.flatnonzero(r.path_is_waypoint)]
+    expected = float(np.dot(pr.waypoints.p[r.order], t))
+    return bool(np.isclose(expected, r.expected_time_s, rtol=1e-4))
 
 
 def export_old(rev: str, dest: Path) -> Path:
@@ -216,7 +243,7 @@ def main() -> None:
     print(f"# --time-limit {a.time_limit}, old = {a.old_rev}, address-space cap {a.max_gb} GB")
     head = (
         f"{'case':>7} {'code':>4} {'m':>6} {'plan+prior s':>12} {'waypts s':>8} {'route s':>8} "
-        f"{'total s':>8} {'peak GiB':>8} {'route GiB':>9}  outcome"
+        f"{'total s':>8} {'peak GiB':>8} {'route GiB':>9} {'limit':>5} {'valid':>5}  outcome"
     )
     print(head)
     rows = []
@@ -232,6 +259,11 @@ def main() -> None:
                 rows.append(rec)
                 st = rec.get("stage_seconds", {})
                 pk = rec.get("stage_peak_rss", {})
+                route_s = st.get("route")
+                within = (
+                    "-" if route_s is None else str(route_s <= a.time_limit * (1 + SLACK)).lower()
+                )
+                valid = "-" if "valid" not in rec else str(rec["valid"]).lower()
                 outcome = (
                     f"E[T] {rec['expected_time_s']:.0f} s"
                     if rec.get("ok")
@@ -242,7 +274,7 @@ def main() -> None:
                     f"{st.get('plan', 0) + st.get('prior', 0):>12.1f} "
                     f"{st.get('waypoints', 0):>8.1f} {st.get('route', 0):>8.1f} "
                     f"{rec['wall_s']:>8.1f} {_gib(rec.get('peak_rss')):>8} "
-                    f"{_gib(pk.get('route')):>9}  {outcome}",
+                    f"{_gib(pk.get('route')):>9} {within:>5} {valid:>5}  {outcome}",
                     flush=True,
                 )
     if a.json:
