@@ -67,13 +67,16 @@ LAZY_BYTES_PER_NODE = 16_384
 #: Work the clock cannot cut short, in units of one calibrated matrix entry
 #: (:func:`entries_per_second`): dense, ``DENSE_WORK`` per entry of the (m + 2)^2 matrix (build,
 #: input checks, greedy start, neighbour lists); on demand, ``LAZY_WORK`` per waypoint (k-d tree,
-#: neighbour lists, first tour, route). Measured with ``bench/scale.py`` and rounded up.
-DENSE_WORK = 3.0
-LAZY_WORK = 600.0
+#: neighbour lists, first tour, route). Measured against the calibration in the same process
+#: (2-core VM under load 7, 2026-12-15, two runs): dense 3.0-6.0 an entry at 1,681 and 3,844
+#: waypoints, on demand 500-720 a waypoint at 10,609 and 19,044; rounded up. Under such load
+#: the estimate is good to about 2x.
+DENSE_WORK = 6.0
+LAZY_WORK = 800.0
 #: Setups estimated below this many seconds are never refused (they overrun by at most that).
 REFUSE_ABOVE_S = 2.0
 #: The calibration block: rows x columns of the time matrix's own arithmetic.
-_CAL_ROWS, _CAL_COLS = 256, 8192
+_CAL_ROWS, _CAL_COLS = 128, 4096
 
 
 def lazy(m: int, planner: str) -> bool:
@@ -95,15 +98,16 @@ def matrix_bytes(m: int, planner: str) -> int:
 def entries_per_second() -> float:
     """Matrix entries a second on this machine now, timed on a block of the time matrix's work.
 
-    The block (256 x 8192 legs: float32 lengths, times, a nearest-neighbour partition) runs twice,
-    the faster counts; about 30 ms, once per process.
+    The block (128 x 4096 legs: float32 lengths, times, a nearest-neighbour partition) runs five
+    times and the median counts, so a loaded machine is timed at its load; about 50 ms, once per
+    process.
     """
     rng = np.random.default_rng(0)
     a = rng.uniform(0, 5000, (_CAL_ROWS, 1, 2))
     b = rng.uniform(0, 5000, (1, _CAL_COLS, 2))
     leave = np.full((_CAL_ROWS, 1), 2.0)
-    best = math.inf
-    for _ in range(2):
+    runs = []
+    for _ in range(5):
         t0 = time.perf_counter()
         d = np.hypot(
             (a[..., 0] - b[..., 0]).astype(np.float32), (a[..., 1] - b[..., 1]).astype(np.float32)
@@ -111,8 +115,8 @@ def entries_per_second() -> float:
         d /= 10.0
         d += leave
         np.argpartition(d, 19, axis=1)
-        best = min(best, time.perf_counter() - t0)
-    return _CAL_ROWS * _CAL_COLS / max(best, 1e-9)
+        runs.append(time.perf_counter() - t0)
+    return _CAL_ROWS * _CAL_COLS / max(float(np.median(runs)), 1e-9)
 
 
 def setup_seconds(m: int, planner: str = "min-time", *, rate: float | None = None) -> float:

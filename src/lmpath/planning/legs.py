@@ -17,9 +17,10 @@ import time
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.spatial import cKDTree
 
 if TYPE_CHECKING:
+    from scipy.spatial import cKDTree
+
     from lmpath.planning.problem import PlanningProblem
 
 #: Nearest candidates of the greedy's first k-d tree query (x8 per retry up to ``GREEDY_KMAX``,
@@ -62,7 +63,7 @@ class LegTimes:
         self._hi = np.zeros(n, dtype=bool)
         self._lo[b.i] = True
         self._hi[b.j] = True
-        self._tree: cKDTree | None = None
+        self._tree: cKDTree | None = None  # scipy.spatial is imported when first needed
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -134,6 +135,8 @@ class LegTimes:
 
     def tree(self) -> cKDTree:
         """A k-d tree over the launch and the waypoints (built once)."""
+        from scipy.spatial import cKDTree
+
         if self._tree is None:
             self._tree = cKDTree(self.xy[:-1])
         return self._tree
@@ -144,6 +147,8 @@ class LegTimes:
         Candidates are the ``k + KNN_EXTRA`` nearest by straight distance, re-ranked by the leg
         times (a routed leg counts as long as it is flown). ``nodes`` are indices below the end node.
         """
+        from scipy.spatial import cKDTree
+
         nodes = np.asarray(nodes, dtype=np.int64)
         whole = len(nodes) == len(self.xy) - 1
         tree = self.tree() if whole else cKDTree(self.xy[nodes])
@@ -175,6 +180,8 @@ def greedy_order_lazy(
     left is scanned, as the dense step does. Past ``deadline`` the nodes left are appended along a space-filling
     curve (:func:`curve_order`), so that a route exists when the time is up.
     """
+    from scipy.spatial import cKDTree
+
     ids = np.asarray(nodes, dtype=np.int64).copy()  # nodes left, ascending as in the dense rule
     order = np.empty(len(ids), dtype=np.int64)
     if not len(ids):
