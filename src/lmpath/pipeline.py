@@ -236,7 +236,9 @@ def run_plan(
 
         # refuse before the cells and matrices (the lattice has about area / cell cells)
         check_memory(
-            int(area.area.area / (fp.trigger_distance_m * fp.line_spacing_m)), params.planner
+            int(area.area.area / (fp.trigger_distance_m * fp.line_spacing_m)),
+            params.planner,
+            dense=params.fleet.active,  # the fleet plans on the matrices at any size
         )
         graph = TravelGraph(area, params.planner.safety_margin_m)
         site = search_waypoints(

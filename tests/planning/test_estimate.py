@@ -35,6 +35,8 @@ def test_bytes_follow_the_matrices_each_planner_holds() -> None:
         assert matrix_bytes(20_000, name) == LAZY_BYTES_PER_NODE * 20_001 + FIXED_BYTES
         assert matrix_bytes(LAZY_ABOVE, name) == 5 * (LAZY_ABOVE + 1) ** 2 + FIXED_BYTES
     assert matrix_bytes(20_000, "min-time") < 0.3 * matrix_bytes(20_000, "lawnmower")
+    # the fleet builds the matrices whatever the size: priced dense
+    assert matrix_bytes(20_000, "min-time", dense=True) == 5 * 20_001**2 + FIXED_BYTES
     lazy, dense = setup_seconds(20_000, rate=1e7), setup_seconds(20_000, "lawnmower", rate=1e7)
     assert 0 < lazy < 0.01 * dense
     assert setup_seconds(20_000, rate=2e7) == pytest.approx(lazy / 2)

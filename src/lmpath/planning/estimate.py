@@ -79,15 +79,18 @@ REFUSE_ABOVE_S = 2.0
 _CAL_ROWS, _CAL_COLS = 128, 4096
 
 
-def lazy(m: int, planner: str) -> bool:
-    """Whether ``planner`` on ``m`` waypoints uses on-demand leg times (no matrix)."""
-    return planner in LAZY_PLANNERS and m > LAZY_ABOVE
+def lazy(m: int, planner: str, *, dense: bool = False) -> bool:
+    """Whether ``planner`` on ``m`` waypoints uses on-demand leg times (no matrix).
+
+    ``dense``: the caller builds the matrices anyway (a fleet plans on them).
+    """
+    return planner in LAZY_PLANNERS and m > LAZY_ABOVE and not dense
 
 
-def matrix_bytes(m: int, planner: str) -> int:
+def matrix_bytes(m: int, planner: str, *, dense: bool = False) -> int:
     """Bytes the travel model of ``m`` waypoints takes for ``planner`` (see the module text)."""
     n = m + 1
-    if lazy(m, planner):
+    if lazy(m, planner, dense=dense):
         return LAZY_BYTES_PER_NODE * n + FIXED_BYTES
     item = 4 if m > FLOAT32_ABOVE else 8
     per = _MATRICES.get(planner, 1) * item + _EXTRA.get(planner, _EXTRA_DEFAULT)
@@ -119,12 +122,15 @@ def entries_per_second() -> float:
     return _CAL_ROWS * _CAL_COLS / max(float(np.median(runs)), 1e-9)
 
 
-def setup_seconds(m: int, planner: str = "min-time", *, rate: float | None = None) -> float:
+def setup_seconds(
+    m: int, planner: str = "min-time", *, rate: float | None = None, dense: bool = False
+) -> float:
     """Seconds the route stage needs for ``m`` waypoints before its search can stop.
 
     ``rate`` is the machine's matrix entries a second (default: :func:`entries_per_second`).
     """
-    work = LAZY_WORK * (m + 1) if lazy(m, planner) else DENSE_WORK * (m + 2) ** 2
+    on_demand = lazy(m, planner, dense=dense)
+    work = LAZY_WORK * (m + 1) if on_demand else DENSE_WORK * (m + 2) ** 2
     return work / (entries_per_second() if rate is None else rate)
 
 
@@ -156,13 +162,19 @@ def available_bytes() -> int:
 
 
 def check_memory(
-    m: int, params: PlannerParams, *, available: int | None = None, rate: float | None = None
+    m: int,
+    params: PlannerParams,
+    *,
+    available: int | None = None,
+    rate: float | None = None,
+    dense: bool = False,
 ) -> int:
     """Refuse ``m`` waypoints when their travel model would not fit; returns the estimate (bytes).
 
     Also refuses (after the memory) a time limit that the setup alone would overrun by more
     than :data:`REFUSE_ABOVE_S`, and warns when it takes over half the limit; ``rate`` overrides
-    the measured :func:`entries_per_second`.
+    the measured :func:`entries_per_second`; ``dense`` prices the matrices even where the planner
+    alone would not build them (the fleet planner does).
 
     Raises
     ------
@@ -170,10 +182,10 @@ def check_memory(
         The estimate exceeds ``params.memory_fraction`` of the available memory, or the setup's
         the time limit.
     """
-    need = matrix_bytes(m, params.name)
+    need = matrix_bytes(m, params.name, dense=dense)
     avail = available_bytes() if available is None else available
     limit = params.memory_fraction * avail
-    setup = setup_seconds(m, params.name, rate=rate)
+    setup = setup_seconds(m, params.name, rate=rate, dense=dense)
     log.info(
         "travel model: %d waypoints, ~%.2f GB for planner %s (limit %.2f GB), ~%.0f s to set up",
         m,
@@ -193,17 +205,17 @@ def check_memory(
             f"{avail / 1e9:.1f} GB available, [planner] memory_fraction); raise --altitude or "
             f"split the fence{other}"
         )
-    _check_time(m, params, setup)
+    _check_time(m, params, setup, dense)
     return need
 
 
-def _check_time(m: int, params: PlannerParams, setup: float) -> None:
+def _check_time(m: int, params: PlannerParams, setup: float, dense: bool) -> None:
     cap = params.time_limit_s
     if setup <= 0.5 * cap:
         return
     faster = (
         f", or use --planner {LAZY_PLANNERS[0]}"
-        if lazy(m, LAZY_PLANNERS[0]) and not lazy(m, params.name)
+        if lazy(m, LAZY_PLANNERS[0], dense=dense) and not lazy(m, params.name, dense=dense)
         else ""
     )
     if setup > cap and setup > REFUSE_ABOVE_S:
