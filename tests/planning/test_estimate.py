@@ -164,6 +164,28 @@ def test_a_time_limit_the_setup_cannot_meet_is_refused_at_the_machines_speed(
     assert check_memory(500, PlannerParams(time_limit_s=0.01), available=10**12, rate=1e7) > 0
 
 
+def test_zones_and_concave_fences_price_the_leg_tests(
+    square_area: SearchArea, l_area: SearchArea
+) -> None:
+    from shapely.geometry import box
+
+    from lmpath.planning.estimate import PAIR_WORK, tests_every_pair
+
+    from .conftest import make_area
+
+    convex = make_area(box(0, 0, 300, 300), (), (0.0, 0.0))
+    assert tests_every_pair(square_area) and tests_every_pair(l_area)
+    assert not tests_every_pair(convex)
+    plain = setup_seconds(19_200, rate=1e7)
+    zoned = setup_seconds(19_200, rate=1e7, every_pair=True)
+    assert zoned == pytest.approx(plain + PAIR_WORK * 19_200 * 19_201 / 2 / 1e7)
+    # on demand, a zone's leg tests alone can exceed the limit: refused, the time named
+    params = PlannerParams(time_limit_s=10)
+    assert check_memory(19_200, params, available=10**12, rate=1e7) > 0
+    with pytest.raises(ResourceLimitError, match=f"need ~{zoned:.0f} s"):
+        check_memory(19_200, params, available=10**12, rate=1e7, every_pair=True)
+
+
 def test_plan_refuses_a_time_limit_too_short_for_this_machine_exit_2(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:

@@ -43,6 +43,7 @@ import numpy as np
 
 from lmpath.errors import ResourceLimitError
 from lmpath.params import PlannerParams
+from lmpath.types import SearchArea
 
 log = logging.getLogger("lmpath")
 
@@ -73,6 +74,10 @@ LAZY_BYTES_PER_NODE = 16_384
 #: the estimate is good to about 2x.
 DENSE_WORK = 6.0
 LAZY_WORK = 800.0
+#: Where a no-fly zone or a concave fence makes ``build_problem`` test every pair of waypoints
+#: for a clear straight leg: work per pair (13.5-16.5 at 2,852-3,772 waypoints, one zone or a
+#: notched fence, same machine and calibration).
+PAIR_WORK = 16.0
 #: Setups estimated below this many seconds are never refused (they overrun by at most that).
 REFUSE_ABOVE_S = 2.0
 #: The calibration block: rows x columns of the time matrix's own arithmetic.
@@ -122,15 +127,29 @@ def entries_per_second() -> float:
     return _CAL_ROWS * _CAL_COLS / max(float(np.median(runs)), 1e-9)
 
 
+def tests_every_pair(area: SearchArea) -> bool:
+    """Whether the travel model tests every pair of points (a no-fly zone or a concave fence)."""
+    fence = area.fence
+    return bool(area.no_fly) or fence.convex_hull.area > fence.area * (1 + 1e-3)
+
+
 def setup_seconds(
-    m: int, planner: str = "min-time", *, rate: float | None = None, dense: bool = False
+    m: int,
+    planner: str = "min-time",
+    *,
+    rate: float | None = None,
+    dense: bool = False,
+    every_pair: bool = False,
 ) -> float:
     """Seconds the route stage needs for ``m`` waypoints before its search can stop.
 
-    ``rate`` is the machine's matrix entries a second (default: :func:`entries_per_second`).
+    ``rate`` is the machine's matrix entries a second (default: :func:`entries_per_second`);
+    ``every_pair``: the travel model tests every pair of waypoints (:func:`tests_every_pair`).
     """
     on_demand = lazy(m, planner, dense=dense)
     work = LAZY_WORK * (m + 1) if on_demand else DENSE_WORK * (m + 2) ** 2
+    if every_pair:
+        work += PAIR_WORK * m * (m + 1) / 2
     return work / (entries_per_second() if rate is None else rate)
 
 
@@ -168,13 +187,15 @@ def check_memory(
     available: int | None = None,
     rate: float | None = None,
     dense: bool = False,
+    every_pair: bool = False,
 ) -> int:
     """Refuse ``m`` waypoints when their travel model would not fit; returns the estimate (bytes).
 
     Also refuses (after the memory) a time limit that the setup alone would overrun by more
     than :data:`REFUSE_ABOVE_S`, and warns when it takes over half the limit; ``rate`` overrides
     the measured :func:`entries_per_second`; ``dense`` prices the matrices even where the planner
-    alone would not build them (the fleet planner does).
+    alone would not build them (the fleet planner does); ``every_pair`` adds the leg tests of a
+    fence with no-fly zones or a concave outline (:func:`tests_every_pair`).
 
     Raises
     ------
@@ -185,7 +206,7 @@ def check_memory(
     need = matrix_bytes(m, params.name, dense=dense)
     avail = available_bytes() if available is None else available
     limit = params.memory_fraction * avail
-    setup = setup_seconds(m, params.name, rate=rate, dense=dense)
+    setup = setup_seconds(m, params.name, rate=rate, dense=dense, every_pair=every_pair)
     log.info(
         "travel model: %d waypoints, ~%.2f GB for planner %s (limit %.2f GB), ~%.0f s to set up",
         m,

@@ -296,7 +296,7 @@ def plan_route(
     planner = planners.create(params.name)
     if started is not None:
         lazy = isinstance(planner, MinLatencyPlanner) and planner.lazy(problem)
-        for name in () if lazy else NEEDS.get(params.name, ("dist_m", "time_s")):
+        for name in ("leg_model",) if lazy else NEEDS.get(params.name, ("dist_m", "time_s")):
             getattr(problem, name)  # built now, inside the stage's time limit
         spent = time.perf_counter() - started
         left = params.time_limit_s - spent
