@@ -63,7 +63,9 @@ _MATRICES = {"coverage-tsp": 2, "threshold": 2, "budget": 2}
 #: Planners that search on-demand leg times above :data:`LAZY_ABOVE` waypoints.
 LAZY_PLANNERS = ("min-time", "greedy")
 #: Bytes a waypoint of the on-demand model and its search (k-d tree, neighbour lists, tour
-#: arrays, candidate moves), measured with ``bench/scale.py`` and rounded up.
+#: arrays, candidate moves): an upper bound, since with ``bench/scale.py`` the whole process grew
+#: 461 MiB over the interpreter at 19,200 waypoints (24 KiB a waypoint, every stage included)
+#: and the route stage's RSS stayed below the waypoints stage's.
 LAZY_BYTES_PER_NODE = 16_384
 #: Work the clock cannot cut short, in units of one calibrated matrix entry
 #: (:func:`entries_per_second`): dense, ``DENSE_WORK`` per entry of the (m + 2)^2 matrix (build,
