@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -69,7 +70,10 @@ def test_off_a_terminal_the_demo_logs_its_stages_and_progress(
     assert code == 0, err
     for stage in ("plan", "imagery", "labels", "prior", "waypoints", "route", "mission"):
         assert f"stage {stage}: done in " in err
-    assert "windows: 100 %" in err and "windows: 50 %" in err
+    # the prior segments a row of windows at a time, so steps are a row's share (here 20 %)
+    steps = [int(m) for m in re.findall(r"windows: (\d+) %", err)]
+    assert steps and steps[-1] == 100 and any(0 < s < 100 for s in steps), err
+    assert steps == sorted(steps)
     code, _, err = run_cli(["-q", *args], capsys)
     assert code == 0 and "stage" not in err
 

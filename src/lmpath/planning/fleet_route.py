@@ -99,7 +99,7 @@ def plan_fleet_routes(
     """
     if planner.name != "min-time":
         raise ConfigError(
-            f"--uavs, --battery-s and --p-detect plan with the min-time planner; got planner "
+            f"--uavs, --launch (several), --battery-s and --p-detect plan with the min-time planner; got planner "
             f"{planner.name!r}"
         )
     if started is not None:
