@@ -84,7 +84,8 @@ def fleet_summary(fleet: FleetRoutes, settings: FleetParams, p: np.ndarray) -> d
             for m in fleet.missions
         ],
         "search": {
-            "uavs": settings.uavs,
+            "uavs": len(plan.starts),
+            "launches": [list(v) for v in settings.launches],  # [lat, lon]; [] = the plan's home
             "battery_s": settings.battery_s,
             "swap_s": settings.swap_s,
             "p_detect": settings.p_detect,

@@ -327,9 +327,19 @@ class FleetParams:
     swap_s: float = 120.0  # time on the ground to swap a battery
     p_detect: float = 1.0  # probability that one photo of the target's cell finds it
     max_looks: int = 3  # looks per cell the planner may take when p_detect < 1
+    # launch points [[lat, lon], ...], one drone each (--launch repeated); () = the plan's home
+    launches: tuple[tuple[float, float], ...] = ()
 
     def __post_init__(self) -> None:
         _check(1 <= self.uavs <= 64, "fleet", f"uavs must be in [1, 64], got {self.uavs}")
+        pts = tuple(tuple(v) for v in self.launches)
+        _check(
+            all(len(v) == 2 and -90 <= v[0] <= 90 and -180 <= v[1] <= 180 for v in pts),
+            "fleet",
+            f"launches must be [lat, lon] pairs in degrees, got {self.launches}",
+        )
+        object.__setattr__(self, "launches", tuple((float(a), float(b)) for a, b in pts))
+        _check(len(pts) <= 64, "fleet", f"at most 64 launches, got {len(pts)}")
         _check(
             self.battery_s is None or self.battery_s > 0,
             "fleet",
@@ -346,7 +356,12 @@ class FleetParams:
     @property
     def active(self) -> bool:
         """True when the run needs the fleet planning mode (not one drone, one flight, P = 1)."""
-        return self.uavs > 1 or self.battery_s is not None or self.p_detect < 1
+        return (
+            self.uavs > 1
+            or self.battery_s is not None
+            or self.p_detect < 1
+            or len(self.launches) > 1
+        )
 
 
 @dataclass(frozen=True)

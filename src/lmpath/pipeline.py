@@ -176,9 +176,17 @@ def run_plan(
     timer = StageTimer()
     with timer.stage("plan"):
         plan_file = plan if isinstance(plan, PlanFile) else read_plan(plan)
+        launches = params.fleet.launches  # issue 14: the first is the launch, one drone each
+        if launches and launch_lonlat is None:
+            launch_lonlat = (launches[0][1], launches[0][0])
         area = build_search_area(
             plan_file, launch_lonlat=None if launch_lonlat is None else np.asarray(launch_lonlat)
         )
+        launches_xy: np.ndarray | None = None
+        if len(launches) > 1:
+            from lmpath.planning.fleet_launch import launch_points
+
+            launches_xy = launch_points(plan_file, area, launches)[1:]
     extra: dict[str, Any]
     if not image_like and prior is None:
         grid, grid_mask = blank_grid(area)
@@ -268,8 +276,9 @@ def run_plan(
             from lmpath.planning.fleet_route import plan_fleet_routes
 
             fleet = plan_fleet_routes(
-                problem, params.planner, params.fleet, progress=services.progress, started=started
-            )
+                problem, params.planner, params.fleet, progress=services.progress, started=started,
+                launches_xy=launches_xy,
+            )  # fmt: skip
             route = fleet.route
         else:
             route = plan_route(problem, params.planner, progress=services.progress, started=started)

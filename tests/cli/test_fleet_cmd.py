@@ -83,3 +83,48 @@ def test_export_formats_are_written_per_mission(
         for suffix in (".kml", ".waypoints"):
             assert (out / "missions" / f"uav{k}_sortie1{suffix}").is_file()
     assert not (out / "mission.kml").exists()
+
+
+def _two_launch_args(tmp_path: Path) -> list[str]:
+    from lmpath.geo.frame import LocalFrame
+    from tests.scenes import CRS, _ll, write_field
+
+    plan, heat = write_field(tmp_path)
+    a, b = _ll(LocalFrame(CRS), [(20, 20), (280, 180)])
+    return ["plan", str(plan), "--target", "car", "--prior", str(heat), "--altitude", "30",
+            "--time-limit", "3", "--restarts", "2",
+            "--launch", f"{a[0]},{a[1]}", "--launch", f"{b[0]},{b[1]}"]  # fmt: skip
+
+
+def test_two_launch_points_fly_one_drone_each_from_its_own(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "two"
+    args = _two_launch_args(tmp_path)
+    run_ok([*args, "--battery-s", "150", "--out", str(out)], capsys)
+    s = json.loads((out / "summary.json").read_text())
+    assert s["search"]["uavs"] == 2 and len(s["search"]["launches"]) == 2
+    homes = {}
+    for m in s["missions"]:
+        plan = json.loads((out / m["file"]).read_text())["mission"]
+        home = plan["plannedHomePosition"][:2]
+        homes.setdefault(m["uav"], set()).add(tuple(round(x, 7) for x in home))
+        assert m["flight_time_s"] <= 150 + 1e-6
+    launches = {tuple(round(x, 7) for x in ll) for ll in s["search"]["launches"]}
+    assert all(len(h) == 1 for h in homes.values())  # each drone always from one point
+    assert set().union(*homes.values()) == launches  # ... and each from its own launch
+    assert sum(m["n_waypoints"] for m in s["missions"]) == s["n_waypoints"]
+
+
+def test_a_bad_second_launch_is_named(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from lmpath.geo.frame import LocalFrame
+    from tests.scenes import CRS, _ll
+
+    args = _two_launch_args(tmp_path)
+    box = _ll(LocalFrame(CRS), [(145, 105)])[0]  # inside the square no-fly zone
+    args[-1] = f"{box[0]},{box[1]}"
+    code, _, err = run_cli([*args, "--out", str(tmp_path / "x")], capsys)
+    assert code == 2 and "launch 2 of 2" in err and "no-fly zone" in err, err
+    assert "Traceback" not in err
+    code, _, err = run_cli([*args[:-1], "91,8", "--out", str(tmp_path / "x")], capsys)
+    assert code == 2 and "--launch #2" in err, err

@@ -149,3 +149,21 @@ def test_every_fleet_mission_imports(
     assert len(files) >= 3
     for f in files:
         _check_import(importer, f, json.loads(f.read_text()))
+
+
+def test_every_mission_of_a_two_launch_fleet_imports(
+    importer: tuple[Any, bool], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """Issue 14: two ``--launch`` points, sorties: each drone's missions import, from its home."""
+    from tests.cli.runner import run_ok
+    from tests.cli.test_fleet_cmd import _two_launch_args
+
+    out = tmp_path / "two"
+    run_ok([*_two_launch_args(tmp_path), "--battery-s", "150", "--out", str(out)], capsys)
+    files = sorted((out / "missions").glob("uav*_sortie*.plan"))
+    homes = set()
+    for f in files:
+        m = json.loads(f.read_text())
+        homes.add(tuple(round(x, 6) for x in m["mission"]["plannedHomePosition"][:2]))
+        _check_import(importer, f, m)
+    assert {f.name[:4] for f in files} == {"uav1", "uav2"} and len(homes) == 2

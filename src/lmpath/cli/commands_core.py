@@ -11,12 +11,12 @@ import click
 from lmpath.cli.app import cli
 from lmpath.cli.export import apply_export_options, drone_option
 from lmpath.cli.options import (
+    apply_launch_options,
     apply_planner_options,
     apply_subject_options,
     config_option,
     env,
     load_params,
-    parse_lat_lon,
     planner_options,
     split_labels,
     subject_options,
@@ -80,7 +80,10 @@ def _user_cache(kind: str) -> Path:
 @click.option("--speed", "speed_m_s", type=float, default=None, help="Cruise speed (m/s).")
 @click.option("--camera", default=None, help="Camera preset (see docs; default dji-mavic-3e).")
 @click.option(
-    "--launch", default=None, help="Launch point LAT,LON (overrides plannedHomePosition)."
+    "--launch",
+    multiple=True,
+    help="Launch point LAT,LON (overrides plannedHomePosition); give it several times for one "
+    "drone per launch point, flying at once.",
 )
 @click.option(
     "--labels", "labels_text", default=None, help='Context labels, e.g. "parking lot,road".'
@@ -160,7 +163,7 @@ def plan_cmd(
     altitude_m: float | None,
     speed_m_s: float | None,
     camera: str | None,
-    launch: str | None,
+    launch: tuple[str, ...],
     labels_text: str | None,
     llm: str | None,
     llm_model: str | None,
@@ -230,13 +233,14 @@ def plan_cmd(
     params = apply_planner_options(params, planner_values)
     params = apply_subject_options(params, planner_values)
     params = apply_export_options(params, export_formats, drone)
+    params, launch_lonlat = apply_launch_options(params, launch)
     outcome = run_plan(
         plan_path,
         target,
         params,
         imagery=imagery,
         prior=prior_path,
-        launch_lonlat=parse_lat_lon(launch),
+        launch_lonlat=launch_lonlat,
         services=_services(params, imagery),
         context=params.context.source or None,
     )

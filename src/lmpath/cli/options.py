@@ -187,6 +187,25 @@ def apply_planner_options(params: Params, values: dict[str, Any]) -> Params:
     return apply_fleet_options(params.replace("planner", **changes), values)
 
 
+def apply_launch_options(
+    params: Params, texts: tuple[str, ...]
+) -> tuple[Params, tuple[float, float] | None]:
+    """``--launch`` given once: the launch override (lon, lat); several times: ``[fleet] launches``.
+
+    >>> p, ll = apply_launch_options(Params(), ("47.1,8.2", "47.2,8.3"))
+    >>> p.fleet.launches, ll
+    (((47.1, 8.2), (47.2, 8.3)), None)
+    """
+    if len(texts) <= 1:
+        return params, parse_lat_lon(texts[0]) if texts else None
+    pts = []
+    for k, text in enumerate(texts):
+        ll = parse_lat_lon(text, option=f"--launch #{k + 1}")
+        assert ll is not None
+        pts.append((ll[1], ll[0]))
+    return params.replace("fleet", launches=tuple(pts)), None
+
+
 def parse_lat_lon(text: str | None, *, option: str = "--launch") -> tuple[float, float] | None:
     """``"LAT,LON"`` -> (lon, lat)."""
     if text is None:

@@ -5,6 +5,9 @@ cut into ``N`` contiguous parts of equal flight time along the tour, one per dro
 flown from the launch in whichever direction gives it the lower cost, and with a battery each
 direction is first split into sorties optimally (:func:`~lmpath.planning.sorties.split_tour`, the
 same split the planner gets), so the baseline differs from lmpath only in the order it flies.
+With drones at several launch points (``starts``) the parts are handed to the drones by the
+assignment of least summed cost (every permutation up to 7 drones, else greedily), each part
+flown from and back to its drone's launch.
 
 Examples
 --------
@@ -17,6 +20,7 @@ Examples
 from __future__ import annotations
 
 import itertools
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -49,43 +53,78 @@ def split_coverage(
     n_uavs: int,
     *,
     start: int = 0,
+    starts: Sequence[int] | np.ndarray | None = None,
     battery_s: float | None = None,
     swap_s: float = 120.0,
     p_detect: float = 1.0,
 ) -> FleetPlan:
-    """The coverage tour ``cycle`` (nodes besides ``start``) split for ``n_uavs`` drones."""
+    """The coverage tour ``cycle`` (nodes besides the starts) split for ``n_uavs`` drones.
+
+    ``starts`` (one launch node per drone, default ``start`` for all): the tour begins at the
+    first start; each part flies from its own drone's launch.
+    """
     if n_uavs < 1:
         raise ConfigError(f"n_uavs must be >= 1, got {n_uavs}")
     pd = check_p_detect(p_detect)
     t = np.asarray(times, dtype=float)
     w = np.asarray(weights, dtype=float).copy()
-    w[start] = 0.0
-    starts = np.full(n_uavs, start)
-    plan: list[list[np.ndarray]] = []
-    for part in equal_parts(t, cycle, n_uavs, start):
-        best: list[np.ndarray] = []
-        best_cost = np.inf
-        for o in (part, part[::-1]):
-            if battery_s is None:
-                cand = [o] if len(o) else []
-            else:
-                cand = list(split_tour(t, w, o, start, battery_s=battery_s, swap_s=swap_s).sorties)
-            c = _evaluate(t, w, starts[:1], [cand], pd, battery_s, swap_s)
-            if c < best_cost:
-                best, best_cost = cand, c
-        plan.append(best)
+    st = np.full(n_uavs, start) if starts is None else np.asarray(starts, dtype=np.int64)
+    if len(st) != n_uavs:
+        raise ConfigError(f"starts must name {n_uavs} launch nodes, got {len(st)}")
+    w[st] = 0.0
+    parts = equal_parts(t, cycle, n_uavs, int(st[0]))
+    # best direction (and sorties) of every part flown from every distinct launch
+    flown: dict[tuple[int, int], tuple[float, list[np.ndarray]]] = {}
+    for q, part in enumerate(parts):
+        for s0 in np.unique(st):
+            best: list[np.ndarray] = []
+            best_cost = np.inf
+            for o in (part, part[::-1]):
+                if battery_s is None:
+                    cand = [o] if len(o) else []
+                else:
+                    cand = list(
+                        split_tour(t, w, o, int(s0), battery_s=battery_s, swap_s=swap_s).sorties
+                    )
+                c = _evaluate(t, w, np.array([s0]), [cand], pd, battery_s, swap_s)
+                if c < best_cost:
+                    best, best_cost = cand, c
+            flown[q, int(s0)] = (best_cost, best)
+    order = _assign([[flown[q, int(s0)][0] for s0 in st] for q in range(n_uavs)])
+    plan = [flown[order[k], int(st[k])][1] for k in range(n_uavs)]
     take, dur = [], []
-    for d in plan:
-        a, b, _ = sortie_times(t, start, d, swap_s)
+    for s0, d in zip(st, plan, strict=True):
+        a, b, _ = sortie_times(t, int(s0), d, swap_s)
         take.append(a)
         dur.append(b)
     return FleetPlan(
-        starts=tuple(int(s) for s in starts),
+        starts=tuple(int(s) for s in st),
         sorties=tuple(tuple(np.asarray(o, dtype=np.int64) for o in d) for d in plan),
         takeoff_s=tuple(take),
         duration_s=tuple(dur),
-        expected_time_s=_evaluate(t, w, starts, plan, pd, battery_s, swap_s),
+        expected_time_s=_evaluate(t, w, st, plan, pd, battery_s, swap_s),
         p_detect=pd,
         battery_s=battery_s,
         swap_s=float(swap_s),
     )
+
+
+def _assign(cost: list[list[float]]) -> list[int]:
+    """``order[k]``: the part drone k flies, minimising sum cost[part][drone] (N <= 7 exactly).
+
+    >>> _assign([[1.0, 5.0], [2.0, 1.0]])
+    [0, 1]
+    """
+    n = len(cost)
+    c = np.asarray(cost, dtype=float)
+    if n <= 7:
+        perms = np.array(list(itertools.permutations(range(n))))  # perms[:, k] = part of drone k
+        total = c[perms, np.arange(n)].sum(axis=1)
+        return [int(x) for x in perms[int(np.argmin(total))]]
+    order = [-1] * n
+    free = set(range(n))
+    for k in range(n):
+        q = min(free, key=lambda q: c[q, k])
+        order[k] = q
+        free.remove(q)
+    return order

@@ -1,6 +1,7 @@
 """The fleet planning mode of the pipeline: :func:`plan_fleet` on a :class:`PlanningProblem`.
 
-Every drone takes off from the problem's launch (node 0). Each sortie becomes one flown
+Every drone takes off from the problem's launch (node 0), or, given several launch points, from
+its own (:mod:`lmpath.planning.fleet_launch`). Each sortie becomes one flown
 :class:`~lmpath.types.Route` (launch -> photos -> launch, corners routed around no-fly zones), its
 visit times in wall-clock time from the first take-off; the fleet as a whole is summed up in one
 combined Route (every mission's path one after another, each waypoint's first look, J as the
@@ -48,20 +49,21 @@ class FleetRoutes:
     plan: FleetPlan
     missions: tuple[FleetMission, ...]
     route: Route
+    problem: PlanningProblem | None = None  # the problem planned on (with every launch node)
 
 
 def _mission_route(
-    problem: PlanningProblem, cells: np.ndarray, takeoff_s: float, planner: str
+    problem: PlanningProblem, cells: np.ndarray, takeoff_s: float, planner: str, start: int = 0
 ) -> Route:
-    nodes = np.r_[0, np.asarray(cells, dtype=np.int64) + 1, 0]
-    pts: list[np.ndarray] = [problem.nodes_xy[:1]]
+    nodes = np.r_[start, np.asarray(cells, dtype=np.int64) + 1, start]
+    pts: list[np.ndarray] = [problem.nodes_xy[start : start + 1]]
     flags: list[bool] = [False]
     for a, b in itertools.pairwise(nodes):
         corners = problem.leg_points(int(a), int(b))
         pts.append(corners)
         flags += [False] * len(corners)
         pts.append(problem.nodes_xy[b : b + 1])
-        flags.append(bool(b != 0))
+        flags.append(bool(b != start))
     arrive = takeoff_s + np.cumsum(problem.time_s[nodes[:-1], nodes[1:]])[:-1]
     visit = np.full(problem.m, np.inf)
     np.minimum.at(visit, cells, arrive)
@@ -84,11 +86,14 @@ def plan_fleet_routes(
     *,
     progress: ProgressFactory | None = None,
     started: float | None = None,
+    launches_xy: np.ndarray | None = None,
 ) -> FleetRoutes:
     """Plan ``fleet.uavs`` drones from the launch, in sorties and for ``fleet.p_detect``.
 
     ``started`` (a :func:`time.perf_counter` reading): when the route stage began; the search
     then gets what is left of the time limit (at least a fifth of it), as ``plan_route`` does.
+    ``launches_xy`` (k, 2): further launch points besides the problem's (see
+    :func:`~lmpath.planning.fleet_launch.drone_starts` for how drones are shared out).
 
     Raises
     ------
@@ -102,17 +107,22 @@ def plan_fleet_routes(
             f"--uavs, --battery-s and --p-detect plan with the min-time planner; got planner "
             f"{planner.name!r}"
         )
+    from lmpath.planning.fleet_launch import drone_starts, with_launches
+
+    if launches_xy is not None:
+        problem = with_launches(problem, launches_xy)
+    starts = drone_starts(problem.launch_nodes, fleet.uavs)
     if started is not None:
         problem.time_s, problem.dist_m  # noqa: B018  built now, inside the stage's time limit
         left = planner.time_limit_s - (time.perf_counter() - started)
         planner = dataclasses.replace(planner, time_limit_s=max(left, 0.2 * planner.time_limit_s))
     bar = get_progress(progress)(None, "planning (fleet)")
     try:
-        cand = _split_coverage_candidate(problem, planner, fleet)
+        cand = _split_coverage_candidate(problem, planner, fleet, starts)
         fp = plan_fleet(
             problem.time_s,
             problem.weights,
-            [0] * fleet.uavs,
+            starts,
             battery_s=fleet.battery_s,
             swap_s=fleet.swap_s,
             p_detect=fleet.p_detect,
@@ -128,7 +138,7 @@ def plan_fleet_routes(
 
 
 def _split_coverage_candidate(
-    problem: PlanningProblem, planner: PlannerParams, fleet: FleetParams
+    problem: PlanningProblem, planner: PlannerParams, fleet: FleetParams, starts: np.ndarray
 ) -> FleetPlan:
     """The split coverage tour (the fair baseline), which the fleet plan must not lose to."""
     from lmpath.planning.fleet_baseline import split_coverage
@@ -146,7 +156,8 @@ def _split_coverage_candidate(
         problem.time_s,
         problem.weights,
         cycle,
-        fleet.uavs,
+        len(starts),
+        starts=starts,
         battery_s=fleet.battery_s,
         swap_s=fleet.swap_s,
         p_detect=fleet.p_detect,
@@ -160,7 +171,7 @@ def routes_from_plan(problem: PlanningProblem, fp: FleetPlan, name: str) -> Flee
     for k, (d, take, dur) in enumerate(zip(fp.sorties, fp.takeoff_s, fp.duration_s, strict=True)):
         for j, o in enumerate(d):
             cells = np.asarray(o, dtype=np.int64) - 1
-            r = _mission_route(problem, cells, float(take[j]), name)
+            r = _mission_route(problem, cells, float(take[j]), name, fp.starts[k])
             missions.append(
                 FleetMission(
                     k + 1, j + 1, r, float(take[j]), float(dur[j]), float(p[np.unique(cells)].sum())
@@ -184,4 +195,4 @@ def routes_from_plan(problem: PlanningProblem, fp: FleetPlan, name: str) -> Flee
         path_length_m=float(sum(ms.route.path_length_m for ms in missions)),
         objective=fp.expected_time_s,
     )
-    return FleetRoutes(fp, tuple(missions), combined)
+    return FleetRoutes(fp, tuple(missions), combined, problem)

@@ -1,6 +1,8 @@
 """The travel model every planner shares: a distance and a time matrix over launch + waypoints.
 
-Node 0 is the launch point, node ``i + 1`` is waypoint ``i``. The time of the leg i -> j is
+Node 0 is the launch point, node ``i + 1`` is waypoint ``i``; a fleet with several launch points
+(:func:`lmpath.planning.fleet_launch.with_launches`) has its further launches after the waypoints,
+nodes ``m + 1 .. m + n_launches - 1``, with weight 0 and no dwell. The time of the leg i -> j is
 
     T[i, j] = d[i, j] / v + (dwell_s + turn_penalty_s) * [i is a waypoint] + turn_penalty_s * corners(i, j)
 
@@ -55,6 +57,8 @@ class PlanningProblem:
     dropped
         Indices (into the waypoints given to :func:`build_problem`) of those no clear path
         reaches from the launch point; they are not in ``waypoints``.
+    n_launches
+        Launch nodes: node 0, then the last ``n_launches - 1`` nodes (after the waypoints).
     """
 
     area: SearchArea
@@ -70,6 +74,7 @@ class PlanningProblem:
     blocked: BlockedLegs
     dropped: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
     _via_launch: np.ndarray | None = None  # (len(blocked.i),) legs flown over the launch
+    n_launches: int = 1
 
     @property
     def m(self) -> int:
@@ -83,8 +88,13 @@ class PlanningProblem:
 
     @property
     def weights(self) -> np.ndarray:
-        """(m + 1,) node weights for the matrix solvers: 0 for the launch, then p."""
-        return np.r_[0.0, self.waypoints.p]
+        """(m + n_launches,) node weights for the matrix solvers: 0 for a launch, else p."""
+        return np.r_[0.0, self.waypoints.p, np.zeros(self.n_launches - 1)]
+
+    @property
+    def launch_nodes(self) -> np.ndarray:
+        """The launch node indices: 0, then ``m + 1 .. m + n_launches - 1``."""
+        return np.r_[0, np.arange(self.m + 1, self.m + self.n_launches)].astype(np.int64)
 
     @cached_property
     def dist_m(self) -> np.ndarray:
@@ -97,7 +107,8 @@ class PlanningProblem:
         return self._matrix(time=True)
 
     def _leave(self, i: np.ndarray) -> np.ndarray:
-        return np.where(i == 0, 0.0, self.dwell_s + self.turn_penalty_s)
+        launch = (i == 0) | (i > self.m)  # no photo at a launch node
+        return np.where(launch, 0.0, self.dwell_s + self.turn_penalty_s)
 
     def _matrix(self, *, time: bool) -> np.ndarray:
         xy, n = self.nodes_xy, len(self.nodes_xy)

@@ -195,20 +195,49 @@ def solve_sorties(
         t, w, st, time_limit_s=0.6 * time_limit_s, seed=seed, restarts=restarts,
         end_weight=end_weight,
     )  # fmt: skip
-    best = _split_all(t, w, st, first.routes, battery_s, swap_s, end_weight)
+    routes = _repair(t, st, first.routes, battery_s)
+    best = _split_all(t, w, st, routes, battery_s, swap_s, end_weight)
     best_cost = sum(p.cost for p in best)
     deadline = t0 + time_limit_s
     te, we = _extended(t, w, st, end_weight)
     sink = len(t)
     rng = np.random.default_rng(seed + 1)
-    seqs = [np.r_[s, r, sink].astype(np.int64) for s, r in zip(st, first.routes, strict=True)]
+    seqs = [np.r_[s, r, sink].astype(np.int64) for s, r in zip(st, routes, strict=True)]
     for _ in range(improve_iterations):
         if time.perf_counter() >= deadline:
             break
         tours = [Tour(te, we, s) for s in perturb(seqs, rng)]
         fleet_descend(tours, rng, deadline)
-        cand = _split_all(t, w, st, [x.seq[1:-1] for x in tours], battery_s, swap_s, end_weight)
+        try:
+            cand = _split_all(t, w, st, [x.seq[1:-1] for x in tours], battery_s, swap_s, end_weight)
+        except PlanningError:  # a node moved to a drone whose launch it is too far from
+            continue
         cost = sum(p.cost for p in cand)
         if cost < best_cost - 1e-9 * max(1.0, best_cost):
             best, best_cost, seqs = cand, cost, [x.seq.copy() for x in tours]
     return best
+
+
+def _repair(
+    t: np.ndarray, starts: np.ndarray, routes: Sequence[np.ndarray], battery_s: float
+) -> list[np.ndarray]:
+    """Move each node out of a route whose launch it cannot reach and fly home from within the
+    battery, into the route of a launch that can (after its nearest node there); with one
+    launch, or when no launch can, the routes are returned unchanged (the split then says so).
+    """
+    out = [np.asarray(r, dtype=np.int64) for r in routes]
+    if len(np.unique(starts)) < 2:
+        return out
+    lim = battery_s * (1 + 1e-12)
+    for k, s in enumerate(starts):
+        r = out[k]
+        bad = r[t[s, r] + t[r, s] > lim]
+        for u in bad:
+            ok = [q for q, s2 in enumerate(starts) if t[s2, u] + t[u, s2] <= lim]
+            if not ok:
+                continue
+            out[k] = out[k][out[k] != u]
+            q = min(ok, key=lambda q: float(np.min(t[out[q], u], initial=t[starts[q], u])))
+            pos = int(np.argmin(t[out[q], u])) + 1 if len(out[q]) else 0
+            out[q] = np.insert(out[q], pos, u)
+    return out
