@@ -92,7 +92,9 @@ def fleet_summary(fleet: FleetRoutes, settings: FleetParams, p: np.ndarray) -> d
             "max_looks": settings.max_looks,
             "n_photos": int(sum(m.route.path_is_waypoint.sum() for m in fleet.missions)),
             "search_end_s": round(max(ends), 3) if ends else 0.0,
-            "objective": "E[min(T, end of the search)]" if settings.p_detect < 1 else "sum p_i t_i",
+            "objective": "E[T], the plan flown again until found (J_inf)"
+            if settings.p_detect < 1
+            else "sum p_i t_i",
             "probability_found": round(_found(fleet, p, settings.p_detect), 6),
             # "search", or "candidate": the split coverage tour priced better and was kept
             "plan_source": plan.source,

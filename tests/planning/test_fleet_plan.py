@@ -3,7 +3,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from lmpath.planning.detection import expected_time_looks
+from lmpath.planning.detection import expected_time_cyclic, expected_time_looks
 from lmpath.planning.fleet_exact import exact_multi_latency
 from lmpath.planning.fleet_plan import plan_fleet
 
@@ -26,12 +26,22 @@ def test_perfect_detection_without_battery_is_multi_latency() -> None:
     assert fp.n_missions == 2 and fp.battery_s is None
 
 
-def test_plan_objective_is_the_exact_one_and_sorties_fit() -> None:
+@pytest.mark.parametrize("objective", ["horizon", "cyclic"])
+def test_plan_objective_is_the_exact_one_and_sorties_fit(objective: str) -> None:
     t, w = _points(1, 50)
-    fp = plan_fleet(t, w, [0, 0], battery_s=400.0, swap_s=60.0, p_detect=0.8, restarts=2)
+    fp = plan_fleet(t, w, [0, 0], battery_s=400.0, swap_s=60.0, p_detect=0.8, restarts=2,
+                    objective=objective)  # type: ignore[arg-type]  # fmt: skip
     cells, when = fp.looks(t)
     assert set(cells.tolist()) == set(range(1, 50))
-    assert fp.expected_time_s == pytest.approx(expected_time_looks(cells, when, w, 0.8))
+    if objective == "horizon":
+        assert fp.expected_time_s == pytest.approx(expected_time_looks(cells, when, w, 0.8))
+    else:  # the plan repeats once the last drone has landed and swapped its battery
+        cycle = (
+            max(float(a[-1] + b[-1]) for a, b in zip(fp.takeoff_s, fp.duration_s, strict=True))
+            + 60.0
+        )
+        ref = expected_time_cyclic(cells, when, w, 0.8, cycle)
+        assert fp.expected_time_s == pytest.approx(ref) and fp.objective == "cyclic"
     for take, dur in zip(fp.takeoff_s, fp.duration_s, strict=True):
         assert (dur <= 400.0 + 1e-9).all()
         assert np.allclose(take[1:], np.cumsum(dur + 60.0)[:-1])
@@ -42,7 +52,7 @@ def test_plan_objective_is_the_exact_one_and_sorties_fit() -> None:
 
 def test_planning_for_misses_looks_again_where_it_pays() -> None:
     t, w = _points(2, 60, shape=0.2)  # a peaked prior: a few cells hold most of the mass
-    aware = plan_fleet(t, w, [0], p_detect=0.6, restarts=2, time_limit_s=20)
+    aware = plan_fleet(t, w, [0], p_detect=0.6, restarts=2, time_limit_s=20, objective="horizon")
     unaware = plan_fleet(t, w, [0], p_detect=1.0, restarts=2, time_limit_s=10)
     c_u, t_u = unaware.looks(t)
     j_unaware = expected_time_looks(c_u, t_u, w, 0.6)
@@ -68,3 +78,37 @@ def test_a_cheaper_candidate_is_returned_and_a_bad_one_ignored() -> None:
     long = [[np.arange(1, 30)]]
     tight = plan_fleet(t, w, [0], battery_s=300.0, restarts=1, time_limit_s=1, candidates=[long])
     assert tight.source == "search" and all((d <= 300 + 1e-9).all() for d in tight.duration_s)
+
+
+@pytest.mark.parametrize("seed", [5, 6, 7])
+def test_the_aware_plan_started_from_the_unaware_one_never_loses_under_j_inf(seed: int) -> None:
+    t, w = _points(seed, 40, shape=0.3)
+    for battery in (None, 500.0):
+        unaware = plan_fleet(t, w, [0, 0], battery_s=battery, swap_s=60, restarts=2, seed=seed)
+        base = [list(d) for d in unaware.sorties]
+        aware = plan_fleet(t, w, [0, 0], battery_s=battery, swap_s=60, p_detect=0.7, restarts=2,
+                           seed=seed, time_limit_s=6, candidates=[base])  # fmt: skip
+        un = plan_fleet(t, w, [0, 0], battery_s=battery, swap_s=60, p_detect=0.7, restarts=1,
+                        time_limit_s=0.01, candidates=[base])  # fmt: skip
+        # ``un`` prices the unaware plan (its own short search is worse or equal)
+        assert aware.expected_time_s <= un.expected_time_s + 1e-9
+        cells, _ = aware.looks(t)
+        assert set(cells.tolist()) == set(range(1, 40))
+
+
+def test_j_inf_matches_a_monte_carlo_of_the_repeated_plan() -> None:
+    rng = np.random.default_rng(0)
+    p = np.array([0.5, 0.3, 0.2])
+    cells = np.array([0, 1, 0, 2])
+    tau = np.array([1.0, 3.0, 4.0, 6.0])
+    pd, cycle = 0.6, 9.0
+    n = 200_000
+    target = rng.choice(3, size=n, p=p)
+    found = np.full(n, np.inf)
+    for r in range(40):  # cycles: (1 - 0.6)^40 is nothing
+        for c, t0 in zip(cells, tau, strict=True):
+            hit = (target == c) & ~np.isfinite(found) & (rng.random(n) < pd)
+            found[hit] = t0 + r * cycle
+    mc, se = found.mean(), found.std() / np.sqrt(n)
+    assert expected_time_cyclic(cells, tau, p, pd, cycle) == pytest.approx(mc, abs=4 * se)
+    assert np.isinf(expected_time_cyclic(cells[:2], tau[:2], p, pd, cycle))  # cell 2 never seen

@@ -20,6 +20,23 @@ is sum_i p_i t_i, the paper's objective. Extra looks lower R but lengthen the pl
 worth taking only when it lowers J (Koopman's and Stone's search theory: the k-th look at a cell is
 worth p_i (1 - P)^(k - 1) P, a decreasing return).
 
+The horizon-free objective (the default)
+----------------------------------------
+J charges every miss at the plan's end, so it rewards short plans over repeat looks, and two
+plans of different length are charged at different horizons. The search does not stop at the
+plan's end, though: the default objective is the expected time to find when the *whole plan is
+flown again and again* until the target is found, with period C (the cycle: the last drone has
+landed and every battery is swapped, ``C = max_k end_k + swap_s``). With K_i >= 1 looks at cell i
+per cycle (times tau_i1 <= ... <= tau_iK), q = 1 - P and Q_i = q^K_i, the n-th look overall at
+cell i detects with q^(n-1) P, so summing the geometric series over the cycles::
+
+    J_inf = sum_i p_i [ sum_k q^(k-1) P tau_ik / (1 - Q_i)  +  C Q_i / (1 - Q_i) ]
+
+(:func:`expected_time_cyclic`), finite for every plan that looks at every cell of positive
+p at least once, and equal to sum_i p_i t_i when P = 1 (Q_i = 0). It is the expected time to find
+of a well-defined continuation, the same one for every plan compared, so no plan gets a shorter
+horizon than another.
+
 The planner
 -----------
 Each cell i gets its first look as a node of weight p_i P; the best further looks (k = 2..
@@ -28,7 +45,10 @@ node with the same travel times (two looks in a row at one cell are forbidden: t
 photo). A minimum-latency solver orders all the nodes; since the weights of a cell's looks
 decrease, the cost of any order is an upper bound on J of the same flight, with equality when each
 cell's looks come in decreasing weight, which the optimum does. Then every further look whose
-removal lowers the exact J is dropped (:func:`prune_looks`).
+removal lowers the exact J is dropped (:func:`prune_looks`). Under J_inf the plan made for P = 1
+(and any given candidate) is priced too, the best kept, and then improved by inserting and
+removing repeat looks one at a time, each change kept only when it lowers J_inf
+(:func:`improve_looks`), so the result is never worse under J_inf than the P-unaware plan.
 """
 
 from __future__ import annotations
@@ -86,6 +106,46 @@ def expected_time_looks(
     miss = float(np.sum(p * (1.0 - pd) ** counts))
     h = float(tt[-1]) if horizon_s is None else float(horizon_s)
     return float(np.dot(found, tt)) + miss * h
+
+
+def expected_time_cyclic(
+    cells: np.ndarray, times_s: np.ndarray, p: np.ndarray, p_detect: float, cycle_s: float
+) -> float:
+    """J_inf: the expected time to find when the looks repeat every ``cycle_s`` (module notes).
+
+    ``cycle_s`` must be at least the last look's time; a cell of positive ``p`` never looked at
+    makes it infinite.
+
+    Examples
+    --------
+    >>> p = np.array([0.5, 0.5])
+    >>> expected_time_cyclic(np.array([0, 1]), np.array([1.0, 2.0]), p, 1.0, 10.0)
+    1.5
+    >>> # P = 0.5, one look each per 4 s cycle: 0.5 (1 + 4) + 0.5 (2 + 4)
+    >>> expected_time_cyclic(np.array([0, 1]), np.array([1.0, 2.0]), p, 0.5, 4.0)
+    5.5
+    """
+    pd = check_p_detect(p_detect)
+    cells = np.asarray(cells, dtype=np.int64)
+    tau = np.asarray(times_s, dtype=float)
+    pp = np.asarray(p, dtype=float)
+    counts = np.bincount(cells, minlength=len(pp)) if len(cells) else np.zeros(len(pp), int)
+    if ((counts == 0) & (pp > 0)).any():
+        return float("inf")
+    if not len(cells):
+        return 0.0
+    q = 1.0 - pd
+    order = np.lexsort((tau, cells))  # by cell, then time
+    c, tt = cells[order], tau[order]
+    first = np.r_[True, c[1:] != c[:-1]]
+    grp = np.maximum.accumulate(np.where(first, np.arange(len(c)), 0))
+    k = np.arange(len(c)) - grp  # 0-based look index within the cycle
+    big_q = q ** counts.astype(float)
+    inner = np.bincount(c, weights=q**k * pd * tt, minlength=len(pp))
+    seen = counts > 0
+    per = np.zeros(len(pp))
+    per[seen] = (inner[seen] + float(cycle_s) * big_q[seen]) / (1.0 - big_q[seen])
+    return float(np.dot(pp[seen], per[seen]))
 
 
 def expand_looks(
@@ -161,3 +221,62 @@ def prune_looks(
                 routes, best, changed = trial, val, True
                 seen[c] -= 1
     return routes, best
+
+
+def improve_looks(
+    routes: list[list[np.ndarray]],
+    cost: Callable[[list[list[np.ndarray]]], float],
+    p: np.ndarray,
+    *,
+    deadline: float,
+    cells: int = 30,
+) -> tuple[list[list[np.ndarray]], float]:
+    """Insert repeat looks (the ``cells`` most likely cells) and drop looks while ``cost`` falls.
+
+    Each pass tries, for every candidate cell, its best new position in any sortie (not next to
+    a look at the same cell), and keeps it when the whole plan's ``cost`` is lower; then drops
+    every look whose removal lowers it (a cell keeps at least one). Only strict improvements
+    are kept, so the result never costs more than ``routes``. Stops at ``deadline``
+    (:func:`time.perf_counter`).
+    """
+    import time
+
+    best = [list(d) for d in routes]
+    best_cost = cost(best)
+    cand = np.argsort(-np.asarray(p), kind="stable")[:cells]
+    cand = cand[np.asarray(p)[cand] > 0]
+    improved = True
+    while improved and time.perf_counter() < deadline:
+        improved = False
+        for c in cand:
+            if time.perf_counter() >= deadline:
+                break
+            top: tuple[float, int, int, int] = (best_cost, -1, -1, -1)
+            for k, d in enumerate(best):
+                for j, o in enumerate(d):
+                    for q in range(len(o) + 1):
+                        if (q > 0 and o[q - 1] == c) or (q < len(o) and o[q] == c):
+                            continue
+                        trial = [list(x) for x in best]
+                        trial[k][j] = np.insert(o, q, c)
+                        val = cost(trial)
+                        if val < top[0] - 1e-12 * max(1.0, abs(top[0])):
+                            top = (val, k, j, q)
+            if top[1] >= 0:
+                _, k, j, q = top
+                best[k][j] = np.insert(best[k][j], q, c)
+                best_cost, improved = top[0], True
+        for k in range(len(best)):
+            for j in range(len(best[k])):
+                q = len(best[k][j]) - 1
+                while q >= 0:
+                    o = best[k][j]
+                    looks = sum(int((s == o[q]).sum()) for d in best for s in d)
+                    if looks > 1:
+                        trial = [list(x) for x in best]
+                        trial[k][j] = np.delete(o, q)
+                        val = cost(trial)
+                        if val < best_cost - 1e-12 * max(1.0, abs(best_cost)):
+                            best, best_cost, improved = trial, val, True
+                    q -= 1
+    return best, best_cost

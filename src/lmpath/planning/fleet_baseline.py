@@ -57,8 +57,12 @@ def split_coverage(
     battery_s: float | None = None,
     swap_s: float = 120.0,
     p_detect: float = 1.0,
+    objective: str = "cyclic",
 ) -> FleetPlan:
     """The coverage tour ``cycle`` (nodes besides the starts) split for ``n_uavs`` drones.
+
+    Directions and sorties are chosen, and the plan priced, by ``objective`` (see
+    :func:`~lmpath.planning.fleet_plan.plan_fleet`).
 
     ``starts`` (one launch node per drone, default ``start`` for all): the tour begins at the
     first start; each part flies from its own drone's launch.
@@ -76,6 +80,7 @@ def split_coverage(
     # best direction (and sorties) of every part flown from every distinct launch
     flown: dict[tuple[int, int], tuple[float, list[np.ndarray]]] = {}
     for q, part in enumerate(parts):
+        w_part = np.where(np.isin(np.arange(len(w)), part), w, 0.0)  # priced on its own cells
         for s0 in np.unique(st):
             best: list[np.ndarray] = []
             best_cost = np.inf
@@ -86,7 +91,7 @@ def split_coverage(
                     cand = list(
                         split_tour(t, w, o, int(s0), battery_s=battery_s, swap_s=swap_s).sorties
                     )
-                c = _evaluate(t, w, np.array([s0]), [cand], pd, battery_s, swap_s)
+                c = _evaluate(t, w_part, np.array([s0]), [cand], pd, battery_s, swap_s, objective)
                 if c < best_cost:
                     best, best_cost = cand, c
             flown[q, int(s0)] = (best_cost, best)
@@ -102,10 +107,11 @@ def split_coverage(
         sorties=tuple(tuple(np.asarray(o, dtype=np.int64) for o in d) for d in plan),
         takeoff_s=tuple(take),
         duration_s=tuple(dur),
-        expected_time_s=_evaluate(t, w, st, plan, pd, battery_s, swap_s),
+        expected_time_s=_evaluate(t, w, st, plan, pd, battery_s, swap_s, objective),
         p_detect=pd,
         battery_s=battery_s,
         swap_s=float(swap_s),
+        objective=objective,
     )
 
 

@@ -3,7 +3,9 @@
 :func:`plan_fleet` plans on a plain time matrix (node indices as in the matrix; the pipeline's
 :class:`~lmpath.planning.problem.PlanningProblem` has the launch at 0). Drones fly at the same
 time, each its sorties one after another with a battery swap between them, all on one clock; the
-objective is J of :mod:`lmpath.planning.detection` (sum_i p_i t_i when ``p_detect`` is 1).
+objective is J_inf of :mod:`lmpath.planning.detection` (``objective="cyclic"``, the default: the
+expected time to find when the plan is flown again until the target is found) or J =
+E[min(T, end of the plan)] (``"horizon"``); both are sum_i p_i t_i when ``p_detect`` is 1.
 
 Examples
 --------
@@ -15,15 +17,20 @@ Examples
 
 from __future__ import annotations
 
+import time
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
+from lmpath.errors import ConfigError
 from lmpath.planning.detection import (
     check_p_detect,
     expand_looks,
+    expected_time_cyclic,
     expected_time_looks,
+    improve_looks,
     prune_looks,
 )
 from lmpath.planning.fleet import _check, solve_multi_latency
@@ -44,7 +51,8 @@ class FleetPlan:
     takeoff_s, duration_s
         ``[k][j]``: wall-clock take-off time and flight time (legs home included) of each sortie.
     expected_time_s
-        J = E[min(T, end of the plan)] (sum_i p_i t_i with perfect detection).
+        The objective's value: J_inf (the plan repeated until the target is found) or J =
+        E[min(T, end of the plan)]; sum_i p_i t_i with perfect detection.
     p_detect, battery_s, swap_s
         The settings it was planned for (``battery_s`` None: one sortie per drone).
     """
@@ -58,6 +66,7 @@ class FleetPlan:
     battery_s: float | None
     swap_s: float
     source: str = "search"  # "search", or "candidate" when a given candidate plan was better
+    objective: str = "cyclic"  # "cyclic" (J_inf) or "horizon" (J)
 
     @property
     def n_missions(self) -> int:
@@ -84,9 +93,15 @@ def _evaluate(
     p_detect: float,
     battery_s: float | None,
     swap_s: float,
+    objective: str = "cyclic",
 ) -> float:
-    """J of a plan given in original node indices; inf when a sortie breaks the battery."""
+    """The objective of a plan in original node indices; inf when a sortie breaks the battery.
+
+    ``"cyclic"``: J_inf, the plan flown again every C = (last landing) + ``swap_s``;
+    ``"horizon"``: J = E[min(T, last look)] (:mod:`lmpath.planning.detection`).
+    """
     cells, when = [], []
+    end = 0.0
     for s, d0 in zip(starts, routes, strict=True):
         d = [o for o in d0 if len(o)]  # an emptied sortie is not flown
         for o in d:
@@ -97,9 +112,14 @@ def _evaluate(
             return float("inf")
         cells += list(d)
         when += arrive
+        if len(dur):
+            end = max(end, float(np.sum(dur)) + swap_s * (len(dur) - 1))
     if not cells:
-        return 0.0
-    return expected_time_looks(np.concatenate(cells), np.concatenate(when), p, p_detect)
+        return 0.0 if objective == "horizon" or not (p > 0).any() else float("inf")
+    c, w = np.concatenate(cells), np.concatenate(when)
+    if objective == "cyclic":
+        return expected_time_cyclic(c, w, p, p_detect, end + swap_s)
+    return expected_time_looks(c, w, p, p_detect)
 
 
 def _solve(
@@ -141,26 +161,33 @@ def plan_fleet(
     seed: int = 0,
     restarts: int = 10,
     candidates: Sequence[Sequence[Sequence[np.ndarray]]] = (),
+    objective: Literal["cyclic", "horizon"] = "cyclic",
 ) -> FleetPlan:
     """Plan N drones (``starts``), optionally in sorties of ``battery_s``, for detection P.
 
-    With ``p_detect < 1`` three plans are made, each on a third of the time limit: the plan for
-    P = 1, the one with every cell looked at once and the miss charged at the end, and the one
-    with further looks (:mod:`lmpath.planning.detection`); the one with the lower J is returned,
-    so planning for P never makes the plan worse in J than planning for P = 1 (same search).
-    ``candidates`` (``[drone][sortie] -> nodes``, e.g. the split coverage tour) are priced by the
-    same J and returned instead when cheaper (``source == "candidate"``); one that breaks the
-    battery is ignored.
+    With ``p_detect < 1`` three plans are made, each on a quarter of the time limit: the plan
+    for P = 1, the one with every cell looked at once and the miss charged at the end, and the
+    one with further looks (:mod:`lmpath.planning.detection`); the one with the lower objective
+    is kept, so planning for P never makes the plan worse than planning for P = 1 (same search).
+    ``candidates`` (``[drone][sortie] -> nodes``, e.g. the split coverage tour or a P-unaware
+    plan) are priced by the same objective and taken instead when cheaper (``source ==
+    "candidate"``); one that breaks the battery is ignored. With ``objective="cyclic"`` and
+    P < 1 the best of them is then improved by inserting and removing repeat looks
+    (:func:`~lmpath.planning.detection.improve_looks`) on the rest of the time limit, each
+    change kept only when it lowers J_inf.
     """
+    if objective not in ("cyclic", "horizon"):
+        raise ConfigError(f"objective must be 'cyclic' or 'horizon', got {objective!r}")
+    t_start = time.perf_counter()
     t, p, st = _check(times, weights, starts)
     p = p.copy()
     p[st] = 0.0
     pd = check_p_detect(p_detect)
 
     def cost(routes: list[list[np.ndarray]]) -> float:
-        return _evaluate(t, p, st, routes, pd, battery_s, swap_s)
+        return _evaluate(t, p, st, routes, pd, battery_s, swap_s, objective)
 
-    share = time_limit_s if pd >= 1 else time_limit_s / 3
+    share = time_limit_s if pd >= 1 else time_limit_s / 4
     # one look per cell: weights p P, the miss sum p (1 - P) charged at the end (scaling all
     # weights by P does not change the P = 1 problem)
     miss1 = float(p.sum()) * (1.0 - pd)
@@ -186,6 +213,11 @@ def plan_fleet(
         c = [[np.asarray(o, dtype=np.int64) for o in d] for d in cand]
         if len(c) == len(st) and (val := cost(c)) < best_cost:
             best, best_cost, source = c, val, "candidate"
+    if pd < 1 and objective == "cyclic":
+        deadline = t_start + time_limit_s
+        better, val = improve_looks(best, cost, p, deadline=max(deadline, time.perf_counter()))
+        if val < best_cost:
+            best, best_cost = better, val
     best = [[o for o in d if len(o)] for d in best]
     take, dur = [], []
     for s, d in zip(st, best, strict=True):
@@ -202,4 +234,5 @@ def plan_fleet(
         battery_s=battery_s,
         swap_s=float(swap_s),
         source=source,
+        objective=objective,
     )
