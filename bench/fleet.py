@@ -4,17 +4,27 @@ For every scene the pipeline runs once with ``coverage-tsp`` (which gives the la
 model and the coverage tour); then, on that same problem, for N = 1..4 drones, with and without
 battery sorties and for P in {1, 0.8, 0.6}:
 
-- ``lmpath``: :func:`~lmpath.planning.fleet_plan.plan_fleet` planned for that P;
+- ``lmpath``: :func:`~lmpath.planning.fleet_plan.plan_fleet` planned for that P under the
+  horizon-free objective J_inf, given the P-unaware plan (and the split coverage plan) as
+  candidates to start from, so it only ever changes that plan where J_inf falls;
 - ``unaware``: the plan made for P = 1 (same N and battery), flown with detection P;
 - ``split-cov``: the coverage tour cut into N equal-time parts, each split into battery sorties by
   the same optimal split and flown in its better direction
   (:func:`~lmpath.planning.fleet_baseline.split_coverage`).
 
-Figures: ``J`` is the model's expected time (E[min(T, end of the search)], all drones and sorties on
-one clock; sum p_i t_i when P = 1). ``sim`` is the simulator's mean time to find over the scene's
-real targets (:func:`~lmpath.simulation.fleet_sim.simulate_fleet`, detection draws shared by the
-three plans), counting a missed target at the latest search end of the three plans compared
-(one horizon for all), with the share found.
+Figures: ``Jinf`` is the model's horizon-free expected time (the plan flown again every cycle
+until the target is found, :func:`~lmpath.planning.detection.expected_time_cyclic`; all drones
+and sorties on one clock), ``Jh`` the older E[min(T, end of the plan)]; both are sum p_i t_i when
+P = 1. ``sim`` is the simulator's mean time to find over the scene's real targets
+(:func:`~lmpath.simulation.fleet_sim.simulate_fleet`, detection draws shared by the three plans),
+two ways: *literal* (each plan flown once, a missed target counted at the latest search end of
+the three plans compared, one horizon for all) and *continued* (each plan flown again every
+cycle, as J_inf assumes, until P(miss) < 1e-4).
+
+Sorties: ``ratio lit`` is the issue's literal J / (J unlimited + swap_s x E[swaps before the
+find]); ``ratio split`` (argued) is J / J of the unlimited plan's own routes cut into sorties by
+the optimal split, i.e. the unlimited plan plus the swaps *and* the flights home and back that
+the battery forces on it.
 
 Scenes: the synthetic towns (their cars) and the real scenes of ``../shared/data/scenes`` (prior
 from the default offline segmenter on ``image_context.tif``, the scene's first target word, its
@@ -46,6 +56,7 @@ from lmpath.pipeline import run_plan
 from lmpath.planning.fleet_baseline import split_coverage
 from lmpath.planning.fleet_plan import FleetPlan, _evaluate, plan_fleet
 from lmpath.planning.fleet_route import routes_from_plan
+from lmpath.planning.sorties import split_tour
 from lmpath.simulation.fleet_sim import simulate_fleet
 from lmpath.simulation.scenarios import town_scenario, write_scenario
 from lmpath.simulation.targets import inside_area, load_target_points
@@ -89,11 +100,15 @@ def _scenes(args: argparse.Namespace, work: Path) -> list[dict[str, Any]]:
     return out
 
 
-def _sim(problem: Any, outcome: Any, fp: FleetPlan, targets: np.ndarray, p: float) -> Any:
+def _sim(
+    problem: Any, outcome: Any, fp: FleetPlan, targets: np.ndarray, p: float, cycles: int = 1
+) -> Any:
+    """The plan flown once, or ``cycles`` times, again every (last landing + swap_s)."""
     fr = routes_from_plan(problem, fp, "x")
     f = outcome.footprint
+    period = max(m.takeoff_s + m.flight_time_s for m in fr.missions) + fp.swap_s
     return simulate_fleet(
-        [(m.route, m.takeoff_s) for m in fr.missions],
+        [(m.route, m.takeoff_s + r * period) for r in range(cycles) for m in fr.missions],
         targets,
         speed_m_s=outcome.params.survey.speed_m_s,
         footprint_m=(f.side_m, f.front_m),
@@ -131,34 +146,47 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
         for n in (1, 2, 3, 4):
             for p in PS if n <= 2 else (1.0,):
                 base = split_coverage(t, w, cycle, n, battery_s=s, swap_s=args.swap_s, p_detect=p)
+                cands = [list(map(list, base.sorties))]
+                if p < 1:  # the P-aware plan starts from the P-unaware one
+                    cands.append([list(d) for d in unaware[n].sorties])
                 t0 = time.perf_counter()
                 fp = plan_fleet(t, w, [0] * n, battery_s=s, swap_s=args.swap_s, p_detect=p,
                                 time_limit_s=args.time_limit, seed=0, restarts=2,
-                                candidates=[list(map(list, base.sorties))])  # fmt: skip
+                                candidates=cands)  # fmt: skip
                 secs = time.perf_counter() - t0
                 if p == 1.0:
                     unaware[n] = fp
                     if s is None:
-                        unlimited[n] = fp.expected_time_s
+                        unlimited[n] = fp
                 un = unaware[n]
-                j_un = _evaluate(
-                    t, w, np.zeros(n, int), [list(d) for d in un.sorties], p, s, args.swap_s
-                )
-                sims = {k: _sim(problem, outcome, x, targets, p)
-                        for k, x in (("lmpath", fp), ("unaware", un), ("split-cov", base))}  # fmt: skip
+
+                def jj(x: FleetPlan, obj: str, pd: float = p) -> float:
+                    return _value(t, w, x, obj, args.swap_s, pd)
+
+                cyc = 1 if p >= 1 else int(np.ceil(np.log(1e-4) / np.log(1 - p)))
+                plans = (("lmpath", fp), ("unaware", un), ("split-cov", base))
+                sims = {k: _sim(problem, outcome, x, targets, p) for k, x in plans}
+                sims_c = {k: _sim(problem, outcome, x, targets, p, cyc) for k, x in plans}
                 horizon = max(r.mission_s for r in sims.values())
                 row = {
                     "scene": sc["name"], "m": problem.m, "targets": len(targets), "uavs": n,
                     "battery_s": None if s is None else round(s, 1), "p_detect": p,
-                    "J_lmpath": fp.expected_time_s, "J_unaware": j_un, "J_split_cov": base.expected_time_s,
+                    "J_lmpath": fp.expected_time_s, "J_unaware": jj(un, "cyclic"),
+                    "J_split_cov": base.expected_time_s,
+                    "Jh_lmpath": jj(fp, "horizon"), "Jh_unaware": jj(un, "horizon"),
                     "sorties": fp.n_missions, "plan_s": round(secs, 2), "source": fp.source,
+                    "photos": int(sum(len(o) for d in fp.sorties for o in d)),
                     "max_sortie_s": float(max((d.max() for d in fp.duration_s if len(d)), default=0.0)),
-                    "sortie_ref": _sortie_ref(fp, w, unlimited[n], args.swap_s) if s and p == 1 else None,
+                    "sortie_ref": _sortie_ref(fp, w, unlimited[n].expected_time_s, args.swap_s) if s and p == 1 else None,
+                    "sortie_split_ref": _split_ref(t, w, unlimited[n], s, args.swap_s) if s and p == 1 else None,
                 }  # fmt: skip
                 for k, r in sims.items():
                     tt = np.where(np.isfinite(r.times_s), r.times_s, horizon)
                     row[f"sim_{k}"] = float(tt.mean())
                     row[f"found_{k}"] = float(np.isfinite(r.times_s).mean())
+                for k, r in sims_c.items():
+                    tt = np.where(np.isfinite(r.times_s), r.times_s, r.mission_s)
+                    row[f"simc_{k}"] = float(tt.mean())
                 rows.append(row)
                 print(_line(row), flush=True)
     return rows
@@ -173,15 +201,38 @@ def _sortie_ref(fp: FleetPlan, w: np.ndarray, unlimited: float, swap_s: float) -
     return unlimited + swap_s * swaps
 
 
+def _value(
+    t: np.ndarray, w: np.ndarray, x: FleetPlan, objective: str, swap_s: float, p_detect: float
+) -> float:
+    """The plan's objective, flown with detection ``p_detect`` within its own battery."""
+    return _evaluate(t, w, np.array(x.starts), [list(d) for d in x.sorties], p_detect,
+                     x.battery_s, swap_s, objective)  # fmt: skip
+
+
+def _split_ref(
+    t: np.ndarray, w: np.ndarray, unlimited: FleetPlan, battery_s: float, swap_s: float
+) -> float:
+    """J of the unlimited plan's own routes cut into sorties by the optimal split (argued ref)."""
+    return float(sum(
+        split_tour(t, w, np.concatenate(d) if d else np.empty(0, np.int64), 0,
+                   battery_s=battery_s, swap_s=swap_s).cost
+        for d in unlimited.sorties
+    ))  # fmt: skip
+
+
 def _line(r: dict[str, Any]) -> str:
     s = "-" if r["battery_s"] is None else f"{r['battery_s']:.0f}"
     return (
         f"| {r['scene']} | {r['m']} | {r['uavs']} | {s} | {r['p_detect']} | {r['sorties']} | "
         f"{'search' if r['source'] == 'search' else 'split-cov'} | "
         f"{r['J_lmpath']:.0f} | {r['J_unaware']:.0f} | {r['J_split_cov']:.0f} | "
+        f"{r['Jh_lmpath']:.0f} | {r['Jh_unaware']:.0f} | {r['photos']} | "
         f"{r['J_lmpath'] / r['J_split_cov']:.3f} | {r['sim_lmpath']:.0f} | {r['sim_unaware']:.0f} | "
-        f"{r['sim_split-cov']:.0f} | {r['found_lmpath']:.2f} | "
+        f"{r['sim_split-cov']:.0f} | {r['simc_lmpath']:.0f} | {r['simc_unaware']:.0f} | "
+        f"{r['found_lmpath']:.2f} | "
         + ("-" if r["sortie_ref"] is None else f"{r['J_lmpath'] / r['sortie_ref']:.3f}")
+        + " | "
+        + ("-" if r["sortie_split_ref"] is None else f"{r['J_lmpath'] / r['sortie_split_ref']:.3f}")
         + f" | {r['max_sortie_s']:.0f} |"
     )
 
@@ -198,10 +249,11 @@ def main() -> None:
     if args.scenes == "none":
         args.scenes = ""
     print(f"# bench/fleet.py on {platform.node()}, python {platform.python_version()}")
-    print("| scene | m | N | battery s | P | sorties | lmpath from | J lmpath | J unaware | J split-cov | "
-          "lmpath/split | sim lmpath | sim unaware | sim split-cov | found lmpath | J / (J unlimited + swaps) "
-          "| longest sortie s |")  # fmt: skip
-    print("|---|---:|---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("| scene | m | N | battery s | P | sorties | lmpath from | Jinf lmpath | Jinf unaware | "
+          "Jinf split-cov | Jh lmpath | Jh unaware | photos | lmpath/split | sim lit lmpath | "
+          "sim lit unaware | sim lit split-cov | sim cont lmpath | sim cont unaware | found lmpath | "
+          "ratio lit | ratio split | longest sortie s |")  # fmt: skip
+    print("|---|---:|---:|---:|---:|---:|---|" + "---:|" * 16)
     rows: list[dict[str, Any]] = []
     with tempfile.TemporaryDirectory() as tmp:
         for sc in _scenes(args, Path(tmp)):

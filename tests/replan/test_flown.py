@@ -100,3 +100,51 @@ def test_ulog_camera_captures(tmp_path: Path) -> None:
     empty = _ulog(tmp_path / "none.ulg", [])
     with pytest.raises(ConfigError, match="camera_capture"):
         photos_lonlat(empty)
+
+
+def _position_ulog(path: Path, track: list[tuple[float, float, float, float]]) -> Path:
+    """A ULog with only ``vehicle_global_position`` (t_s, lon, lat, alt) samples."""
+    import struct
+
+    def msg(kind: bytes, body: bytes) -> bytes:
+        return struct.pack("<HB", len(body), kind[0]) + body
+
+    out = bytearray(b"ULog\x01\x12\x35" + bytes([1]) + struct.pack("<Q", 0))
+    out += msg(b"B", bytes(8) + bytes(8) + struct.pack("<3Q", 0, 0, 0))
+    fmt = "vehicle_global_position:uint64_t timestamp;double lat;double lon;float alt;"
+    out += msg(b"F", fmt.encode())
+    out += msg(b"A", struct.pack("<BH", 0, 1) + b"vehicle_global_position")
+    for t, lon, lat, alt in track:
+        out += msg(b"D", struct.pack("<HQddf", 1, int(t * 1e6), lat, lon, alt))
+    path.write_bytes(bytes(out))
+    return path
+
+
+def test_ulog_without_captures_falls_back_to_the_hovers_of_the_position_log(
+    tmp_path: Path, caplog: pytest.LogCaptureFixture
+) -> None:
+    pytest.importorskip("pyulog", reason="pyulog is not installed")
+    import numpy as np
+
+    home, a, b = (8.5450, 47.3970), (8.5461, 47.3971), (8.5472, 47.3975)
+    legs = [  # (duration s, from, to, alt from, alt to): ground, climb, fly, hold, fly, hold, back
+        (2.0, home, home, 400.0, 400.0), (4.0, home, home, 400.0, 440.0),
+        (10.0, home, a, 440.0, 440.0), (1.5, a, a, 440.0, 440.0),
+        (10.0, a, b, 440.0, 440.0), (1.5, b, b, 440.0, 440.0),
+        (15.0, b, home, 440.0, 440.0), (4.0, home, home, 440.0, 400.0),
+    ]  # fmt: skip
+    track, t0 = [], 0.0
+    for dur, p, q, z0, z1 in legs:
+        for s in np.arange(0.0, dur, 0.1):
+            f = s / dur
+            track.append((t0 + s, p[0] + f * (q[0] - p[0]), p[1] + f * (q[1] - p[1]),
+                          z0 + f * (z1 - z0)))  # fmt: skip
+        t0 += dur
+    f = _position_ulog(tmp_path / "pos.ulg", track)
+    with caplog.at_level("WARNING", logger="lmpath"):
+        got = photos_lonlat(f)
+    np.testing.assert_allclose(got, [a, b], atol=2e-6)  # the two holds, not the ground or climb
+    assert "vehicle_global_position" in caplog.text
+    # neither captures nor positions: an error names both
+    with pytest.raises(ConfigError, match="camera_capture.*vehicle_global_position"):
+        photos_lonlat(_ulog(tmp_path / "none.ulg", []))

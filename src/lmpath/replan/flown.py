@@ -5,13 +5,18 @@
   waypoint holding it) up to that item counts, taken at the waypoint before it. PX4's
   MISSION_ITEM_REACHED ``seq`` is this index; ArduPilot's counts its home as item 0, so subtract 1.
 - A GeoJSON of photo positions: every Point (and MultiPoint) feature.
-- A PX4 ULog (``.ulg``, needs ``pyulog``): its ``camera_capture`` messages (lat, lon in degrees),
-  else, without any, nothing is guessed: an error says so.
+- A PX4 ULog (``.ulg``, needs ``pyulog``): its ``camera_capture`` messages (lat, lon in degrees);
+  without any, its position log ``vehicle_global_position``: our photo missions hold still at
+  every photo point (``photo_dwell_s``), so each airborne hover (ground speed under 0.5 m/s and
+  climb rate under 0.3 m/s for at least 0.5 s, more than 3 m above the log's lowest altitude)
+  counts as one photo at the hover's mean position, and a warning says so. A log with neither
+  is an error.
 """
 
 from __future__ import annotations
 
 import json
+import logging
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +25,11 @@ from lmpath.errors import ConfigError, MissingDependencyError, PlanFileError
 
 IMAGE_CAPTURE = 2000
 NAV_WAYPOINT = 16
+HOVER_SPEED_M_S = 0.5  # ground speed below which the vehicle holds still (a photo point)
+HOVER_CLIMB_M_S = 0.3
+HOVER_MIN_S = 0.5
+AIRBORNE_M = 3.0  # above the log's lowest altitude: not on the ground
+log = logging.getLogger("lmpath")
 
 
 def _from_plan(path: Path, reached: int | None) -> np.ndarray:
@@ -70,17 +80,73 @@ def _from_ulog(path: Path) -> np.ndarray:
         raise MissingDependencyError("pyulog", "replan") from None
     try:
         with path.open("rb") as fh:  # pyulog leaves a file it opened itself open on errors
-            log = ULog(fh, ["camera_capture"])
+            ulog = ULog(fh, ["camera_capture", "vehicle_global_position"])
     except Exception as exc:  # pyulog raises plain exceptions on corrupt files
         raise ConfigError(f"not a readable ULog: {exc}", path=path) from None
-    caps = [d for d in log.data_list if d.name == "camera_capture"]
+    caps = [d for d in ulog.data_list if d.name == "camera_capture"]
     if not caps:
-        raise ConfigError(
-            "the ULog holds no camera_capture messages (no photo positions)", path=path
+        pos = [d for d in ulog.data_list if d.name == "vehicle_global_position"]
+        if not pos:
+            raise ConfigError(
+                "the ULog holds no camera_capture messages and no vehicle_global_position "
+                "log (no photo positions)",
+                path=path,
+            )
+        d = min(pos, key=lambda x: x.multi_id)
+        stops = hover_stops(
+            d.data["timestamp"].astype(float) * 1e-6,
+            d.data["lon"].astype(float),
+            d.data["lat"].astype(float),
+            d.data["alt"].astype(float),
         )
+        log.warning(
+            "%s: no camera_capture messages; took the %d hover(s) of vehicle_global_position "
+            "as the photo points",
+            path,
+            len(stops),
+        )
+        return stops
     lat = np.concatenate([d.data["lat"] for d in caps]).astype(float)
     lon = np.concatenate([d.data["lon"] for d in caps]).astype(float)
     return np.column_stack([lon, lat])
+
+
+def hover_stops(
+    t_s: np.ndarray, lon: np.ndarray, lat: np.ndarray, alt: np.ndarray
+) -> np.ndarray:
+    """(k, 2) lon, lat of each airborne hover of a position track (see the module notes).
+
+    >>> t = np.arange(0, 6, 0.1)
+    >>> lon = np.where(t < 2, 8.0 + t * 1e-4, 8.0002)  # flies 2 s, then holds still
+    >>> hover_stops(t, lon, np.full(len(t), 47.0), np.where(t > 0.5, 40.0, 0.0)).round(4).tolist()
+    [[8.0002, 47.0]]
+    """
+    t, x0, y0, z = (np.asarray(a, dtype=float) for a in (t_s, lon, lat, alt))
+    if len(t) < 2:
+        return np.empty((0, 2))
+    order = np.argsort(t, kind="stable")
+    t, x0, y0, z = t[order], x0[order], y0[order], z[order]
+    r = 6_371_000.0
+    x = np.radians(x0) * r * np.cos(np.radians(float(np.mean(y0))))
+    y = np.radians(y0) * r
+    dt = np.maximum(np.diff(t), 1e-6)
+    still = (np.hypot(np.diff(x), np.diff(y)) / dt < HOVER_SPEED_M_S) & (
+        np.abs(np.diff(z)) / dt < HOVER_CLIMB_M_S
+    )
+    still &= np.minimum(z[:-1], z[1:]) > float(z.min()) + AIRBORNE_M
+    out = []
+    k = 0
+    while k < len(still):
+        if not still[k]:
+            k += 1
+            continue
+        e = k
+        while e < len(still) and still[e]:
+            e += 1
+        if t[e] - t[k] >= HOVER_MIN_S:  # segments k..e-1: samples k..e
+            out.append((float(x0[k : e + 1].mean()), float(y0[k : e + 1].mean())))
+        k = e
+    return np.array(out, dtype=float).reshape(-1, 2)
 
 
 def photos_lonlat(path: str | Path, *, reached: int | None = None) -> np.ndarray:
