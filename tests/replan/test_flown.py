@@ -146,5 +146,5 @@ def test_ulog_without_captures_falls_back_to_the_hovers_of_the_position_log(
     np.testing.assert_allclose(got, [a, b], atol=2e-6)  # the two holds, not the ground or climb
     assert "vehicle_global_position" in caplog.text
     # neither captures nor positions: an error names both
-    with pytest.raises(ConfigError, match="camera_capture.*vehicle_global_position"):
+    with pytest.raises(ConfigError, match=r"camera_capture.*vehicle_global_position"):
         photos_lonlat(_ulog(tmp_path / "none.ulg", []))

@@ -198,7 +198,7 @@ def solve_sorties(
     routes = _repair(t, st, first.routes, battery_s)
     best = _split_all(t, w, st, routes, battery_s, swap_s, end_weight)
     best_cost = sum(p.cost for p in best)
-    deadline = t0 + time_limit_s
+    deadline = t0 + 0.8 * time_limit_s  # the rest: the local search on the sorties
     te, we = _extended(t, w, st, end_weight)
     sink = len(t)
     rng = np.random.default_rng(seed + 1)
@@ -215,7 +215,26 @@ def solve_sorties(
         cost = sum(p.cost for p in cand)
         if cost < best_cost - 1e-9 * max(1.0, best_cost):
             best, best_cost, seqs = cand, cost, [x.seq.copy() for x in tours]
+    from lmpath.planning.sorties_search import improve_sorties
+
+    out, cost = improve_sorties(
+        t, w, st, [list(p.sorties) for p in best], battery_s=battery_s, swap_s=swap_s,
+        deadline=max(t0 + time_limit_s, time.perf_counter() + 0.05 * time_limit_s),
+        end_weight=end_weight,
+    )  # fmt: skip
+    if cost < best_cost - 1e-9 * max(1.0, best_cost):
+        best = [_plan(t, w, int(s), d, swap_s, end_weight) for s, d in zip(st, out, strict=True)]
     return best
+
+
+def _plan(
+    t: np.ndarray, w: np.ndarray, s: int, sorties: Sequence[np.ndarray], swap_s: float, tail: float
+) -> SortiePlan:
+    """The :class:`SortiePlan` of one drone's given sorties."""
+    take, dur, arrive = sortie_times(t, s, sorties, swap_s)
+    cost = float(sum(np.dot(w[o], a) for o, a in zip(sorties, arrive, strict=True)))
+    cost += tail * float(arrive[-1][-1]) if len(arrive) else 0.0
+    return SortiePlan(s, tuple(np.asarray(o, dtype=np.int64) for o in sorties), take, dur, cost)
 
 
 def _repair(

@@ -111,9 +111,7 @@ def _from_ulog(path: Path) -> np.ndarray:
     return np.column_stack([lon, lat])
 
 
-def hover_stops(
-    t_s: np.ndarray, lon: np.ndarray, lat: np.ndarray, alt: np.ndarray
-) -> np.ndarray:
+def hover_stops(t_s: np.ndarray, lon: np.ndarray, lat: np.ndarray, alt: np.ndarray) -> np.ndarray:
     """(k, 2) lon, lat of each airborne hover of a position track (see the module notes).
 
     >>> t = np.arange(0, 6, 0.1)

@@ -1,0 +1,193 @@
+"""Local search on battery sorties: nodes relocated across sortie and drone boundaries.
+
+A drone's sorties are written as one sequence ``s, v.., H, v.., H, .., v`` where ``H`` is the
+landing at its launch ``s``, the battery swap and the take-off again; with the leg times
+
+    T[x, H] = t[x, s],    T[H, y] = swap_s + t[s, y],    T[x, end] = 0
+
+a node's wall-clock arrival time is its prefix sum and the drone's cost sum_i w_i t_i is the
+latency of that sequence, so moving a node from one place to another (also into another sortie
+or onto another drone) shifts whole blocks by constants and is priced in O(1) as in
+:mod:`lmpath.planning.latency`. A move is taken only when both sorties it changes stay within
+the battery (flight times from and to the launch, the real legs, not the swap), and only when it
+lowers the cost; between rounds every drone's order is split again optimally
+(:func:`~lmpath.planning.sorties.split_tour`), which may move the sortie boundaries.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Sequence
+
+import numpy as np
+
+from lmpath.planning.sorties import split_tour
+
+
+def _ext(t: np.ndarray, s: int, swap_s: float) -> np.ndarray:
+    """The leg times with H (index n) and the zero-time end (n + 1) for a drone from ``s``."""
+    n = len(t)
+    te = np.zeros((n + 2, n + 2))
+    te[:n, :n] = t
+    te[:n, n] = t[:, s]
+    te[n, :n] = swap_s + t[s, :]
+    te[n, n] = swap_s
+    return te
+
+
+class _Drone:
+    """One drone's sequence with its prefix sums and sortie flight times."""
+
+    def __init__(
+        self, t: np.ndarray, te: np.ndarray, w: np.ndarray, s: int, seq: np.ndarray, tail: float
+    ) -> None:
+        self.t, self.te, self.w, self.s = t, te, w, s
+        self.n = len(t)
+        self.wx = np.r_[w, 0.0, tail]  # H weighs nothing; the end (the last arrival) ``tail``
+        self.set(seq)
+
+    def set(self, seq: np.ndarray) -> None:
+        n = self.n
+        self.seq = np.asarray(seq, dtype=np.int64)  # s, ..., end (n + 1)
+        q = self.seq
+        legs = self.te[q[:-1], q[1:]]
+        self.A = np.r_[0.0, np.cumsum(legs)]
+        ws = self.wx[q]
+        self.after = np.r_[np.cumsum(ws[::-1])[::-1][1:], 0.0]  # weight strictly after each
+        self.cost = float(np.dot(ws, self.A))
+        real = np.where(q >= n, self.s, q)
+        self.real = real
+        fl = self.t[real[:-1], real[1:]]  # flight time of each leg (H and the end: the launch)
+        start = (q == self.s) | (q == n)
+        sid = np.cumsum(start) - 1  # the sortie each position's outgoing leg belongs to
+        self.sid = sid
+        self.dur = np.bincount(sid[:-1], weights=fl, minlength=int(sid.max()) + 1)
+
+    def sorties(self) -> list[np.ndarray]:
+        q = self.seq[1:-1]
+        cut = np.flatnonzero(q == self.n)
+        parts = np.split(q, cut)
+        return [p[p != self.n] for p in parts if (p != self.n).any()]
+
+
+def _from_sorties(n: int, s: int, sorties: Sequence[np.ndarray]) -> np.ndarray:
+    body: list[int] = []
+    for j, o in enumerate(sorties):
+        if j:
+            body.append(n)
+        body += [int(x) for x in o]
+    return np.array([s, *body, n + 1], dtype=np.int64)
+
+
+def _insertion(d: _Drone, u: int, battery: float) -> tuple[np.ndarray, np.ndarray]:
+    """(cost change, feasible) of inserting ``u`` after each position 0 .. len - 2 of ``d``."""
+    q, te, t = d.seq, d.te, d.t
+    a, b = q[:-1], q[1:]
+    extra = te[a, u] + te[u, b] - te[a, b]
+    delta = d.w[u] * (d.A[:-1] + te[a, u]) + d.after[:-1] * extra
+    ra, rb = d.real[:-1], d.real[1:]
+    fly = t[ra, u] + t[u, rb] - t[ra, rb]
+    fly = np.where(b == d.n + 1, t[ra, u] + t[u, d.s] - t[ra, d.s], fly)  # the last leg home
+    ok = d.dur[d.sid[:-1]] + fly <= battery * (1 + 1e-12)
+    return delta, ok
+
+
+def _cost(drones: list[_Drone]) -> float:
+    return sum(d.cost for d in drones)
+
+
+def improve_sorties(
+    times: np.ndarray,
+    weights: np.ndarray,
+    starts: Sequence[int] | np.ndarray,
+    sorties: Sequence[Sequence[np.ndarray]],
+    *,
+    battery_s: float,
+    swap_s: float,
+    deadline: float,
+    end_weight: float = 0.0,
+) -> tuple[list[list[np.ndarray]], float]:
+    """Relocate nodes across sorties and drones while the wall-clock sum w t falls (see above).
+
+    ``sorties[k]``: drone k's sorties (node indices). Returns the improved sorties and their
+    cost; never a plan costing more than the one given. Stops at ``deadline``
+    (:func:`time.perf_counter`). ``end_weight`` weighs each drone's last arrival, as
+    :func:`~lmpath.planning.sorties.split_tour`'s ``tail_weight``.
+
+    Examples
+    --------
+    >>> t = np.array([[0, 2, 2, 3], [2, 0, 4, 1], [2, 4, 0, 3], [3, 1, 3, 0]], float)
+    >>> w = np.array([0, 1, 1, 1.0])
+    >>> out, c = improve_sorties(t, w, [0], [[np.array([1, 2]), np.array([3])]],
+    ...                          battery_s=8, swap_s=1, deadline=float("inf"))
+    >>> [o.tolist() for o in out[0]], c  # from 2 + 6 + 12 = 20: one sortie 0-1-3-2-0 of 8 s
+    ([[1, 3, 2]], 11.0)
+    """
+    t = np.asarray(times, dtype=float)
+    w = np.asarray(weights, dtype=float).copy()
+    st = [int(s) for s in starts]
+    w[st] = 0.0
+    n = len(t)
+    exts = {s: _ext(t, s, swap_s) for s in set(st)}
+    drones = [
+        _Drone(t, exts[s], w, s, _from_sorties(n, s, d), end_weight)
+        for s, d in zip(st, sorties, strict=True)
+    ]
+    start_cost = _cost(drones)
+    tol = 1e-9
+    improved = True
+    while improved and time.perf_counter() < deadline:
+        improved = False
+        for k0 in range(len(drones)):
+            pos = 1
+            while pos < len(drones[k0].seq) - 1:
+                if time.perf_counter() >= deadline:
+                    break
+                da = drones[k0]
+                u = int(da.seq[pos])
+                if u >= n:  # a sortie boundary
+                    pos += 1
+                    continue
+                removed = np.delete(da.seq, pos)
+                before = _cost(drones)
+                rem = _Drone(t, da.te, w, da.s, removed, end_weight)
+                if rem.dur.max() > battery_s * (1 + 1e-12):
+                    pos += 1
+                    continue
+                best = (0.0, -1, -1)
+                for k, d in enumerate(drones):
+                    dd = rem if k == k0 else d
+                    delta, ok = _insertion(dd, u, battery_s)
+                    base = rem.cost - da.cost  # removal
+                    delta = np.where(ok, delta + base, np.inf)
+                    if k == k0:
+                        delta[pos - 1] = np.inf  # where it was
+                    j = int(np.argmin(delta))
+                    if delta[j] < best[0] - tol * max(1.0, abs(before)):
+                        best = (float(delta[j]), k, j)
+                if best[1] < 0:
+                    pos += 1
+                    continue
+                _, k, j = best
+                if k == k0:
+                    da.set(np.insert(removed, j + 1, u))
+                else:
+                    da.set(removed)
+                    drones[k].set(np.insert(drones[k].seq, j + 1, u))
+                improved = True
+                pos += 1
+        # the order may now be cut better: split each drone's order again
+        for d in drones:
+            order = d.seq[1:-1]
+            order = order[order < n]
+            sp = split_tour(
+                t, w, order, d.s, battery_s=battery_s, swap_s=swap_s, tail_weight=end_weight
+            )
+            if sp.cost < d.cost - tol * max(1.0, abs(d.cost)):
+                d.set(_from_sorties(n, d.s, sp.sorties))
+                improved = True
+    out = [d.sorties() for d in drones]
+    cost = _cost(drones)
+    if cost > start_cost:  # cannot happen: every step lowers it; a guard all the same
+        return [list(x) for x in sorties], start_cost
+    return out, cost
