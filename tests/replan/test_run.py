@@ -70,3 +70,22 @@ def test_replan_command(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> N
     s = json.loads((tmp_path / "b" / "summary.json").read_text())
     assert s["search"]["uavs"] == 2 and s["search"]["p_detect"] == 0.9
     assert len(list((tmp_path / "b" / "missions").glob("uav*_sortie1.plan"))) == 2
+
+
+def test_replan_from_two_launch_points(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from lmpath.geo.frame import LocalFrame
+    from tests.scenes import CRS, _ll
+
+    plan, heat = write_field(tmp_path)
+    common = ["--altitude", "30", "--time-limit", "1", "--restarts", "2"]
+    run_ok(["plan", str(plan), "--target", "car", "--prior", str(heat), "--out",
+            str(tmp_path / "a"), *common], capsys)  # fmt: skip
+    a, b = _ll(LocalFrame(CRS), [(20, 20), (280, 180)])
+    run_ok(["replan", str(plan), "--prior", str(tmp_path / "a" / "heatmap.tif"), "--flown",
+            str(tmp_path / "a" / "mission.plan"), "--reached", "12", "--launch", f"{a[0]},{a[1]}",
+            "--launch", f"{b[0]},{b[1]}", "--out", str(tmp_path / "b"), *common], capsys)  # fmt: skip
+    homes = {
+        tuple(json.loads(f.read_text())["mission"]["plannedHomePosition"][:2])
+        for f in (tmp_path / "b" / "missions").glob("uav*_sortie1.plan")
+    }
+    assert len(homes) == 2

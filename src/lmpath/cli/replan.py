@@ -9,10 +9,10 @@ import click
 
 from lmpath.cli.app import cli
 from lmpath.cli.options import (
+    apply_launch_options,
     apply_planner_options,
     config_option,
     load_params,
-    parse_lat_lon,
     planner_options,
 )
 
@@ -38,7 +38,11 @@ from lmpath.cli.options import (
     "--reached", type=int, default=None, help="With a .plan: index of the last item reached."
 )
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path))
-@click.option("--launch", default=None, help="Start of the next mission(s) LAT,LON.")
+@click.option(
+    "--launch",
+    multiple=True,
+    help="Start of the next mission(s) LAT,LON; several times: one drone per launch point.",
+)
 @click.option("--altitude", "altitude_m", type=float, default=None, help="Flight altitude (m).")
 @click.option("--speed", "speed_m_s", type=float, default=None, help="Cruise speed (m/s).")
 @click.option("--camera", default=None, help="Camera preset.")
@@ -50,7 +54,7 @@ def replan_cmd(
     flown_path: Path,
     reached: int | None,
     out_dir: Path,
-    launch: str | None,
+    launch: tuple[str, ...],
     altitude_m: float | None,
     speed_m_s: float | None,
     camera: str | None,
@@ -64,6 +68,7 @@ def replan_cmd(
     params = load_params(config_path)
     params = params.replace("survey", altitude_m=altitude_m, speed_m_s=speed_m_s, camera=camera)
     params = apply_planner_options(params, planner_values)
+    params, launch_lonlat = apply_launch_options(params, launch)
     outcome, post, n = run_replan(
         plan_path,
         prior_path,
@@ -71,7 +76,7 @@ def replan_cmd(
         params,
         out_dir,
         reached=reached,
-        launch_lonlat=parse_lat_lon(launch),
+        launch_lonlat=launch_lonlat,
     )
     paths = write_outputs(outcome, out_dir, input_plan=plan_path)
     r = outcome.route
