@@ -199,3 +199,17 @@ def test_simulate_help_says_per_pixel_is_for_area_classes(
     code, out, _ = run_cli(["simulate", "--help"], capsys)
     assert code == 0
     assert "'pixel' is meant for area classes" in " ".join(out.split())
+
+
+def test_several_launches_are_refused_with_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plan, heat = write_field(tmp_path)
+    cfg = tmp_path / "p.toml"
+    cfg.write_text("[fleet]\nlaunches = [[47.37, 8.54], [47.38, 8.55]]\n")
+    code, _, err = run_cli(
+        ["simulate", str(plan), "--prior", str(heat), "--target-raster", str(_classes(tmp_path)),
+         "--target-class", "5", "--config", str(cfg), "--out", str(tmp_path / "o"), *FAST],
+        capsys,
+    )  # fmt: skip
+    assert code == 2 and "one launch point" in err and len(err.strip().splitlines()) == 1

@@ -214,6 +214,11 @@ def simulate_cmd(
     params = _params(config_path, altitude_m, speed_m_s, camera, seed, planner_values)
     params = params.replace("fleet", **fleet_values)
     fleet = params.fleet
+    if len(fleet.launches) > 1:
+        raise ConfigError(
+            "lmpath simulate flies drones from one launch point; [fleet] launches with several "
+            "points is planned by lmpath plan (simulate them with --uavs from one launch)"
+        )
     if fleet.uavs > 1 or fleet.battery_s is not None:
         # fleet mode: min-time's fleet plan against the split coverage baseline (issue 14)
         names = ["coverage-tsp"]
