@@ -237,6 +237,52 @@ def _line(r: dict[str, Any]) -> str:
     )
 
 
+def _pct(a: float, b: float) -> str:
+    return f"{100 * (a / b - 1):+.0f}%"
+
+
+def summary(rows: list[dict[str, Any]]) -> list[str]:
+    """The per-scene summary table (markdown lines) of the rows of a run."""
+    out = [
+        "| scene | m | N·J(N)/J(1), N = 2, 3, 4 | Jinf lmpath / split-cov (P = 1, N = 1..4; no "
+        "battery / battery) | sorties, literal J / (J unlimited + swaps), N = 1..4 | sorties, "
+        "argued J / J(unlimited routes split), N = 1..4 | P = 0.8 Jinf aware/unaware - 1 "
+        "(N = 1, 2; no battery, battery) | P = 0.8 sim literal, aware/unaware - 1 | P = 0.8 sim "
+        "continued, aware/unaware - 1 |",
+        "|---|---:|---|---|---|---|---|---|---|",
+    ]
+    for name in dict.fromkeys(r["scene"] for r in rows):
+        rs = [r for r in rows if r["scene"] == name]
+
+        def get(n: int, bat: bool, p: float, rs: list[dict[str, Any]] = rs) -> dict[str, Any]:
+            return next(r for r in rs if r["uavs"] == n and (r["battery_s"] is not None) == bat
+                        and r["p_detect"] == p)  # fmt: skip
+
+        j1 = get(1, False, 1.0)["J_lmpath"]
+        scal = ", ".join(f"{n * get(n, False, 1.0)['J_lmpath'] / j1:.2f}" for n in (2, 3, 4))
+        vs = " / ".join(
+            ", ".join(f"{get(n, b, 1.0)['J_lmpath'] / get(n, b, 1.0)['J_split_cov']:.2f}"
+                      for n in (1, 2, 3, 4))
+            for b in (False, True)
+        )  # fmt: skip
+        lit = ", ".join(
+            f"{get(n, True, 1.0)['J_lmpath'] / get(n, True, 1.0)['sortie_ref']:.2f}"
+            for n in (1, 2, 3, 4)
+        )
+        arg = ", ".join(
+            f"{get(n, True, 1.0)['J_lmpath'] / get(n, True, 1.0)['sortie_split_ref']:.2f}"
+            for n in (1, 2, 3, 4)
+        )
+        cases = [get(n, b, 0.8) for b in (False, True) for n in (1, 2)]
+        jinf = ", ".join(_pct(r["J_lmpath"], r["J_unaware"]) for r in cases)
+        sl = ", ".join(_pct(r["sim_lmpath"], r["sim_unaware"]) for r in cases)
+        sc = ", ".join(_pct(r["simc_lmpath"], r["simc_unaware"]) for r in cases)
+        out.append(
+            f"| {name} | {rs[0]['m']} | {scal} | {vs} | {lit} | {arg} | {jinf} | {sl} | {sc} |"
+        )
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--data", default="../shared/data")
@@ -245,7 +291,11 @@ def main() -> None:
     ap.add_argument("--time-limit", type=float, default=2.0)
     ap.add_argument("--swap-s", type=float, default=120.0)
     ap.add_argument("--json", default=None)
+    ap.add_argument("--summary-of", default=None, help="print the summary of a --json run only")
     args = ap.parse_args()
+    if args.summary_of:
+        print("\n".join(summary(json.loads(Path(args.summary_of).read_text()))))
+        return
     if args.scenes == "none":
         args.scenes = ""
     print(f"# bench/fleet.py on {platform.node()}, python {platform.python_version()}")
@@ -263,6 +313,8 @@ def main() -> None:
                 print(f"| {sc['name']} | failed: {type(exc).__name__}: {exc} |", flush=True)
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=1))
+    if rows:
+        print("\n".join(summary(rows)))
 
 
 if __name__ == "__main__":
