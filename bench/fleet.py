@@ -19,7 +19,9 @@ P = 1. ``sim`` is the simulator's mean time to find over the scene's real target
 (:func:`~lmpath.simulation.fleet_sim.simulate_fleet`, detection draws shared by the three plans),
 two ways: *literal* (each plan flown once, a missed target counted at the latest search end of
 the three plans compared, one horizon for all) and *continued* (each plan flown again every
-cycle, as J_inf assumes, until P(miss) < 1e-4).
+cycle, as J_inf assumes, until P(miss) < 1e-4). For P < 1 the continued simulation is also run
+on 3000 targets drawn from the prior at the cell centres (``simp``, the model's own world: it
+should agree with J_inf).
 
 Sorties: ``ratio lit`` is the issue's literal J / (J unlimited + swap_s x E[swaps before the
 find]); ``ratio split`` (argued) is J / J of the unlimited plan's own routes cut into sorties by
@@ -64,6 +66,7 @@ from lmpath.waypoints import footprint, get_camera
 from lmpath.waypoints.lattice import lattice_angle
 
 CELLS = 120
+PRIOR_TARGETS = 3000
 PS = (1.0, 0.8, 0.6)
 
 
@@ -140,7 +143,11 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
     tour_s = float(np.sum(t[np.r_[0, cycle], np.r_[cycle, 0]]))
     battery = max(0.35 * tour_s, 1.2 * float((t[0] + t[:, 0]).max()))
     rows = []
-    unlimited: dict[int, float] = {}
+    unlimited: dict[int, FleetPlan] = {}
+    # targets at cell centres drawn from the prior (seeded): the model's own world
+    rng = np.random.default_rng(0)
+    pick = rng.choice(problem.m, PRIOR_TARGETS, p=w[1:] / w[1:].sum())
+    prior_targets = problem.waypoints.xy[pick]
     for s in (None, battery):
         unaware: dict[int, FleetPlan] = {}
         for n in (1, 2, 3, 4):
@@ -187,6 +194,11 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
                 for k, r in sims_c.items():
                     tt = np.where(np.isfinite(r.times_s), r.times_s, r.mission_s)
                     row[f"simc_{k}"] = float(tt.mean())
+                if p < 1:  # does the simulator agree with J_inf? targets drawn from the prior
+                    for k, x in plans[:2]:
+                        r = _sim(problem, outcome, x, prior_targets, p, cyc)
+                        tt = np.where(np.isfinite(r.times_s), r.times_s, r.mission_s)
+                        row[f"simp_{k}"] = float(tt.mean())
                 rows.append(row)
                 print(_line(row), flush=True)
     return rows
@@ -248,8 +260,9 @@ def summary(rows: list[dict[str, Any]]) -> list[str]:
         "battery / battery) | sorties, literal J / (J unlimited + swaps), N = 1..4 | sorties, "
         "argued J / J(unlimited routes split), N = 1..4 | P = 0.8 Jinf aware/unaware - 1 "
         "(N = 1, 2; no battery, battery) | P = 0.8 sim literal, aware/unaware - 1 | P = 0.8 sim "
-        "continued, aware/unaware - 1 |",
-        "|---|---:|---|---|---|---|---|---|---|",
+        "continued, aware/unaware - 1 | P = 0.8 sim continued on prior targets, aware/unaware "
+        "- 1 | P = 0.8 same, sim / Jinf (aware) |",
+        "|---|---:|---|---|---|---|---|---|---|---|---|",
     ]
     for name in dict.fromkeys(r["scene"] for r in rows):
         rs = [r for r in rows if r["scene"] == name]
@@ -277,8 +290,12 @@ def summary(rows: list[dict[str, Any]]) -> list[str]:
         jinf = ", ".join(_pct(r["J_lmpath"], r["J_unaware"]) for r in cases)
         sl = ", ".join(_pct(r["sim_lmpath"], r["sim_unaware"]) for r in cases)
         sc = ", ".join(_pct(r["simc_lmpath"], r["simc_unaware"]) for r in cases)
+        has = [r for r in cases if "simp_lmpath" in r]
+        sp = ", ".join(_pct(r["simp_lmpath"], r["simp_unaware"]) for r in has)
+        agree = ", ".join(f"{r['simp_lmpath'] / r['J_lmpath']:.2f}" for r in has)
         out.append(
-            f"| {name} | {rs[0]['m']} | {scal} | {vs} | {lit} | {arg} | {jinf} | {sl} | {sc} |"
+            f"| {name} | {rs[0]['m']} | {scal} | {vs} | {lit} | {arg} | {jinf} | {sl} | {sc} | "
+            f"{sp} | {agree} |"
         )
     return out
 
