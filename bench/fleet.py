@@ -142,6 +142,8 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
     cycle = outcome.route.order + 1
     tour_s = float(np.sum(t[np.r_[0, cycle], np.r_[cycle, 0]]))
     battery = max(0.35 * tour_s, 1.2 * float((t[0] + t[:, 0]).max()))
+    if args.launches:
+        return _launch_rows(sc["name"], problem, cycle, battery, args)
     rows = []
     unlimited: dict[int, FleetPlan] = {}
     # targets at cell centres drawn from the prior (seeded): the model's own world
@@ -211,6 +213,36 @@ def _sortie_ref(fp: FleetPlan, w: np.ndarray, unlimited: float, swap_s: float) -
         mass = np.array([w[o].sum() for o in d])
         swaps += float(np.sum(np.cumsum(mass[::-1])[::-1][1:]))  # mass found after swap j
     return unlimited + swap_s * swaps
+
+
+def _launch_rows(
+    name: str, problem: Any, cycle: np.ndarray, battery: float, args: argparse.Namespace
+) -> list[dict[str, Any]]:
+    """Two drones from the home against one from the home and one from a second launch point.
+
+    The second launch is the photo point farthest (in flight time) from the home, so the rule is
+    the same on every scene; the split coverage tour gets the same two launches.
+    """
+    from lmpath.planning.fleet_launch import with_launches
+
+    far = int(np.argmax(problem.time_s[0, 1:]))
+    two = with_launches(problem, problem.waypoints.xy[far : far + 1])
+    rows = []
+    for s in (None, battery):
+        row: dict[str, Any] = {"scene": name, "m": problem.m, "battery_s": s}
+        for key, prob, st in (("home", problem, [0, 0]), ("two", two, list(two.launch_nodes))):
+            t, w = prob.time_s, prob.weights
+            base = split_coverage(t, w, cycle, 2, starts=st, battery_s=s, swap_s=args.swap_s)
+            fp = plan_fleet(t, w, st, battery_s=s, swap_s=args.swap_s, time_limit_s=args.time_limit,
+                            seed=0, restarts=2, candidates=[list(map(list, base.sorties))])  # fmt: skip
+            row[f"J_{key}"], row[f"split_{key}"] = fp.expected_time_s, base.expected_time_s
+            row[f"sorties_{key}"] = fp.n_missions
+        rows.append(row)
+        print(f"| {name} | {problem.m} | {'-' if s is None else f'{s:.0f}'} | {row['J_home']:.0f} | "
+              f"{row['split_home']:.0f} | {row['J_two']:.0f} | {row['split_two']:.0f} | "
+              f"{row['J_two'] / row['split_two']:.3f} | {row['sorties_home']} | {row['sorties_two']} |",
+              flush=True)  # fmt: skip
+    return rows
 
 
 def _value(
@@ -309,6 +341,8 @@ def main() -> None:
     ap.add_argument("--swap-s", type=float, default=120.0)
     ap.add_argument("--json", default=None)
     ap.add_argument("--summary-of", default=None, help="print the summary of a --json run only")
+    ap.add_argument("--launches", action="store_true",
+                    help="only the two-launch rows: 2 drones from the home vs home + far point")  # fmt: skip
     args = ap.parse_args()
     if args.summary_of:
         print("\n".join(summary(json.loads(Path(args.summary_of).read_text()))))
@@ -316,6 +350,19 @@ def main() -> None:
     if args.scenes == "none":
         args.scenes = ""
     print(f"# bench/fleet.py on {platform.node()}, python {platform.python_version()}")
+    if args.launches:
+        print(
+            "| scene | m | battery s | J 2 from home | split-cov 2 from home | J home + far | "
+            "split-cov home + far | J / split-cov (two launches) | sorties home | sorties two |"
+        )
+        print("|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+        with tempfile.TemporaryDirectory() as tmp:
+            for sc in _scenes(args, Path(tmp)):
+                try:
+                    run_scene(sc, args)
+                except Exception as exc:  # a scene that fails is reported, the others still run
+                    print(f"| {sc['name']} | failed: {type(exc).__name__}: {exc} |", flush=True)
+        return
     print("| scene | m | N | battery s | P | sorties | lmpath from | Jinf lmpath | Jinf unaware | "
           "Jinf split-cov | Jh lmpath | Jh unaware | photos | lmpath/split | sim lit lmpath | "
           "sim lit unaware | sim lit split-cov | sim cont lmpath | sim cont unaware | found lmpath | "
