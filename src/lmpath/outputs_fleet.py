@@ -84,14 +84,17 @@ def fleet_summary(fleet: FleetRoutes, settings: FleetParams, p: np.ndarray) -> d
             for m in fleet.missions
         ],
         "search": {
-            "uavs": settings.uavs,
+            "uavs": len(plan.starts),
+            "launches": [list(v) for v in settings.launches],  # [lat, lon]; [] = the plan's home
             "battery_s": settings.battery_s,
             "swap_s": settings.swap_s,
             "p_detect": settings.p_detect,
             "max_looks": settings.max_looks,
             "n_photos": int(sum(m.route.path_is_waypoint.sum() for m in fleet.missions)),
             "search_end_s": round(max(ends), 3) if ends else 0.0,
-            "objective": "E[min(T, end of the search)]" if settings.p_detect < 1 else "sum p_i t_i",
+            "objective": "E[T], the plan flown again until found (J_inf)"
+            if settings.p_detect < 1
+            else "sum p_i t_i",
             "probability_found": round(_found(fleet, p, settings.p_detect), 6),
             # "search", or "candidate": the split coverage tour priced better and was kept
             "plan_source": plan.source,
