@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from lmpath.errors import MissingDependencyError, PlanningError
-from lmpath.planning.tsp import tsp_tour
+from lmpath.planning.tsp import problem_tour, tsp_tour, tsp_tour_xy
 
 needs_elkai = pytest.mark.skipif(
     importlib.util.find_spec("elkai") is None,
@@ -88,3 +88,39 @@ def test_auto_falls_back_to_fast_tsp_and_says_so_once(
         tsp_tour(_points(30, 6), np.arange(1, 30), time_limit_s=0.2)
     assert sorted(got.tolist()) == list(range(1, 30))
     assert caplog.text.count("differ run to run") == 1
+
+
+@needs_elkai
+def test_tour_from_coordinates_matches_the_matrix_tour() -> None:
+    # 300 random points: the coordinate tour (Delaunay candidates, no matrix) is as short as
+    # the matrix tour to within 2 % (both LKH; the integer rounding differs)
+    rng = np.random.default_rng(3)
+    xy = rng.uniform(0, 1000, (301, 2))
+    d = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1))
+    nodes = np.arange(1, 301)
+    a = tsp_tour(d, nodes, time_limit_s=2.0)
+    b = tsp_tour_xy(xy, nodes, time_limit_s=2.0)
+    assert sorted(b.tolist()) == nodes.tolist()
+    assert _length(d, b) <= 1.02 * _length(d, a)
+    assert b[0] < b[-1]  # the same canonical orientation as tsp_tour
+
+
+@needs_elkai
+def test_problem_tour_skips_the_matrix_only_when_every_leg_is_straight(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from shapely.geometry import box
+
+    from lmpath.planning import tsp as tsp_mod
+    from tests.planning.conftest import make_area, problem_for
+
+    monkeypatch.setattr(tsp_mod, "XY_ABOVE", 10)
+    open_sq = problem_for(make_area(box(0, 0, 300, 300), (), (5.0, 5.0)))
+    assert not len(open_sq.blocked.i)
+    order = problem_tour(open_sq, np.arange(1, open_sq.m + 1), time_limit_s=1.0)
+    assert sorted(order.tolist()) == list(range(1, open_sq.m + 1))
+    assert "dist_m" not in open_sq.__dict__  # no n^2 matrix was built
+    zoned = problem_for(make_area(box(0, 0, 300, 300), (box(100, 100, 200, 200),), (0.0, 0.0)))
+    assert len(zoned.blocked.i)
+    problem_tour(zoned, np.arange(1, zoned.m + 1), time_limit_s=1.0)
+    assert "dist_m" in zoned.__dict__  # legs round the zone need the matrix's path lengths

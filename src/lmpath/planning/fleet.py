@@ -78,7 +78,9 @@ def fleet_cost(
 def _check(
     times: np.ndarray, weights: np.ndarray, starts: Sequence[int] | np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    t = np.asarray(times, dtype=float)
+    t = np.asarray(times)
+    if t.dtype.kind != "f":  # a float32 matrix (above 2000 nodes) stays float32: no n^2 copy
+        t = t.astype(float)
     w = np.asarray(weights, dtype=float)
     st = np.asarray(list(starts), dtype=np.int64)
     if t.ndim != 2 or t.shape[0] != t.shape[1]:
@@ -101,7 +103,7 @@ def _extended(
 ) -> tuple[np.ndarray, np.ndarray]:
     """The matrix with a zero-time sink of weight ``end_weight`` appended; start weights zeroed."""
     n = len(t)
-    te = np.zeros((n + 1, n + 1))
+    te = np.zeros((n + 1, n + 1), dtype=t.dtype if t.dtype.kind == "f" else float)
     te[:n, :n] = t
     we = np.r_[w, float(end_weight)]
     we[starts] = 0.0

@@ -57,7 +57,9 @@ def split_coverage(
     if n_uavs < 1:
         raise ConfigError(f"n_uavs must be >= 1, got {n_uavs}")
     pd = check_p_detect(p_detect)
-    t = np.asarray(times, dtype=float)
+    t = np.asarray(times)
+    if t.dtype.kind != "f":  # a float32 matrix stays float32: no float64 copy of n^2 entries
+        t = t.astype(float)
     w = np.asarray(weights, dtype=float).copy()
     w[start] = 0.0
     starts = np.full(n_uavs, start)

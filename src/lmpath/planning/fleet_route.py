@@ -73,7 +73,7 @@ def _mission_route(
         path_is_waypoint=np.array(flags),
         visit_times_s=visit,
         expected_time_s=float(np.dot(problem.waypoints.p[seen], visit[seen])),
-        path_length_m=float(np.sum(problem.dist_m[nodes[:-1], nodes[1:]])),
+        path_length_m=float(np.sum(problem.leg_lengths(nodes[:-1], nodes[1:]))),
     )
 
 
@@ -102,13 +102,17 @@ def plan_fleet_routes(
             f"--uavs, --battery-s and --p-detect plan with the min-time planner; got planner "
             f"{planner.name!r}"
         )
+    limit = planner.time_limit_s
     if started is not None:
-        problem.time_s, problem.dist_m  # noqa: B018  built now, inside the stage's time limit
-        left = planner.time_limit_s - (time.perf_counter() - started)
-        planner = dataclasses.replace(planner, time_limit_s=max(left, 0.2 * planner.time_limit_s))
+        problem.time_s  # noqa: B018  built now, inside the stage's time limit
+        left = limit - (time.perf_counter() - started)
+        planner = dataclasses.replace(planner, time_limit_s=max(left, 0.2 * limit))
     bar = get_progress(progress)(None, "planning (fleet)")
     try:
         cand = _split_coverage_candidate(problem, planner, fleet)
+        if started is not None:  # the coverage tour's seconds come out of the search's share
+            left = limit - (time.perf_counter() - started)
+            planner = dataclasses.replace(planner, time_limit_s=max(left, 0.2 * limit))
         fp = plan_fleet(
             problem.time_s,
             problem.weights,
@@ -132,13 +136,16 @@ def _split_coverage_candidate(
 ) -> FleetPlan:
     """The split coverage tour (the fair baseline), which the fleet plan must not lose to."""
     from lmpath.planning.fleet_baseline import split_coverage
-    from lmpath.planning.tsp import tsp_tour
+    from lmpath.planning.tsp import XY_ABOVE, problem_tour
 
     nodes = np.arange(1, problem.m + 1)
-    cycle = tsp_tour(
-        problem.dist_m,
+    cap = min(planner.time_limit_s, 10.0)
+    if problem.m > XY_ABOVE:  # LKH overruns its cap by up to one trial (~4 s at 10,000 nodes)
+        cap = min(cap, 0.1 * planner.time_limit_s)
+    cycle = problem_tour(
+        problem,
         nodes,
-        time_limit_s=min(planner.time_limit_s, 10.0),
+        time_limit_s=cap,
         solver=planner.tsp_solver,  # type: ignore[arg-type]
         seed=planner.seed,
     )

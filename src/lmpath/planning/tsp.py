@@ -10,15 +10,22 @@ from __future__ import annotations
 
 import importlib.util
 import logging
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
 from lmpath.errors import PlanningError, require
 
+if TYPE_CHECKING:
+    from lmpath.planning.problem import PlanningProblem
+
 _MAX_INT = 65535  # fast-tsp accepts integer distances up to 65535; LKH gets the same integers
 _MAX_TRIALS = 500  # LKH's trials (its default is n): ~5 s at 1000 nodes, ~8 s at 2000
 _ASCENT_PERIOD = 100  # LKH's INITIAL_PERIOD (default n / 2): 1.8 s instead of 4 s at 2000 nodes
+
+#: above this many nodes, a tour whose legs are all straight is planned from the coordinates
+#: (:func:`tsp_tour_xy`) instead of the n^2 distance matrix, when LKH is installed
+XY_ABOVE = 2000
 
 TspSolver = Literal["auto", "lkh", "fast-tsp"]
 log = logging.getLogger("lmpath")
@@ -118,6 +125,83 @@ def _lkh(di: np.ndarray, time_limit_s: float, seed: int) -> np.ndarray:
     if len(cyc) != n or not np.array_equal(np.sort(cyc), np.arange(n)):
         raise PlanningError(f"LKH returned an invalid tour over {n} nodes")
     return cyc
+
+
+def problem_tour(
+    problem: PlanningProblem,
+    nodes: np.ndarray,
+    *,
+    time_limit_s: float,
+    solver: TspSolver = "auto",
+    seed: int = 0,
+) -> np.ndarray:
+    """:func:`tsp_tour` through ``nodes`` of ``problem`` (node 0 the launch), as cheaply as it can.
+
+    Above :data:`XY_ABOVE` nodes, when no leg goes round a corner (no blocked legs) and LKH is
+    the solver, the tour comes from the coordinates (:func:`tsp_tour_xy`: the same distances,
+    no n^2 matrix); otherwise from ``problem.dist_m``.
+    """
+    nodes = np.asarray(nodes, dtype=np.int64)
+    if len(nodes) > XY_ABOVE and not len(problem.blocked.i) and _use_lkh(solver):
+        return tsp_tour_xy(problem.nodes_xy, nodes, time_limit_s=time_limit_s, seed=seed)
+    return tsp_tour(problem.dist_m, nodes, time_limit_s=time_limit_s, solver=solver, seed=seed)
+
+
+def tsp_tour_xy(
+    xy: np.ndarray,
+    nodes: np.ndarray,
+    *,
+    time_limit_s: float,
+    start: int = 0,
+    seed: int = 0,
+) -> np.ndarray:
+    """:func:`tsp_tour` on straight-line distances between points, without a distance matrix.
+
+    For a travel model whose legs are all straight (a convex fence without no-fly zones): LKH
+    reads the coordinates (``EUC_2D``, decimetres) and takes its candidate edges from the
+    Delaunay triangulation, so memory grows with n, not n^2 (the matrix form needs about 90
+    bytes per entry: 9 GB at 10,000 nodes). Needs LKH (``elkai``).
+
+    Parameters
+    ----------
+    xy
+        (n, 2) coordinates of all nodes in metres.
+    nodes, time_limit_s, start, seed
+        As in :func:`tsp_tour`; the time limit is LKH's own (its preprocessing comes on top,
+        about 3 s at 10,000 nodes).
+
+    Examples
+    --------
+    >>> xy = np.array([[0, 0], [10, 0], [10, 10], [0, 10], [5, 0]], float)
+    >>> tsp_tour_xy(xy, np.array([1, 2, 3, 4]), time_limit_s=1).tolist()
+    [3, 2, 1, 4]
+    """
+    require("elkai", extra="lkh")
+    from elkai import _elkai
+
+    nodes = np.asarray(nodes, dtype=np.int64)
+    if len(nodes) <= 2:
+        return np.sort(nodes)
+    sub = np.r_[start, nodes]
+    pts = np.asarray(xy, dtype=np.float64)[sub]
+    if not np.isfinite(pts).all():
+        raise PlanningError("some waypoints have no finite coordinates")
+    pts = np.rint((pts - pts.min(axis=0)) * 10.0).astype(np.int64)
+    n = len(sub)
+    params = (
+        f"RUNS = 1\nMAX_TRIALS = {min(n, _MAX_TRIALS)}\nSUBGRADIENT = NO\n"
+        f"CANDIDATE_SET_TYPE = DELAUNAY\nSEED = {int(seed) % (2**31 - 1) + 1}\n"
+        f"TIME_LIMIT = {max(float(time_limit_s), 0.01)}\nTRACE_LEVEL = 0\nPROBLEM_FILE = :stdin:\n"
+    )
+    coords = "\n".join(f"{k + 1} {x} {y}" for k, (x, y) in enumerate(pts.tolist()))
+    problem = (
+        f"TYPE : TSP\nDIMENSION : {n}\nEDGE_WEIGHT_TYPE : EUC_2D\nNODE_COORD_SECTION\n"
+        f"{coords}\nEOF\n"
+    )
+    cyc = np.asarray(_elkai.solve_problem(params, problem), dtype=np.int64) - 1
+    if len(cyc) != n or not np.array_equal(np.sort(cyc), np.arange(n)):
+        raise PlanningError(f"LKH returned an invalid tour over {n} nodes")
+    return sub[_canonical(cyc)]
 
 
 def _canonical(cyc: np.ndarray) -> np.ndarray:

@@ -1,0 +1,46 @@
+"""The fleet mode's route stage: the split coverage candidate's seconds count against the limit."""
+
+from __future__ import annotations
+
+import time
+from typing import Any
+
+import numpy as np
+import pytest
+from shapely.geometry import box
+
+import lmpath.planning.fleet_route as fr
+import lmpath.planning.tsp as tsp_mod
+from lmpath.params import FleetParams, PlannerParams
+from tests.planning.conftest import make_area, problem_for
+
+
+def test_search_gets_what_the_coverage_tour_left_of_the_limit(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    problem = problem_for(make_area(box(0, 0, 300, 300), (), (5.0, 5.0)))
+    real_tour, real_plan = tsp_mod.problem_tour, fr.plan_fleet
+    seen: dict[str, Any] = {}
+
+    def slow_tour(*a: Any, **k: Any) -> np.ndarray:
+        time.sleep(1.5)
+        return real_tour(*a, **k)
+
+    def spy(*a: Any, **k: Any) -> Any:
+        seen["limit"] = k["time_limit_s"]
+        return real_plan(*a, **k)
+
+    monkeypatch.setattr(tsp_mod, "problem_tour", slow_tour)
+    monkeypatch.setattr(fr, "plan_fleet", spy)
+    started = time.perf_counter()
+    out = fr.plan_fleet_routes(
+        problem,
+        PlannerParams(time_limit_s=4.0, restarts=1),
+        FleetParams(uavs=2, battery_s=600.0),
+        started=started,
+    )
+    assert seen["limit"] <= 4.0 - 1.5  # not the whole limit again after the 1.5 s tour
+    assert seen["limit"] >= 0.2 * 4.0
+    assert sorted(np.concatenate([m.route.order for m in out.missions]).tolist()) == list(
+        range(problem.m)
+    )
