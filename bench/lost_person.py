@@ -14,7 +14,7 @@ MapScore's own lookup (``gettif``) does. No map context is available offline for
 ring x context is not scored here.
 
 Run: ``nice python bench/lost_person.py --cases ../shared/data/lostperson/arizona_cases.csv
---model ring --json out.json [--cell-m 5] [--box-km 25]``; one record per case (``case``,
+--model ring --json out.json [--cell-m 5] [--box-km 25] [--expected] [--by-ring]``; one record per case (``case``,
 ``subject_category``, ``R``) and the mean, per category/terrain, go to ``--json``.
 """
 
@@ -154,6 +154,79 @@ def summarise(records: list[dict[str, Any]]) -> dict[str, Any]:
     }
 
 
+def ring_decomposition(cases: list[dict[str, Any]], *, cell_m: float, box_km: float) -> dict:
+    """The ring model's R split by the ring each find lies in (``--by-ring``).
+
+    With MapScore's tie rule every cell of one ring has the same R, so a case's R is R_k of its
+    find's ring k (inside the box): the mean R over the cases is exactly sum_k share_k R_k, and
+    "the table held" is the same sum with the prior's own in-box ring masses as the shares. The
+    difference between the two is then the per-ring sum of (share found - share expected) x R_k:
+    nothing else enters.
+    """
+    half = round(box_km * 500.0 / cell_m)
+    n = 2 * half + 1
+    axis = (np.arange(n, dtype=np.float64) - half) * cell_m
+    dist = np.hypot(axis[None, :], axis[:, None])
+    rows: dict[str, dict[str, Any]] = {}
+    for c in cases:
+        ring = get_profile(c["profile"]).ring(c["terrain"], c["eco"])
+        col = half + round(c["dx_m"] / cell_m)
+        row = half + round(c["dy_m"] / cell_m)
+        if not (0 <= row < n and 0 <= col < n):
+            continue
+        rec = rows.setdefault(ring.source, {"ring": ring, "bands": []})
+        rec["bands"].append(int(np.searchsorted(ring.edges_m, dist[row, col], side="right")))
+    out: dict[str, Any] = {"rows": {}}
+    tot_actual = tot_table = 0.0
+    n_all = 0
+    gap_by_band = np.zeros(6)
+    for source, rec in sorted(rows.items(), key=lambda kv: -len(kv[1]["bands"])):
+        prior = ring_density(dist, rec["ring"], "rings").ravel()
+        band = np.searchsorted(rec["ring"].edges_m, dist.ravel(), side="right")  # 1..6
+        v = np.sort(prior)
+        hi = np.searchsorted(v, prior, side="right")
+        lo = np.searchsorted(v, prior, side="left")
+        r_cell = (0.5 - ((len(v) - hi) + (hi - lo) / 2.0) / len(v)) / 0.5
+        r_k = np.array([r_cell[band == k].mean() if (band == k).any() else np.nan
+                        for k in range(1, 7)])  # fmt: skip
+        mass = np.array([prior[band == k].sum() for k in range(1, 7)]) / prior.sum()
+        found = np.bincount(rec["bands"], minlength=7)[1:7] / len(rec["bands"])
+        r_act = float(np.nansum(found * r_k))
+        r_tab = float(np.nansum(mass * r_k))
+        m = len(rec["bands"])
+        n_all += m
+        tot_actual += m * r_act
+        tot_table += m * r_tab
+        gap_by_band += m * np.nan_to_num((found - mass) * r_k)
+        out["rows"][source] = {
+            "n": m,
+            "R_by_ring": [round(float(x), 4) for x in r_k],
+            "table_in_box_share": [round(float(x), 4) for x in mass],
+            "found_share": [round(float(x), 4) for x in found],
+            "R_found": round(r_act, 4),
+            "R_if_table_holds": round(r_tab, 4),
+        }
+    out["n_scored"] = n_all
+    out["mean_R_found"] = round(tot_actual / n_all, 4)
+    out["mean_R_if_table_holds"] = round(tot_table / n_all, 4)
+    out["gap_by_ring"] = [round(float(x / n_all), 4) for x in gap_by_band]
+    return out
+
+
+def print_decomposition(d: dict[str, Any]) -> None:
+    """The ``--by-ring`` table."""
+    print("\nring model, R by the ring the find lies in (0-25-50-75-95-190 %, beyond the rings):")
+    for source, r in d["rows"].items():
+        rk = " ".join(f"{x:>6.3f}" for x in r["R_by_ring"])
+        fs = " ".join(f"{100 * x:>3.0f}" for x in r["found_share"])
+        ts = " ".join(f"{100 * x:>3.0f}" for x in r["table_in_box_share"])
+        print(f"  {source:<26} n={r['n']:>2}  R_k {rk}  found % {fs}  table % {ts}  "
+              f"R found {r['R_found']:.3f}  if table {r['R_if_table_holds']:.3f}")  # fmt: skip
+    gap = " ".join(f"{x:+.3f}" for x in d["gap_by_ring"])
+    print(f"  all {d['n_scored']} scored: R found {d['mean_R_found']:.3f}, if the table held "
+          f"{d['mean_R_if_table_holds']:.3f}; (found - table) x R_k by ring: {gap}")  # fmt: skip
+
+
 def main(argv: list[str] | None = None) -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--cases", type=Path, required=True, help="CSV of cases (MapScore columns)")
@@ -163,6 +236,9 @@ def main(argv: list[str] | None = None) -> None:
     ap.add_argument("--box-km", type=float, default=25.0, help="box side (MapScore: 25 km)")
     ap.add_argument(
         "--expected", action="store_true", help="also the R each model scores if the table holds"
+    )
+    ap.add_argument(
+        "--by-ring", action="store_true", help="also the ring model's R split by the find's ring"
     )
     args = ap.parse_args(argv)
     if not args.cases.exists():
@@ -203,6 +279,11 @@ def main(argv: list[str] | None = None) -> None:
     skipped = [r["case"] for r in first["records"] if r["R"] is None]
     if skipped:
         print(f"left out (find outside the box): {', '.join(skipped)}")
+    if args.by_ring:
+        out["ring_decomposition"] = ring_decomposition(
+            cases, cell_m=args.cell_m, box_km=args.box_km
+        )
+        print_decomposition(out["ring_decomposition"])
     if args.json is not None:
         args.json.write_text(json.dumps(out, indent=1) + "\n", encoding="utf-8")
         print(f"wrote {args.json}")

@@ -42,3 +42,23 @@ def test_bench_scores_ring_and_uniform(tmp_path: Path) -> None:
     assert res["models"]["ring"]["n_scored"] == 2
     assert res["models"]["uniform"]["mean_R"] == pytest.approx(0.0)
     assert 0.5 < res["models"]["ring"]["mean_R_if_table_holds"] < 1.0
+
+
+def test_ring_decomposition_reproduces_the_scored_mean(tmp_path: Path) -> None:
+    # the split by ring is exact: sum_k share_k R_k equals the mean of the cases' R, and the
+    # "table held" figure equals the one --expected gives
+    cases = tmp_path / "cases.csv"
+    cases.write_text(CSV)
+    out = tmp_path / "out.json"
+    args = ["--cases", str(cases), "--model", "ring", "--cell-m", "50", "--json", str(out)]
+    _bench().main([*args, "--expected", "--by-ring"])
+    res = json.loads(out.read_text())
+    dec = res["ring_decomposition"]
+    assert dec["n_scored"] == res["models"]["ring"]["n_scored"] == 2
+    assert dec["mean_R_found"] == pytest.approx(res["models"]["ring"]["mean_R"], abs=2e-4)
+    assert dec["mean_R_if_table_holds"] == pytest.approx(
+        res["models"]["ring"]["mean_R_if_table_holds"], abs=2e-4
+    )
+    gap = dec["mean_R_found"] - dec["mean_R_if_table_holds"]
+    assert sum(dec["gap_by_ring"]) == pytest.approx(gap, abs=1e-3)
+    assert dec["rows"]["hiker/dry/flat"]["found_share"][0] == 1.0  # "near" lies in ring 1

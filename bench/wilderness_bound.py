@@ -1,0 +1,175 @@
+"""What bounds min-time's win rate over coverage-tsp on the wilderness scene, and what a user can choose.
+
+For each seed and configuration the scene of ``lmpath demo --scene wilderness`` is planned (the
+hiker placement rule of :mod:`lmpath.demo.wilderness` is fixed and not touched here), min-time and
+coverage-tsp are flown over the scene's hikers inside the searchable area, and the outcome is
+broken down:
+
+- ``ratio``: min-time's mean time-to-find / coverage-tsp's; ``win``: hikers found strictly sooner
+  (the issue's measure); ``ties``: found at the same time (both unfound included); ``win+tie/2``
+  counts a tie as half a win (an argued alternative, labelled as such, not the goal's measure);
+- ``beatable``: share of hikers whose cell coverage-tsp reaches later than a straight flight from
+  the launch could (in the planner's time model): no route at all can win the others, so this is
+  an upper bound on any planner's win rate against this coverage tour;
+- ``win rev``: the win rate against the same coverage tour flown the other way (the fair baseline
+  flies the direction with the lower expected time under the prior);
+- ``loss<q25``: share of the losses within ISRID's 25 % distance of the IPP.
+
+Configurations (fixed before any was run): ``demo`` (ring x (image + map.osm), 80 m AGL, the demo's
+prior), ``alt60`` / ``alt100`` / ``alt120`` (the same at 60, 100, 120 m: the lattice scale),
+``hedge`` (``[prior] uniform_share = 0.3``), ``lognormal`` (``[subject] ring_model``), and
+``oracle`` / ``oracle@ALT`` (the hikers' true density: see ``bench/wilderness.py``).
+
+Protocol: choose on seeds 3-5 (the rule: the highest mean win rate among the configurations whose
+mean ratio is <= 0.6, else the highest win rate), report the demo, the choice and the oracle on
+seeds 6-11. Seeds 0-2 were used before.
+
+    nice python bench/wilderness_bound.py --seeds 3 4 5 --configs demo alt60 alt100 alt120 hedge
+        lognormal [--json OUT]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from lmpath.demo.wilderness import ECO, TERRAIN, make_wilderness, write_wilderness
+from lmpath.params import Params
+from lmpath.pipeline import run_plan
+from lmpath.planning import plan_route
+from lmpath.planning.route import route_from_order
+from lmpath.simulation.evaluate import evaluate_routes
+from lmpath.simulation.runner import flight_model, planner_settings
+from lmpath.simulation.targets import inside_area
+from lmpath.subjects import get_profile
+from wilderness import ALTITUDE_M, oracle_prior
+
+CONFIGS = ("demo", "alt60", "alt100", "alt120", "hedge", "lognormal", "oracle")
+
+
+def config_params(name: str, seed: int, ipp: tuple[float, float]) -> tuple[Params, float, bool]:
+    """(params, altitude, oracle?) of configuration ``name`` (``oracle@ALT`` too)."""
+    alt = ALTITUDE_M
+    if name.startswith("alt"):
+        alt = float(name[3:])
+    if name.startswith("oracle@"):
+        alt = float(name.split("@")[1])
+    base = Params().replace("survey", altitude_m=alt).replace("planner", restarts=3, seed=seed)
+    if name.startswith("oracle"):
+        return base, alt, True
+    p = base.replace("prior", fusion="weighted").replace(
+        "subject", name="hiker", terrain=TERRAIN, eco=ECO, ipp=ipp
+    )
+    if name == "hedge":
+        p = p.replace("prior", uniform_share=0.3)
+    if name == "lognormal":
+        p = p.replace("subject", ring_model="lognormal")
+    return p, alt, False
+
+
+def breakdown(outcome: Any, hikers_lonlat: np.ndarray, ipp_lonlat: np.ndarray) -> dict[str, Any]:
+    """Win/tie/loss of min-time against coverage-tsp, the beatable share and the reverse tour."""
+    problem = outcome.problem
+    settings = planner_settings(outcome.params, "coverage-tsp", None)
+    cov = plan_route(problem, settings.planner)
+    rev = route_from_order(problem, cov.order[::-1], "coverage-rev")
+    routes = {"min-time": outcome.route, "coverage-tsp": cov, "coverage-rev": rev}
+    area = outcome.area
+    xy = area.frame.to_local(hikers_lonlat)
+    xy = xy[inside_area(area, xy)]
+    ev = evaluate_routes(routes, xy, flight_model(outcome), baseline="coverage-tsp", n_boot=0)
+    tm = ev.results["min-time"].times_s
+    tc = ev.results["coverage-tsp"].times_s
+    tr = ev.results["coverage-rev"].times_s
+    n = len(xy)
+    win = tm < tc
+    tie = (tm == tc) | (~np.isfinite(tm) & ~np.isfinite(tc))
+    loss = ~win & ~tie
+    # the planner's time model: a hiker's cell (its nearest waypoint), reached no sooner than
+    # the straight flight from the launch; coverage-tsp reaching it that soon cannot be beaten
+    cell = cKDTree(problem.waypoints.xy).query(xy)[1]
+    direct = np.asarray(problem.time_s[0, cell + 1], dtype=np.float64)
+    beatable = cov.visit_times_s[cell] > direct * (1 + 1e-6) + 1e-6
+    ipp = area.frame.to_local(ipp_lonlat)[0]
+    dist = np.hypot(*(xy - ipp).T)
+    q25 = get_profile("hiker").ring(TERRAIN, ECO).quartiles_km[0] * 1000.0
+    base = float(np.mean(tc[np.isfinite(tc)]))
+    return {
+        "n": n,
+        "cells": problem.m,
+        "ratio": float(np.mean(tm[np.isfinite(tm)])) / base,
+        "win": float(win.mean()),
+        "ties": float(tie.mean()),
+        "losses": float(loss.mean()),
+        "win_half_ties": float(win.mean() + 0.5 * tie.mean()),
+        "beatable": float(beatable.mean()),
+        "win_vs_reverse": float((tm < tr).mean()),
+        "reverse_ratio": float(np.mean(tr[np.isfinite(tr)])) / base,
+        "loss_within_q25": float((loss & (dist <= q25)).sum() / max(loss.sum(), 1)),
+        "hikers_within_q25": float((dist <= q25).mean()),
+        "win_rate_reported": ev.comparison.score("min-time").win.rate,
+    }
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    ap.add_argument("--seeds", type=int, nargs="+", default=[3, 4, 5])
+    ap.add_argument("--configs", nargs="+", default=["demo"])
+    ap.add_argument("--json", default=None)
+    a = ap.parse_args()
+    for c in a.configs:
+        if c not in CONFIGS and not c.startswith("oracle@"):
+            ap.error(f"unknown configuration {c!r}; choose from {CONFIGS} or oracle@ALT")
+    cols = ("n", "cells", "ratio", "win", "ties", "win_half_ties", "beatable", "win_vs_reverse",
+            "reverse_ratio", "loss_within_q25")  # fmt: skip
+    print(f"{'seed':>4} {'config':<11} " + " ".join(f"{c[:9]:>9}" for c in cols) + "     s")
+    rows = []
+    for seed in a.seeds:
+        wild = make_wilderness(seed)
+        hikers = wild.frame.to_wgs84(wild.hikers_xy)
+        ipp_ll = wild.frame.to_wgs84(wild.ipp_xy.reshape(1, 2))
+        with tempfile.TemporaryDirectory() as tmp:
+            files = write_wilderness(wild, Path(tmp) / "scene")
+            oracle_tif: Path | None = None
+            for name in a.configs:
+                t0 = time.perf_counter()
+                params, _alt, is_oracle = config_params(name, seed, wild.ipp_latlon)
+                if is_oracle:
+                    if oracle_tif is None:
+                        oracle_tif = oracle_prior(wild, Path(tmp) / "oracle.tif")
+                    outcome = run_plan(files["plan"], "person", params, prior=oracle_tif)
+                else:
+                    outcome = run_plan(
+                        files["plan"],
+                        "lost hiker",
+                        params,
+                        imagery=str(files["image"]),
+                        context=str(files["map"]),
+                    )
+                r = breakdown(outcome, hikers, ipp_ll)
+                r.update(seed=seed, config=name, seconds=time.perf_counter() - t0)
+                rows.append(r)
+                vals = " ".join(
+                    f"{r[c]:>9d}" if isinstance(r[c], int) else f"{r[c]:>9.3f}" for c in cols
+                )
+                print(f"{seed:>4} {name:<11} {vals} {r['seconds']:>5.0f}", flush=True)
+    print("\nmean over seeds:")
+    for name in a.configs:
+        sel = [r for r in rows if r["config"] == name]
+        vals = " ".join(f"{np.mean([r[c] for r in sel]):>9.3f}" for c in cols[2:])
+        print(f"  {name:<11} {'':>19} {vals}")
+    if a.json:
+        Path(a.json).write_text(json.dumps(rows, indent=1))
+
+
+if __name__ == "__main__":
+    main()
