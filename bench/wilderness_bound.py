@@ -18,11 +18,15 @@ broken down:
 Configurations (fixed before any was run): ``demo`` (ring x (image + map.osm), 80 m AGL, the demo's
 prior), ``alt60`` / ``alt100`` / ``alt120`` (the same at 60, 100, 120 m: the lattice scale),
 ``hedge`` (``[prior] uniform_share = 0.3``), ``lognormal`` (``[subject] ring_model``), and
-``oracle`` / ``oracle@ALT`` (the hikers' true density: see ``bench/wilderness.py``).
+``oracle`` / ``oracle@ALT`` (the hikers' true density: see ``bench/wilderness.py``). When
+``demo`` runs first, the altitude and hedge configurations plan on its heatmap (written as a
+GeoTIFF and read back with ``--prior``) instead of segmenting the image again; ``alt80`` is the
+demo that way, the check that the reuse changes nothing but run-to-run noise.
 
 Protocol: choose on seeds 3-5 (the rule: the highest mean win rate among the configurations whose
-mean ratio is <= 0.6, else the highest win rate), report the demo, the choice and the oracle on
-seeds 6-11. Seeds 0-2 were used before.
+mean ratio is <= 0.6, else the highest win rate; ``alt80``, the reuse check, is no candidate),
+report the demo, the choice and the oracle (at the demo's and the choice's altitude) on seeds
+6-11. Seeds 0-2 were used before.
 
     nice python bench/wilderness_bound.py --seeds 3 4 5 --configs demo alt60 alt100 alt120 hedge
         lognormal [--json OUT]
@@ -47,13 +51,16 @@ from lmpath.params import Params
 from lmpath.pipeline import run_plan
 from lmpath.planning import plan_route
 from lmpath.planning.route import route_from_order
+from lmpath.raster_io import write_geotiff
 from lmpath.simulation.evaluate import evaluate_routes
 from lmpath.simulation.runner import flight_model, planner_settings
 from lmpath.simulation.targets import inside_area
 from lmpath.subjects import get_profile
 from wilderness import ALTITUDE_M, oracle_prior
 
-CONFIGS = ("demo", "alt60", "alt100", "alt120", "hedge", "lognormal", "oracle")
+CONFIGS = ("demo", "alt60", "alt80", "alt100", "alt120", "hedge", "lognormal", "oracle")
+#: configurations planned on the demo's heatmap (run ``demo`` first in the same call)
+REUSE = ("alt60", "alt80", "alt100", "alt120", "hedge")
 
 
 def config_params(name: str, seed: int, ipp: tuple[float, float]) -> tuple[Params, float, bool]:
@@ -140,13 +147,20 @@ def main() -> None:
         with tempfile.TemporaryDirectory() as tmp:
             files = write_wilderness(wild, Path(tmp) / "scene")
             oracle_tif: Path | None = None
+            demo_tif: Path | None = None
             for name in a.configs:
                 t0 = time.perf_counter()
-                params, _alt, is_oracle = config_params(name, seed, wild.ipp_latlon)
+                params, alt, is_oracle = config_params(name, seed, wild.ipp_latlon)
                 if is_oracle:
                     if oracle_tif is None:
                         oracle_tif = oracle_prior(wild, Path(tmp) / "oracle.tif")
                     outcome = run_plan(files["plan"], "person", params, prior=oracle_tif)
+                elif name in REUSE and demo_tif is not None:
+                    # the demo's prior (ring x (image + map)) from its heatmap.tif: the same H,
+                    # without segmenting the image again; only the lattice / hedge differ
+                    base, _, _ = config_params(f"oracle@{alt:g}", seed, wild.ipp_latlon)
+                    base = base.replace("prior", uniform_share=params.prior.uniform_share)
+                    outcome = run_plan(files["plan"], "person", base, prior=demo_tif)
                 else:
                     outcome = run_plan(
                         files["plan"],
@@ -155,6 +169,8 @@ def main() -> None:
                         imagery=str(files["image"]),
                         context=str(files["map"]),
                     )
+                if name == "demo":
+                    demo_tif = write_geotiff(Path(tmp) / "demo_heatmap.tif", outcome.heatmap)
                 r = breakdown(outcome, hikers, ipp_ll)
                 r.update(seed=seed, config=name, seconds=time.perf_counter() - t0)
                 rows.append(r)

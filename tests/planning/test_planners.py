@@ -197,13 +197,13 @@ def test_tsp_solver_setting_is_honoured(solver: str, monkeypatch: pytest.MonkeyP
     mod = importlib.import_module("lmpath.planning.planners")  # the package re-exports a registry
 
     seen: list[str] = []
-    real = mod.tsp_tour
+    real = mod.problem_tour
 
     def spy(*args: object, **kw: object) -> np.ndarray:
         seen.append(str(kw["solver"]))
         return real(*args, **kw)  # type: ignore[arg-type]
 
-    monkeypatch.setattr(mod, "tsp_tour", spy)
+    monkeypatch.setattr(mod, "problem_tour", spy)
     problem, _, _ = _determinism_case("coverage-tsp")
     route = plan_route(problem, PlannerParams(name="coverage-tsp", tsp_solver=solver))
     check_route(route, problem)
