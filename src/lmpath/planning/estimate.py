@@ -24,8 +24,10 @@ min-time 0.67 GiB in all at 10,591):
 
 Examples
 --------
->>> round(matrix_bytes(10_000, "min-time") / 1e9, 2)
+>>> round(matrix_bytes(10_000, "min-time", dense=True) / 1e9, 2)
 0.71
+>>> round(matrix_bytes(10_000, "min-time") / 1e9, 2)  # on-demand legs above LAZY_ABOVE
+0.37
 >>> matrix_bytes(100, "min-time") == 9 * 101 * 101 + FIXED_BYTES
 True
 """
