@@ -151,12 +151,16 @@ class Waypoints:
         CRS of ``xy``.
     cell_area_m2
         (n,) area of each waypoint's Voronoi cell clipped to the searchable area.
+    ground
+        (n,) shapely polygons: the ground each waypoint's ``p`` is the mass of, which its photo
+        sees (the lattice's cells, :mod:`lmpath.waypoints.placement`); empty when not known.
     """
 
     xy: np.ndarray
     p: np.ndarray
     crs: str
     cell_area_m2: np.ndarray = field(default_factory=lambda: np.empty(0))
+    ground: np.ndarray = field(default_factory=lambda: np.empty(0, dtype=object))
 
     def __post_init__(self) -> None:
         xy = _as_xy("waypoints", self.xy)

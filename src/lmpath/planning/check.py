@@ -9,6 +9,8 @@ from lmpath.errors import PlanningError
 from lmpath.planning.problem import PlanningProblem
 from lmpath.planning.visibility import EPS_M
 from lmpath.types import Route
+from lmpath.waypoints.cover import cover_times
+from lmpath.waypoints.lattice import lattice_angle
 
 _TOL = 1e-6
 #: Planners that must photograph every waypoint of the problem (``check_route(coverage=None)``).
@@ -45,7 +47,9 @@ def check_route(
     Checks: starts and ends at launch; each waypoint in ``order`` once and nothing else visited;
     no leg enters a no-fly zone or leaves the fence (beyond ``EPS_M``); path length, visit times and
     expected time consistent with the path; the distance budget respected; with ``coverage``
-    (by default for the planners in ``COVERAGE_PLANNERS``) every waypoint photographed.
+    (by default for the planners in ``COVERAGE_PLANNERS``) every waypoint photographed and, where
+    the waypoints carry their ground (``Waypoints.ground``), that ground covered by area by the
+    route's photos (camera yaw along the lattice lines) no later than its visit time.
     """
     path, flags = route.path_xy, route.path_is_waypoint
     launch = problem.area.launch_xy
@@ -62,7 +66,8 @@ def check_route(
     seen = np.isfinite(visit)
     if set(np.flatnonzero(seen).tolist()) != set(order.tolist()):
         _fail(route, "the waypoints with a visit time are not those in its order")
-    if (route.planner in COVERAGE_PLANNERS if coverage is None else coverage) and not seen.all():
+    is_coverage = route.planner in COVERAGE_PLANNERS if coverage is None else coverage
+    if is_coverage and not seen.all():
         miss = np.flatnonzero(~seen)
         _fail(
             route,
@@ -89,11 +94,33 @@ def check_route(
         <= 1e-6 * max(1.0, float(times[-1]))
     ):
         _fail(route, "a visit time is not the time of any photo point on its path")
+    if is_coverage and len(problem.waypoints.ground) == problem.m:
+        _check_ground(route, problem, times, visit)
     expected = float(np.dot(problem.waypoints.p[seen], visit[seen]))
     if abs(expected - route.expected_time_s) > 1e-6 * max(1.0, expected):
         _fail(
             route,
             f"expected_time_s {route.expected_time_s:.3f} differs from sum p t = {expected:.3f}",
+        )
+
+
+def _check_ground(
+    route: Route, problem: PlanningProblem, times: np.ndarray, visit: np.ndarray
+) -> None:
+    """Every waypoint's ground covered by area by the photos taken up to its visit time."""
+    flags = route.path_is_waypoint
+    yaw = lattice_angle(problem.area.area)
+    done = cover_times(
+        problem.waypoints.ground, route.path_xy[flags], times[flags], yaw, problem.footprint_m
+    )
+    late = ~(done <= visit + 1e-6 * max(1.0, float(times[-1])))
+    if late.any():
+        k = int(np.flatnonzero(late)[0])
+        area = float(problem.waypoints.ground[k].area)
+        _fail(
+            route,
+            f"its photos do not cover the ground of {int(late.sum())} of {problem.m} "
+            f"waypoint(s) by area by their visit time, first: waypoint {k} ({area:.1f} m2)",
         )
 
 

@@ -1,13 +1,18 @@
 """The QGC-Survey-style baseline: boustrophedon lines over the area, routed round the no-fly zones.
 
-Lines are ``line_spacing_m`` apart, clipped to the region the travel graph can reach (the fence
-shrunk by the safety margin minus the buffered no-fly zones, the parts connected to the launch),
-so a line cut by a no-fly zone resumes on its far side after a clear transit, in the orientation (an edge direction of the area's convex hull, or the
-axes) that gives the fewest line pieces, i.e. the fewest turns. Photo points are spread evenly
-along each piece at most one along-track footprint apart; pieces are flown nearest end first,
-alternating direction as a lawnmower does, with transits through the visibility graph. A lattice
-waypoint counts as searched when its photo point first falls inside a photo's footprint; the
-lattice waypoints no line photo covers are flown to afterwards, so every waypoint is searched.
+The camera keeps its yaw along the lattice lines (``lattice_angle`` of the area, as the simulator
+and the photo points assume), so the lines run along that direction (``line_spacing_m`` apart,
+photos at most one along-track footprint apart) or across it (one along-track footprint apart,
+photos at most one across-track footprint apart), whichever gives the fewer line pieces, i.e.
+the fewer turns. Lines are clipped to the region the travel graph can reach (the fence shrunk by
+the safety margin minus the buffered no-fly zones, the parts connected to the launch), so a line
+cut by a no-fly zone resumes on its far side after a clear transit. Pieces are flown nearest end
+first, alternating direction as a lawnmower does, with transits through the visibility graph.
+
+A waypoint counts as searched when the photos taken so far cover its *ground* (the part of its
+cell its probability is the mass of, ``Waypoints.ground``) by area; waypoints without ground
+count when their photo point falls in a photo. The waypoints the line photos do not cover are
+flown to afterwards, so every waypoint's ground is photographed.
 """
 
 from __future__ import annotations
@@ -24,6 +29,8 @@ from lmpath.errors import PlanningError
 from lmpath.planning.check import path_times
 from lmpath.planning.problem import PlanningProblem
 from lmpath.types import Route
+from lmpath.waypoints.cover import cover_times
+from lmpath.waypoints.lattice import lattice_angle
 
 log = logging.getLogger("lmpath")
 
@@ -34,13 +41,6 @@ def _flyable(problem: PlanningProblem) -> shapely.Geometry:
     region = problem.graph.reachable_region()
     inner = region.buffer(-0.1)
     return inner if not inner.is_empty else region
-
-
-def _candidate_angles(region: shapely.Geometry) -> np.ndarray:
-    hull = np.asarray(region.convex_hull.exterior.coords)
-    d = np.diff(hull, axis=0)
-    ang = np.degrees(np.arctan2(d[:, 1], d[:, 0])) % 180.0
-    return np.unique(np.round(np.r_[ang, 0.0, 90.0], 6))
 
 
 def _pieces(region: shapely.Geometry, angle: float, spacing: float) -> list[np.ndarray]:
@@ -82,19 +82,26 @@ def lawnmower_route(problem: PlanningProblem, *, name: str = "lawnmower") -> Rou
     region = _flyable(problem)
     if region.is_empty:
         raise PlanningError("the safety margin leaves no flyable area for survey lines")
-    spacing, (across, along) = problem.line_spacing_m, problem.footprint_m
-    best: tuple[int, float, list[np.ndarray]] | None = None
-    for ang in _candidate_angles(region):
-        pcs = _pieces(region, float(ang), spacing)
-        if pcs and (best is None or len(pcs) < len(best[2])):
-            best = (len(pcs), float(ang), pcs)
+    (across, along) = problem.footprint_m
+    yaw = lattice_angle(problem.area.area)  # the camera's: footprints along the lattice lines
+    best: tuple[int, float, list[np.ndarray], float] | None = None
+    # (line direction, spacing between lines, photo step along a line)
+    for ang, spacing, step in (
+        (yaw, problem.line_spacing_m, along),
+        (yaw + np.pi / 2, along * problem.line_spacing_m / across, across),
+    ):
+        pcs = _pieces(region, float(np.degrees(ang)), spacing)
+        if pcs and (best is None or len(pcs) < best[0]):
+            best = (len(pcs), float(ang), pcs, step)
     if best is None:
         raise PlanningError("no survey line fits inside the flyable area")
-    _, angle, pieces = best
-    pts, flags = _fly(problem, pieces, along)
-    # Ground the lines cannot reach (corners by slanted fence edges, rings round no-fly zones) is
-    # photographed afterwards, at the lattice waypoints there, nearest first, as a pilot would.
-    missed = _unseen(problem, pts, flags, angle, across, along)
+    _, _, pieces, step = best
+    pts, flags = _fly(problem, pieces, step)
+    # Ground the lines do not cover (corners by slanted fence edges, rings round no-fly zones,
+    # the extra photo points of cells) is photographed afterwards, at the waypoints there,
+    # nearest first, as a pilot would.
+    order0 = np.arange(int(flags.sum()), dtype=float)  # any increasing stamps will do
+    missed = np.flatnonzero(~np.isfinite(_coverage_times(problem, pts[flags], order0, yaw)))
     if len(missed):
         pts, flags = _visit_missed(problem, pts, flags, missed)
     route = Route(
@@ -107,7 +114,7 @@ def lawnmower_route(problem: PlanningProblem, *, name: str = "lawnmower") -> Rou
         path_length_m=float(np.sum(np.hypot(*np.diff(pts, axis=0).T))),
     )
     times = path_times(route, problem)
-    visit = _coverage_times(problem.waypoints.xy, pts[flags], times[flags], angle, across, along)
+    visit = _coverage_times(problem, pts[flags], times[flags], yaw)
     seen = np.flatnonzero(np.isfinite(visit))
     order = seen[np.argsort(visit[seen], kind="stable")]
     expected = float(np.dot(problem.waypoints.p[seen], visit[seen]))
@@ -155,34 +162,23 @@ def _fly(
 
 
 def _coverage_times(
-    wp: np.ndarray, photos: np.ndarray, times: np.ndarray, angle: float, across: float, along: float
+    problem: PlanningProblem, photos: np.ndarray, times: np.ndarray, yaw: float
 ) -> np.ndarray:
-    """First time each waypoint's centre lies in a photo footprint (``inf`` if never)."""
-    a = np.radians(angle)
-    u = np.array([np.cos(a), np.sin(a)])  # along track
+    """First time each waypoint counts as searched (module docstring), ``inf`` if never."""
+    wp = problem.waypoints
+    if len(wp.ground) == len(wp):
+        return cover_times(wp.ground, photos, times, yaw, problem.footprint_m)
+    across, along = problem.footprint_m
+    u = np.array([np.cos(yaw), np.sin(yaw)])  # along track
     v = np.array([-u[1], u[0]])
     visit = np.full(len(wp), np.inf)
     step = max(1, 2_000_000 // max(len(photos), 1))
     for s in range(0, len(wp), step):
-        rel = wp[s : s + step, None, :] - photos[None, :, :]
+        rel = wp.xy[s : s + step, None, :] - photos[None, :, :]
         inside = (np.abs(rel @ u) <= along / 2 + 1e-9) & (np.abs(rel @ v) <= across / 2 + 1e-9)
         t = np.where(inside, times[None, :], np.inf)
         visit[s : s + step] = t.min(axis=1)
     return visit
-
-
-def _unseen(
-    problem: PlanningProblem,
-    pts: np.ndarray,
-    flags: np.ndarray,
-    angle: float,
-    across: float,
-    along: float,
-) -> np.ndarray:
-    """Indices of the waypoints no photo of the path covers."""
-    order = np.arange(int(flags.sum()), dtype=float)  # any increasing stamps will do
-    seen = _coverage_times(problem.waypoints.xy, pts[flags], order, angle, across, along)
-    return np.flatnonzero(~np.isfinite(seen))
 
 
 def _visit_missed(

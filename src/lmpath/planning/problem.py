@@ -232,6 +232,9 @@ def build_problem(
             cell_area_m2=waypoints.cell_area_m2[kw]
             if len(waypoints.cell_area_m2) == len(nodes) - 1
             else waypoints.cell_area_m2,
+            ground=waypoints.ground[kw]
+            if len(waypoints.ground) == len(nodes) - 1
+            else waypoints.ground,
         )
         nodes = np.vstack([nodes[:1], waypoints.xy])
         blocked = graph.blocked_legs(nodes)

@@ -11,10 +11,13 @@ point itself is flyable.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import shapely
+from scipy.spatial import cKDTree
+from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
 from shapely.ops import nearest_points
 
@@ -43,6 +46,31 @@ def _rotate(xy: np.ndarray, angle: float) -> np.ndarray:
     return xy @ np.array([[c, s], [-s, c]])
 
 
+def polygonal(g: Any) -> Any:
+    """``g`` (a geometry or an array of them) with the points and lines of any geometry
+    collection left out.
+
+    Examples
+    --------
+    >>> from shapely.geometry import GeometryCollection, LineString, box
+    >>> polygonal(GeometryCollection([box(0, 0, 1, 1), LineString([(2, 2), (3, 3)])])).area
+    1.0
+    """
+    arr = np.asarray(g, dtype=object)
+    if not arr.size:
+        return g
+    mixed = np.flatnonzero(shapely.get_type_id(arr.ravel()) == 7)
+    if not len(mixed):
+        return g
+    flat = arr.ravel().copy()
+    for i in mixed:
+        polys = [p for p in shapely.get_parts(flat[i]) if shapely.get_type_id(p) in (3, 6)]
+        flat[i] = shapely.union_all(polys) if polys else Polygon()
+    if arr.ndim == 0:
+        return flat[0]
+    return flat.reshape(arr.shape)
+
+
 @dataclass(frozen=True, eq=False)
 class LatticeCells:
     """The lattice's cells that hold a part of the searchable area.
@@ -62,6 +90,9 @@ class LatticeCells:
         (u, v) of the grid's lower-left corner in the rotated frame.
     angle, along_m, across_m
         Direction of the lines (radians) and the cell size along / across them.
+    owner
+        (rows * columns,) the kept cell each grid cell's ground belongs to (itself where kept, the
+        nearest kept cell for a grid cell too small to keep), -1 where the grid holds no kept cell.
     """
 
     centres: np.ndarray
@@ -72,6 +103,7 @@ class LatticeCells:
     angle: float
     along_m: float
     across_m: float
+    owner: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
 
     def __len__(self) -> int:
         return len(self.centres)
@@ -96,8 +128,9 @@ def lattice_cells(
 ) -> LatticeCells:
     """The cells ``along_m`` x ``across_m`` of the lattice over ``area`` that hold part of it.
 
-    Cells holding less than ``MIN_CELL_SHARE`` of a full cell are left out (their ground belongs
-    to the nearest kept cell for the probabilities). See :func:`waypoint_lattice`.
+    Cells holding less than ``MIN_CELL_SHARE`` of a full cell are not kept: their ground joins the
+    piece of the nearest kept cell (``owner``), which then photographs it. See
+    :func:`waypoint_lattice`.
 
     Examples
     --------
@@ -136,19 +169,31 @@ def lattice_cells(
     )
     cells = shapely.polygons(_rotate(corners_uv.reshape(-1, 2), theta).reshape(-1, 4, 2))
     shapely.prepare(area)
-    pieces = shapely.intersection(cells, area)
+    pieces = polygonal(shapely.intersection(cells, area))
     keep = shapely.area(pieces) >= MIN_CELL_SHARE * along_m * across_m
     if keep.sum() > MAX_WAYPOINTS:
         raise GeometryError(f"{keep.sum()} waypoints: raise the altitude or split the area")
+    kept = np.flatnonzero(keep)
+    owner = np.full(nu * nv, -1, dtype=np.int64)
+    if len(kept):
+        owner = cKDTree(centres_uv[kept]).query(centres_uv)[1].astype(np.int64)
+        owner[kept] = np.arange(len(kept))
+    kept_pieces = pieces[keep]
+    tiny = np.flatnonzero(~keep & ~shapely.is_empty(pieces) & (shapely.area(pieces) > 0))
+    if len(kept) and len(tiny):
+        for c in np.unique(owner[tiny]):
+            extra = pieces[tiny[owner[tiny] == c]]
+            kept_pieces[c] = shapely.union_all(np.r_[extra, [kept_pieces[c]]])
     return LatticeCells(
         centres=centres[keep],
-        pieces=pieces[keep],
+        pieces=kept_pieces,
         index=np.column_stack([ii.ravel(), jj.ravel()])[keep],
         shape=(nv, nu),
         origin_uv=(float(gu), float(gv)),
         angle=float(theta),
         along_m=float(along_m),
         across_m=float(across_m),
+        owner=owner,
     )
 
 

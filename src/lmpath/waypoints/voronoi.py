@@ -121,7 +121,8 @@ def cell_masses(
 
     The integral of the prior over each piece by area. Pixels finer than an eighth of a cell count
     at their centre (ground in a grid cell too small to keep, below ``MIN_CELL_SHARE``, counts for
-    the nearest kept cell); coarser pixels are intersected with the pieces exactly.
+    the nearest kept cell, whose piece holds it); coarser pixels are intersected with the pieces
+    exactly.
 
     Examples
     --------
@@ -135,17 +136,83 @@ def cell_masses(
     [0.125, 0.125, 0.125, 0.125, 0.125, 0.125, 0.125, 0.125]
     """
     n = len(cells)
+    one = np.arange(n)
+    mass, sampled, _, _ = part_masses(
+        cells, one, cells.pieces, np.ones(n, bool), heatmap, mask, area=area, chunk=chunk
+    )
+    return mass, sampled
+
+
+def part_masses(
+    cells: LatticeCells,
+    part_cell: np.ndarray,
+    parts: np.ndarray,
+    whole: np.ndarray,
+    heatmap: GeoRaster,
+    mask: np.ndarray,
+    *,
+    area: BaseGeometry,
+    chunk: int = 1_000_000,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """Masses and sampled areas of the cells and of disjoint ``parts`` of their pieces.
+
+    ``part_cell`` (k,) names the cell of each part (polygons ``parts``); ``whole`` (n,) is True
+    for a cell whose one part is its whole piece. Ground of a cell in none of its parts belongs to
+    no part (its mass is in the cell's but in no part's). Fine pixels count at their centre, the
+    samples of a split cell by the part holding them; coarse pixels are intersected exactly.
+
+    Returns
+    -------
+    cell_mass, cell_sampled, part_mass, part_sampled
+    """
+    n, k = len(cells), len(part_cell)
     step = min(cells.along_m, cells.across_m) / SUBSAMPLE
     if max(pixel_size(heatmap)) > step:  # coarse: exact pixel-by-piece overlap areas
         boxes, values = _pixels_over(heatmap, mask, area)
-        pi, pj = shapely.STRtree(boxes).query(cells.pieces, predicate="intersects")
-        inter = shapely.area(shapely.intersection(cells.pieces[pi], boxes[pj]))
-        return (
-            np.bincount(pi, weights=values[pj] * inter / heatmap.pixel_area, minlength=n),
-            np.bincount(pi, weights=inter, minlength=n).astype(np.float64),
-        )
+        tree = shapely.STRtree(boxes)
+        out = []
+        for geoms, m in ((cells.pieces, n), (parts, k)):
+            pi, pj = tree.query(geoms, predicate="intersects")
+            inter = shapely.area(shapely.intersection(geoms[pi], boxes[pj]))
+            out.append(
+                np.bincount(pi, weights=values[pj] * inter / heatmap.pixel_area, minlength=m)
+            )
+            out.append(np.bincount(pi, weights=inter, minlength=m).astype(np.float64))
+        return out[0], out[1], out[2], out[3]
+    owner = _grid_owner(cells)
+    first = np.full(n, -1, dtype=np.int64)  # the part of a whole cell
+    wp = np.flatnonzero(whole[part_cell])
+    first[part_cell[wp]] = wp
+    split = np.flatnonzero(~whole[part_cell])
+    tree = shapely.STRtree(parts[split]) if len(split) else None
+    mass, sampled = np.zeros(n), np.zeros(n)
+    pmass, psampled = np.zeros(k), np.zeros(k)
+    for xy, w, a in prior_samples(heatmap, mask, step_m=step, chunk=chunk):
+        g = cells.grid_cell(xy)
+        ok = g >= 0
+        xy, w, o = xy[ok], w[ok], owner[g[ok]]
+        ok = o >= 0
+        xy, w, o = xy[ok], w[ok], o[ok]
+        mass += np.bincount(o, weights=w, minlength=n)
+        sampled += np.bincount(o, minlength=n) * a
+        part = first[o]
+        if tree is not None:
+            si, pi = tree.query(shapely.points(xy[part < 0]), predicate="intersects")
+            idx = np.flatnonzero(part < 0)[si]
+            good = part_cell[split[pi]] == o[idx]
+            part[idx[good]] = split[pi[good]]  # a point on a shared edge: the last part wins
+        hit = part >= 0
+        pmass += np.bincount(part[hit], weights=w[hit], minlength=k)
+        psampled += np.bincount(part[hit], minlength=k) * a
+    return mass, sampled, pmass, psampled
+
+
+def _grid_owner(cells: LatticeCells) -> np.ndarray:
+    """The kept cell each grid cell's ground counts for (:attr:`LatticeCells.owner`)."""
     rows, cols = cells.shape
-    flat = cells.index[:, 1] * cols + cells.index[:, 0]
+    if len(cells.owner) == rows * cols:
+        return cells.owner
+    n = len(cells)
     owner = np.full(rows * cols, -1, dtype=np.int64)
     if n:
         gi, gj = np.meshgrid(np.arange(cols), np.arange(rows))
@@ -156,16 +223,8 @@ def cell_masses(
             ]
         )
         owner = cKDTree(cells.to_uv(cells.centres)).query(grid_uv)[1].astype(np.int64)
-        owner[flat] = np.arange(n)
-    mass = np.zeros(n)
-    sampled = np.zeros(n)
-    for xy, w, a in prior_samples(heatmap, mask, step_m=step, chunk=chunk):
-        g = cells.grid_cell(xy)
-        ok = g >= 0
-        o = owner[g[ok]]
-        mass += np.bincount(o, weights=w[ok], minlength=n)
-        sampled += np.bincount(o, minlength=n) * a
-    return mass, sampled
+        owner[cells.index[:, 1] * cols + cells.index[:, 0]] = np.arange(n)
+    return owner
 
 
 def cell_probabilities(
