@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import shapely
 from shapely.geometry import Polygon, box
 
@@ -65,3 +66,27 @@ def test_a_launch_inside_the_margin_still_reaches_the_site() -> None:
     assert graph.inside_margin(area.launch_xy[None]).all()
     reach = graph.reachable_region()
     assert shapely.contains_xy(reach, 40.0, 100.0) and shapely.contains_xy(reach, 250.0, 60.0)
+
+
+def test_a_moved_photo_gets_extra_points_until_the_seeable_part_is_covered() -> None:
+    from lmpath.waypoints.cover import seeable_region
+
+    # photos the size of the cells: from a moved point the middle cell's footprint sees part of
+    # it; extra points on both sides of the gap see the rest that reachable photos can see
+    area = box(0, 0, 60, 20)
+    cells = lattice_cells(area, along_m=20, across_m=20, angle=0.0)
+    reach = box(0, 0, 60, 20).difference(box(22, 0, 38, 20))
+    pl = place_photo_points(cells, reach, (20.0, 20.0))
+    assert pl.moved.tolist() == [False, True, False] and pl.seen_share[1] < 0.9
+    mine = pl.photo_cell == 1
+    assert mine.sum() >= 2 and np.allclose(pl.photo_xy[mine][0], pl.xy[1])
+    seeable = seeable_region(reach.buffer(-0.25), 0.0, (20.0, 20.0)).intersection(area)
+    target = cells.pieces[1].intersection(seeable)
+    seen = shapely.union_all(footprints(pl.photo_xy[mine], 0.0, (20.0, 20.0)))
+    assert target.difference(seen).area < 1e-6 * target.area
+    # the grounds split the covered part of the piece without overlap
+    g = pl.photo_ground[mine]
+    assert sum(x.area for x in g) == pytest.approx(shapely.union_all(g).area)
+    assert pl.covered_share[1] == pytest.approx(shapely.union_all(g).area / 400.0)
+    assert pl.covered_share[1] > pl.seen_share[1]
+    assert pl.whole.tolist() == [True, False, True]

@@ -2,6 +2,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+import shapely
 from affine import Affine
 from shapely.geometry import box
 
@@ -36,10 +37,18 @@ def test_site_accounting_is_exact() -> None:
     assert site.waypoints.p.sum() == pytest.approx(1.0)
     assert site.mass.sum() == pytest.approx(1.0)
     assert site.unreachable_cells > 0 and site.moved_cells > 0
-    # uniform prior: the mass lost is the searchable area of the cells left out
+    # uniform prior: the mass lost is the searchable area no waypoint's ground holds (the cells
+    # left out and the parts of the others no photo sees), to the prior's 1 m pixels
+    seen_area = sum(g.area for g in site.waypoints.ground)
+    assert site.unreachable_mass == pytest.approx(1 - seen_area / area.area.area, abs=0.002)
     lost = np.setdiff1d(np.arange(len(site.cells)), site.cell_index)
     lost_area = sum(p.area for p in site.cells.pieces[lost])
-    assert site.unreachable_mass == pytest.approx(lost_area / area.area.area, abs=0.01)
+    assert site.unreachable_mass >= lost_area / area.area.area - 0.002
+    # each waypoint's p is the mass of its ground: grounds are disjoint, inside their cell
+    ground = site.waypoints.ground
+    assert shapely.union_all(ground).area == pytest.approx(seen_area, rel=1e-6)
+    for g, c in zip(ground, site.cell_index, strict=True):
+        assert g.difference(site.cells.pieces[c]).area < 1e-4  # snapped to 1e-6 m
     warn = site.unreachable_warning()
     assert warn is not None and f"{site.unreachable_cells} of {len(site.cells)}" in warn
     fewer = site.without(np.array([0, 1]))

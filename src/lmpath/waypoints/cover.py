@@ -4,17 +4,20 @@ The camera looks straight down with its yaw along the lattice lines, so one phot
 the rectangle ``q + R`` (``R`` the footprint, ``along`` by ``across``, turned by the lattice
 angle). The ground *some* photo point of a region ``Q`` can see is the Minkowski sum ``Q + R``
 (:func:`box_sum`). The *seeable* part of the searchable area (:func:`seeable_region`) is the area
-within ``Q + R_s``, where ``Q`` is where photo points may sit and ``R_s`` the footprint shrunk by
-``SLACK_M`` on each side: ground a reachable photo sees with at least ``SLACK_M`` to spare.
+within ``Q + R_s``, where ``Q`` is where photo points may sit (the reachable region,
+``INSET_M`` inside it) and ``R_s`` the footprint shrunk on each side by a slack of
+``SLACK_SHARE`` of its shorter side: ground a reachable photo sees with that much to spare.
 
-Why the slack: along a slanted edge of ``Q`` the footprints of finitely many points leave a
-saw-tooth of thin triangles short of the envelope ``Q + R``, so no finite set of photos covers
-``Q + R`` exactly; with the slack a finite cover always exists. A simulated target counts as
-*seeable* when it lies in :func:`seeable_region`; the coverage planners must find every one.
+Why the slack: along an edge of ``Q`` slanted to the lattice the footprints of finitely many
+points leave a saw-tooth of thin triangles short of the envelope ``Q + R``, so no finite set of
+photos covers ``Q + R`` exactly; with the slack a finite cover exists (teeth shallower than the
+slack need points about twice the slack apart along a 45-degree edge). A simulated target counts
+as *seeable* when it lies in :func:`seeable_region` and in the searchable area; the coverage
+planners must find every one.
 
 :func:`cover_cell` adds photo points to one cell until their footprints cover the cell's seeable
-part (greedy: each new point, among candidates where a footprint meets what is still uncovered,
-sees the most of it).
+part (greedy: each new point, among candidates from which a footprint meets what is still
+uncovered, sees the most of it), at most ``MAX_PHOTOS`` per cell.
 """
 
 from __future__ import annotations
@@ -28,14 +31,15 @@ from shapely.geometry.base import BaseGeometry
 
 from lmpath.waypoints.lattice import _rotate, polygonal
 
-#: Ground a photo must see with this much to spare at its edge to count as seeable (metres).
-SLACK_M = 0.5
+#: Ground a photo must see with this share of the footprint's shorter side to spare at its edge
+#: to count as seeable (0.29 m at 15 m, 0.77 m at 40 m, 1.74 m at 90 m with the default camera).
+SLACK_SHARE = 0.02
 #: Numerical tolerance on shares of a cell's area (a share this close to 1 counts as 1).
 COVER_TOL = 1e-6
 #: Extra photo points stop when less than this share of the cell's piece, seeable, is uncovered.
-LEFT_TOL = 0.01
+LEFT_TOL = 0.0
 #: At most this many photo points per cell (the first included).
-MAX_PHOTOS = 16
+MAX_PHOTOS = 24
 #: Candidates per axis on the grid over the region a new photo point may take.
 GRID = 7
 #: Uncovered parts of a cell looked at for each new photo point (the largest).
@@ -111,7 +115,7 @@ def seeable_region(
     (-9.5, -9.5, 19.5, 19.5)
     """
     across, along = footprint_m
-    slack_m = SLACK_M if slack_m is None else slack_m
+    slack_m = SLACK_SHARE * min(across, along) if slack_m is None else slack_m
     if photo_region.is_empty:
         return Polygon()
     return box_sum(
