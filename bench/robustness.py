@@ -6,25 +6,31 @@ Cases: the QGroundControl plans in ``../shared/data/plans``, the scene plans in
 90 m, with a random block prior. Each case builds the waypoints and the travel model as the
 pipeline does (safety margin 5 m for the plans, the generator's 0/2/5 m for generated fences),
 then runs every planner that needs no optional module and checks the route (``check_route``:
-coverage planners must photograph every waypoint; every leg clear of the margin).
+coverage planners must cover every waypoint's ground by area; every leg clear of the margin).
+The planners get ``--time-limit`` seconds (0.2 by default: this bench asks whether they plan and
+what they cover, not how good the order is).
 
-Per group and altitude it prints the share of cases where every planner planned, the cells moved
-off their centre, the cells and the probability mass left out (mean and max), split into mass no
-point of the free space sees (margin slivers) and mass seen only from free space not joined to the
-launch (pockets, fence islands); the mass no photo sees (left out, plus the unseen part of the
-kept cells, taking the prior as even within a cell); the lowest share, over the cases, of 2,000
-uniform targets in reachable cells that coverage-tsp and lawnmower find (simulated, photos only,
-p_detect 1); and the seconds per case. Then the travel-model timing: 2,000 waypoints
-among 15 no-fly zones, against the same waypoints with no zone (the Euclidean floor).
+Per group and altitude it prints the share of cases where every planner planned, the cells, those
+whose first photo point moved off the centre, the extra photo points, the cells and the
+probability mass left out (mean and max over the cases; the mass is everything no photo sees),
+split by where it lies (prior integrated by area over each region): ``never`` no point of the free
+space sees it at all (slivers behind zones and margins), ``pocket`` seen only from free space not
+joined to the launch (fence islands, pockets behind corridors narrower than twice the margin),
+``missed`` seen from a reachable point but in no photo: the placement's own loss, the slack strip
+included (``lmpath.waypoints.cover``; the max over the cases is printed). Then the lowest share,
+over the cases, of 2,000 uniform targets that coverage-tsp and lawnmower find (simulated photos,
+p_detect 1) among the *seeable* targets (some reachable photo sees them with the slack), and the
+mean share among all the targets; and the seconds per case. Then the travel-model timing: 2,000
+waypoints among 15 no-fly zones, against the same waypoints with no zone (the Euclidean floor).
 
-Run: ``PYTHONPATH=src nice .venv/bin/python bench/robustness.py --generated 30`` (~10 min on the
-2-core VM).
+Run: ``PYTHONPATH=src nice .venv/bin/python bench/robustness.py --generated 200``.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 import logging
 import sys
 import time
@@ -44,7 +50,9 @@ from lmpath.geo.area import build_search_area  # noqa: E402
 from lmpath.mission import read_plan  # noqa: E402
 from lmpath.params import PlannerParams  # noqa: E402
 from lmpath.planning import TravelGraph, build_problem, check_route, plan_route  # noqa: E402
-from lmpath.waypoints import footprint, get_camera, place_photo_points  # noqa: E402
+from lmpath.waypoints import footprint, get_camera  # noqa: E402
+from lmpath.waypoints.cover import intersection, seeable_region  # noqa: E402
+from lmpath.waypoints.placement import INSET_M  # noqa: E402
 
 SHARED = ROOT.parent / "shared" / "data"
 ALTITUDES = (15.0, 20.0, 30.0, 40.0, 60.0, 90.0)
@@ -77,55 +85,84 @@ def plan_cases() -> list[tuple[str, str, object]]:
     return out
 
 
-def unseen_split(site: Site, ws: object) -> tuple[float, float]:
-    """Mass left out that no free-space point sees, and mass seen only from unjoined free space."""
-    lost = np.setdiff1d(np.arange(len(ws.cells)), ws.cell_index)  # type: ignore[attr-defined]
-    if not len(lost):
-        return 0.0, 0.0
-    graph = TravelGraph(site.area, site.margin_m)
-    free = graph._fence_soft
-    if graph._soft_zones.parts:
-        free = free.difference(shapely.union_all(list(graph._soft_zones.parts)))
-    fp = footprint(get_camera(CAMERA), altitude_m=site.altitude_m)
+def region_mass(site: Site, regions: list[object]) -> list[float]:
+    """Prior mass (share of the searchable area's) in each region, integrated by area."""
+    from tests.fences import uniform_prior
+
+    heat, mask = uniform_prior(site.area, site.seed)
+    t = heat.transform
+    rows, cols = np.nonzero(mask)
+    x0, y1 = t.c + t.a * cols, t.f + t.e * rows
+    boxes = shapely.box(x0, y1 + t.e, x0 + t.a, y1)
+    w = np.asarray(heat.data, dtype=float)[rows, cols]
+    tree = shapely.STRtree(boxes)
+    total = float(w.sum())
+    out = []
+    for g in regions:
+        if g is None or g.is_empty:  # type: ignore[attr-defined]
+            out.append(0.0)
+            continue
+        _, j = tree.query(np.array([g]), predicate="intersects")
+        inter = shapely.area(intersection(boxes[j], g))
+        out.append(float(np.sum(w[j] * inter / abs(t.a * t.e))) / total)
+    return out
+
+
+def mass_split(site: Site, ws: object, problem: object) -> dict[str, float]:
+    """The mass left out split into ``never``, ``pocket`` and ``missed`` (module docstring)."""
+    graph = problem.graph  # type: ignore[attr-defined]
     cells = ws.cells  # type: ignore[attr-defined]
-    sub = dataclasses.replace(
-        cells,
-        centres=cells.centres[lost],
-        pieces=cells.pieces[lost],
-        index=cells.index[lost],
+    fp = footprint(get_camera(CAMERA), altitude_m=site.altitude_m)
+    fpm = (fp.side_m, fp.front_m)
+    area = site.area.area
+    inner_free = graph.free_space().buffer(-INSET_M)
+    inner = graph.reachable_region().buffer(-INSET_M)
+    see_free = intersection(seeable_region(inner_free, cells.angle, fpm, slack_m=0.0), area)
+    see = intersection(seeable_region(inner, cells.angle, fpm, slack_m=0.0), area)
+    covered = shapely.union_all(problem.waypoints.ground)  # type: ignore[attr-defined]
+    whole, never, out_reach, seen_missed = (
+        m
+        for m in region_mass(
+            site, [area, area.difference(see_free), area.difference(see), see.difference(covered)]
+        )
     )
-    seen = place_photo_points(sub, free, (fp.side_m, fp.front_m)).reachable
-    mass = ws.mass[lost]  # type: ignore[attr-defined]
-    return float(mass[~seen].sum()), float(mass[seen].sum())
+    return {
+        "never": never / whole,
+        "pocket": max(out_reach - never, 0.0) / whole,
+        "missed": seen_missed / whole,
+    }
 
 
-def found_share(site: Site, ws: object, route: object, n: int = 2000) -> float:
-    """Share of uniform targets in reachable cells that the route finds (p_detect 1, photos)."""
+def found_share(site: Site, ws: object, problem: object, route: object, n: int = 2000) -> tuple:
+    """(share of the seeable targets found, share of all targets found): uniform targets over
+    the searchable area, p_detect 1, photos only."""
     from lmpath.simulation import simulate
 
     rng = np.random.default_rng(site.seed)
     area = site.area.area
     x0, y0, x1, y1 = area.bounds
-    pts = rng.uniform([x0, y0], [x1, y1], (4 * n, 2))
+    pts = rng.uniform([x0, y0], [x1, y1], (40 * n, 2))
     pts = pts[shapely.contains_xy(area, pts[:, 0], pts[:, 1])][:n]
     cells = ws.cells  # type: ignore[attr-defined]
-    ti, ci = shapely.STRtree(cells.pieces).query(shapely.points(pts), predicate="within")
-    reach = np.zeros(len(pts), bool)
-    reach[ti] = np.isin(ci, ws.cell_index)  # type: ignore[attr-defined]
-    if not reach.any():
-        return float("nan")
     fp = footprint(get_camera(CAMERA), altitude_m=site.altitude_m)
+    fpm = (fp.side_m, fp.front_m)
+    inner = problem.graph.reachable_region().buffer(-INSET_M)  # type: ignore[attr-defined]
+    see = intersection(seeable_region(inner, cells.angle, fpm), area)
+    seeable = shapely.contains_xy(see, pts[:, 0], pts[:, 1])
     res = simulate(
         route,  # type: ignore[arg-type]
-        pts[reach],
+        pts,
         speed_m_s=10.0,
-        footprint_m=(fp.side_m, fp.front_m),
+        footprint_m=fpm,
         line_angle_rad=cells.angle,
     )
-    return float(res.found.mean())
+    return (
+        float(res.found[seeable].mean()) if seeable.any() else float("nan"),
+        float(res.found.mean()),
+    )
 
 
-def run_case(site: Site) -> dict[str, object]:
+def run_case(site: Site, time_limit_s: float) -> dict[str, object]:
     """Plan one site with every planner; the row of figures."""
     t0 = time.perf_counter()
     row: dict[str, object] = {"ok": True, "error": ""}
@@ -138,7 +175,7 @@ def run_case(site: Site) -> dict[str, object]:
         params = PlannerParams(
             name=name,
             safety_margin_m=site.margin_m,
-            time_limit_s=1.0,
+            time_limit_s=time_limit_s,
             restarts=1,
             seed=site.seed % 1000,
             **extra,  # type: ignore[arg-type]
@@ -158,18 +195,17 @@ def run_case(site: Site) -> dict[str, object]:
         if name == "coverage-tsp":
             tour_len = route.path_length_m
         if name in ("coverage-tsp", "lawnmower"):
-            row[f"found {name}"] = found_share(site, ws, route)
-    sliver, pocket = unseen_split(site, ws)
-    pl = ws.placement
-    kept = ws.cell_index
+            seeable, every = found_share(site, ws, problem, route)
+            row[f"found {name}"] = seeable
+            row[f"all {name}"] = every
+    row.update(mass_split(site, ws, problem))
     row.update(
-        unseen=float(np.sum(ws.mass[kept] * (1.0 - pl.seen_share[kept]))) + ws.unreachable_mass,
         cells=len(ws.cells),
         moved=ws.moved_cells,
+        extra=ws.extra_photos,
         dropped=ws.unreachable_cells,
         mass=ws.unreachable_mass,
-        sliver=sliver,
-        pocket=pocket,
+        margin=site.margin_m,
         seconds=time.perf_counter() - t0,
     )
     return row
@@ -224,65 +260,94 @@ def _min(rows: list[dict[str, object]], key: str) -> float:
     return min(vals) if vals else float("nan")
 
 
+def _mean(rows: list[dict[str, object]], key: str) -> float:
+    vals = [float(r[key]) for r in rows if key in r and np.isfinite(float(r[key]))]  # type: ignore[arg-type]
+    return float(np.mean(vals)) if vals else float("nan")
+
+
+COLUMNS = (
+    "group", "alt", "cases", "planned", "cells", "moved", "extra", "dropped", "mass %", "max %",
+    "never %", "pocket %", "missed %", "max missed %", "seeable tsp", "seeable lm", "all tsp",
+    "all lm", "s/case",
+)  # fmt: skip
+
+
+def table_row(group: str, alt: float, rs: list[dict[str, object]]) -> list[str]:
+    """One row of the table (``COLUMNS``)."""
+    ok = [r for r in rs if r["ok"]]
+    mass = [float(r["mass"]) for r in ok]  # type: ignore[arg-type]
+    total = {k: sum(int(r[k]) for r in ok) for k in ("cells", "moved", "extra", "dropped")}  # type: ignore[call-overload]
+    return [
+        group,
+        f"{alt:g}",
+        str(len(rs)),
+        f"{100 * len(ok) / max(len(rs), 1):.0f}%",
+        *(str(total[k]) for k in ("cells", "moved", "extra", "dropped")),
+        f"{100 * float(np.mean(mass)) if mass else 0:.2f}",
+        f"{100 * max(mass, default=0):.2f}",
+        *(f"{100 * _mean(ok, k):.2f}" for k in ("never", "pocket")),
+        f"{100 * _mean(ok, 'missed'):.3f}",
+        f"{100 * max((float(r['missed']) for r in ok), default=0):.3f}",  # type: ignore[arg-type]
+        f"{_min(ok, 'found coverage-tsp'):.4f}",
+        f"{_min(ok, 'found lawnmower'):.4f}",
+        f"{_mean(ok, 'all coverage-tsp'):.4f}",
+        f"{_mean(ok, 'all lawnmower'):.4f}",
+        f"{float(np.mean([r['seconds'] for r in rs])):.2f}",
+    ]
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--generated", type=int, default=30, help="generated fences (seeds 0..N-1)")
     ap.add_argument("--altitudes", type=float, nargs="*", default=list(ALTITUDES))
+    ap.add_argument("--time-limit", type=float, default=0.2, help="seconds per planner")
+    ap.add_argument("--no-plans", action="store_true", help="generated fences only")
     ap.add_argument("--no-timing", action="store_true")
+    ap.add_argument("--jsonl", type=Path, help="append each case's row to this file")
     args = ap.parse_args()
     logging.getLogger("lmpath").setLevel(logging.ERROR)
     rows: dict[tuple[str, float], list[dict[str, object]]] = defaultdict(list)
     failures: list[str] = []
     no_fence: list[str] = []
-    worst: tuple[float, str] = (0.0, "")
+    worst: dict[str, tuple[float, str, dict[str, object]]] = {}
     t_all = time.perf_counter()
-    cases = plan_cases() if SHARED.exists() else []
+    cases = plan_cases() if SHARED.exists() and not args.no_plans else []
     if not SHARED.exists():
         print(f"{SHARED} is absent: the shared and scene plans are skipped")
+
+    def record(group: str, name: str, alt: float, site: Site) -> None:
+        r = run_case(site, args.time_limit)
+        r.update(group=group, name=name, alt=alt)
+        rows[(group, alt)].append(r)
+        if args.jsonl is not None:
+            with args.jsonl.open("a") as fh:
+                fh.write(json.dumps(r, default=float) + "\n")
+        if not r["ok"]:
+            failures.append(f"{group} {name} {alt:g} m: {r['error']}")
+            return
+        for key in ("mass", "missed"):
+            kind = f"{key} ({'generated' if group == 'generated' else 'plans'})"
+            if float(r[key]) >= worst.get(kind, (-1.0, "", {}))[0]:  # type: ignore[arg-type]
+                worst[kind] = (float(r[key]), f"{group} {name} {alt:g} m", r)  # type: ignore[arg-type]
+
     for alt in args.altitudes:
         for group, name, area in cases:
             if isinstance(area, str):
                 if alt == args.altitudes[0]:
                     no_fence.append(f"{name}: {area}")
                 continue
-            site = Site(seed=0, area=area, altitude_m=alt, margin_m=5.0)  # type: ignore[arg-type]
-            r = run_case(site)
-            rows[(group, alt)].append(r)
-            if not r["ok"]:
-                failures.append(f"{group} {name} {alt:g} m: {r['error']}")
-            elif float(r["mass"]) > worst[0]:  # type: ignore[arg-type]
-                worst = (float(r["mass"]), f"{group} {name} {alt:g} m")  # type: ignore[arg-type]
+            record(group, name, alt, Site(seed=0, area=area, altitude_m=alt, margin_m=5.0))  # type: ignore[arg-type]
         for seed in range(args.generated):
-            site = random_site(seed, alt)
-            r = run_case(site)
-            rows[("generated", alt)].append(r)
-            if not r["ok"]:
-                failures.append(f"generated seed {seed} {alt:g} m: {r['error']}")
+            record("generated", f"seed {seed}", alt, random_site(seed, alt))
         print(f"... {alt:g} m done, {time.perf_counter() - t_all:.0f} s", flush=True)
-    hdr = (
-        f"{'group':<12} {'alt':>4} {'cases':>5} {'planned':>8} {'cells':>6} {'moved':>6} "
-        f"{'dropped':>7} {'mass %':>7} {'max %':>6} {'sliver %':>8} {'pocket %':>8} "
-        f"{'unseen %':>8} {'found tsp':>9} {'found lm':>8} {'s/case':>6}"
-    )
-    print(hdr)
-    print("-" * len(hdr))
+    print("| " + " | ".join(COLUMNS) + " |")
+    print("|" + "---|" * len(COLUMNS))
     for (group, alt), rs in sorted(rows.items(), key=lambda kv: (kv[0][0], kv[0][1])):
-        ok = [r for r in rs if r["ok"]]
-        cells = sum(int(r.get("cells", 0)) for r in ok)  # type: ignore[call-overload]
-        mass = [float(r["mass"]) for r in ok]  # type: ignore[arg-type]
-        print(
-            f"{group:<12} {alt:>4g} {len(rs):>5} {100 * len(ok) / max(len(rs), 1):>7.0f}% "
-            f"{cells:>6} {sum(int(r['moved']) for r in ok):>6} "  # type: ignore[call-overload]
-            f"{sum(int(r['dropped']) for r in ok):>7} "  # type: ignore[call-overload]
-            f"{100 * float(np.mean(mass)) if mass else 0:>7.2f} "
-            f"{100 * max(mass, default=0):>6.2f} "
-            f"{100 * float(np.mean([r['sliver'] for r in ok])) if ok else 0:>8.2f} "
-            f"{100 * float(np.mean([r['pocket'] for r in ok])) if ok else 0:>8.2f} "
-            f"{100 * float(np.mean([r['unseen'] for r in ok])) if ok else 0:>8.2f} "
-            f"{_min(ok, 'found coverage-tsp'):>9.4f} {_min(ok, 'found lawnmower'):>8.4f} "
-            f"{float(np.mean([r['seconds'] for r in rs])):>6.2f}"
-        )
-    print(f"\nworst mass left out on a plan: {100 * worst[0]:.2f} % ({worst[1]})")
+        print("| " + " | ".join(table_row(group, alt, rs)) + " |")
+    print()
+    for kind, (v, where, r) in sorted(worst.items()):
+        split = ", ".join(f"{k} {100 * float(r[k]):.2f} %" for k in ("never", "pocket", "missed"))  # type: ignore[arg-type]
+        print(f"worst {kind}: {100 * v:.3f} % ({where}; {split}; margin {r.get('margin', '')})")
     print(f"plans without an inclusion fence (documented error, not planned): {len(no_fence)}")
     for line in no_fence:
         print(f"  {line}")
