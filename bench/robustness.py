@@ -337,9 +337,13 @@ def main() -> None:
                     no_fence.append(f"{name}: {area}")
                 continue
             record(group, name, alt, Site(seed=0, area=area, altitude_m=alt, margin_m=5.0))  # type: ignore[arg-type]
-        for seed in range(args.generated):
+        if cases:
+            print(f"... plans at {alt:g} m done, {time.perf_counter() - t_all:.0f} s", flush=True)
+    for seed in range(args.generated):  # seed by seed: a run cut short still has every altitude
+        for alt in args.altitudes:
             record("generated", f"seed {seed}", alt, random_site(seed, alt))
-        print(f"... {alt:g} m done, {time.perf_counter() - t_all:.0f} s", flush=True)
+        if seed % 10 == 9:
+            print(f"... {seed + 1} fences done, {time.perf_counter() - t_all:.0f} s", flush=True)
     print("| " + " | ".join(COLUMNS) + " |")
     print("|" + "---|" * len(COLUMNS))
     for (group, alt), rs in sorted(rows.items(), key=lambda kv: (kv[0][0], kv[0][1])):
