@@ -199,3 +199,33 @@ def test_simulate_help_says_per_pixel_is_for_area_classes(
     code, out, _ = run_cli(["simulate", "--help"], capsys)
     assert code == 0
     assert "'pixel' is meant for area classes" in " ".join(out.split())
+
+
+def test_simulate_reports_the_found_fraction_over_the_seeable_targets(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # the real-looking site (pockets, slivers): a coverage route finds every target a reachable
+    # photo can see, not every target (the pocket behind the corridor is out of reach)
+    from tests.sites import write_site
+
+    plan, heat = write_site(tmp_path)
+    everywhere = GeoRaster(
+        np.ones((130, 170), np.uint8), Affine(2, 0, ORIGIN[0] - 20, 0, -2, ORIGIN[1] + 240), CRS
+    )
+    classes = write_geotiff(tmp_path / "classes.tif", everywhere)
+    out = tmp_path / "out"
+    args = [
+        "simulate", str(plan), "--prior", str(heat), "--target-raster", str(classes),
+        "--target-class", "1", "--per", "pixel", "--n-targets", "400",
+        "--planners", "coverage-tsp,lawnmower", "--out", str(out),
+        "--altitude", "20", "--time-limit", "0.5",
+    ]  # fmt: skip
+    code, stdout, err = run_cli(args, capsys)
+    assert code == 0, err
+    rec = json.loads((out / "simulation.json").read_text())
+    assert 0 < rec["n_seeable_targets"] < rec["n_targets"] == 400
+    for name in ("coverage-tsp", "lawnmower"):
+        p = rec["planners"][name]
+        assert p["found_fraction_seeable"] == 1.0
+        assert p["found_fraction"] < 1.0
+    assert "(100% of the seeable)" in stdout

@@ -246,7 +246,17 @@ def simulate_cmd(
     if names == ["coverage-tsp"] and (fleet.uavs > 1 or fleet.battery_s is not None):
         _fleet_done(planned.outcome, fleet, xy, flight, seed, out_dir, info)
         return
-    ev = evaluate_routes(planned.routes, xy, flight, baseline=baseline, seed=seed)
+    from lmpath.simulation.targets import seeable_targets
+
+    outcome = planned.outcome
+    seeable = seeable_targets(
+        xy,
+        reach=outcome.problem.graph.reachable_region(),
+        area=outcome.area.area,
+        angle=flight.line_angle_rad,
+        footprint_m=flight.footprint_m,
+    )
+    ev = evaluate_routes(planned.routes, xy, flight, baseline=baseline, seed=seed, seeable=seeable)
     record = ev.to_dict() | {
         "targets": info,
         "planner_settings": planned.settings,
@@ -262,9 +272,11 @@ def simulate_cmd(
         write_json(staging / "simulation.json", record)
         write_report(staging / "report.html", context=ctx)
     for name, rec in record["planners"].items():
+        seen = rec.get("found_fraction_seeable")
         click.echo(
-            f"{name:>14}: mean {_s(rec['mean_time_s'])}, found {rec['found_fraction']:.0%}, "
-            f"win rate vs {baseline} {rec['win_rate_vs_baseline']:.0%}"
+            f"{name:>14}: mean {_s(rec['mean_time_s'])}, found {rec['found_fraction']:.0%}"
+            + (f" ({seen:.0%} of the seeable)" if seen is not None else "")
+            + f", win rate vs {baseline} {rec['win_rate_vs_baseline']:.0%}"
         )
     click.echo(f"outputs in {out_dir}/: simulation.json, report.html")
 

@@ -52,17 +52,25 @@ class Evaluation:
     comparison: Comparison
     targets_xy: np.ndarray
     flight: FlightModel
+    seeable: np.ndarray | None = None  # (n,) targets a reachable photo can see, if known
 
     def to_dict(self) -> dict[str, Any]:
-        """``comparison`` records plus each route's own figures and the flight model."""
+        """``comparison`` records plus each route's own figures and the flight model; with
+        ``seeable``, each planner's ``found_fraction_seeable`` (over those targets)."""
         out = self.comparison.to_dict()
+        see = self.seeable
         for name, rec in out["planners"].items():
+            if see is not None:
+                found = self.results[name].found[see]
+                rec["found_fraction_seeable"] = float(found.mean()) if len(found) else None
             r = self.routes[name]
             rec["route_path_length_m"] = float(r.path_length_m)
             rec["route_expected_time_s"] = float(r.expected_time_s)
             rec["n_waypoints_visited"] = len(r.order)
         out["flight"] = self.flight.to_dict()
         out["n_targets"] = len(self.targets_xy)
+        if see is not None:
+            out["n_seeable_targets"] = int(see.sum())
         return out
 
 
@@ -74,8 +82,13 @@ def evaluate_routes(
     baseline: str,
     seed: int = 0,
     n_boot: int = 1000,
+    seeable: np.ndarray | None = None,
 ) -> Evaluation:
     """Simulate every route over ``targets_xy`` and score each against ``routes[baseline]``.
+
+    ``seeable`` (n,) marks the targets some reachable photo can see
+    (:func:`lmpath.simulation.targets.seeable_targets`); the record then gives each planner's
+    found fraction over them too.
 
     Examples
     --------
@@ -116,4 +129,5 @@ def evaluate_routes(
         for name, route in routes.items()
     }
     comp = compare(results, baseline=baseline, n_boot=n_boot, seed=seed)
-    return Evaluation(dict(routes), results, comp, targets, flight)
+    see = None if seeable is None else np.asarray(seeable, dtype=bool).reshape(len(targets))
+    return Evaluation(dict(routes), results, comp, targets, flight, see)

@@ -233,3 +233,35 @@ def sample_classes_in_area(
 def inside_area(area: SearchArea, xy: np.ndarray) -> np.ndarray:
     """(n,) bool: which points lie in the searchable area (fence minus no-fly zones)."""
     return np.asarray(shapely.contains_xy(area.area, xy[:, 0], xy[:, 1]), dtype=bool)
+
+
+def seeable_targets(
+    targets_xy: np.ndarray,
+    *,
+    reach: Any,
+    area: Any,
+    angle: float,
+    footprint_m: tuple[float, float],
+) -> np.ndarray:
+    """(n,) True for the targets some photo from a reachable point can see.
+
+    The *seeable* region (:func:`lmpath.waypoints.cover.seeable_region`): inside the searchable
+    ``area`` and seen, with the slack to spare, by a footprint (``(across, along)``, turned by
+    ``angle``, the lattice's) centred where photo points may sit (``reach`` as
+    ``TravelGraph.reachable_region`` gives it, ``INSET_M`` inside). Coverage planners find every
+    seeable target at ``p_detect`` 1.
+
+    Examples
+    --------
+    >>> from shapely.geometry import box
+    >>> seeable_targets(np.array([[5.0, 5.0], [40.0, 5.0]]), reach=box(0, 0, 10, 10),
+    ...                 area=box(0, 0, 50, 10), angle=0.0, footprint_m=(20.0, 20.0)).tolist()
+    [True, False]
+    """
+    from lmpath.waypoints.cover import intersection, seeable_region
+    from lmpath.waypoints.placement import INSET_M
+
+    xy = np.asarray(targets_xy, dtype=np.float64).reshape(-1, 2)
+    inner = reach.buffer(-INSET_M) if not reach.is_empty else reach
+    see = intersection(seeable_region(inner, angle, footprint_m), area)
+    return np.asarray(shapely.contains_xy(see, xy[:, 0], xy[:, 1]), dtype=bool)
