@@ -20,7 +20,7 @@ joined to the launch (fence islands, pockets behind corridors narrower than twic
 included (``lmpath.waypoints.cover``; the max over the cases is printed). Then the lowest share,
 over the cases, of 2,000 uniform targets that coverage-tsp and lawnmower find (simulated photos,
 p_detect 1) among the *seeable* targets (some reachable photo sees them with the slack), and the
-mean share among all the targets; and the seconds per case. Then the travel-model timing: 2,000
+mean share among all the targets; and the median seconds per case. Then the travel-model timing: 2,000
 waypoints among 15 no-fly zones, against the same waypoints with no zone (the Euclidean floor).
 
 Run: ``PYTHONPATH=src nice .venv/bin/python bench/robustness.py --generated 200``.
@@ -268,7 +268,7 @@ def _mean(rows: list[dict[str, object]], key: str) -> float:
 COLUMNS = (
     "group", "alt", "cases", "planned", "cells", "moved", "extra", "dropped", "mass %", "max %",
     "never %", "pocket %", "missed %", "max missed %", "seeable tsp", "seeable lm", "all tsp",
-    "all lm", "s/case",
+    "all lm", "median s",
 )  # fmt: skip
 
 
@@ -292,7 +292,7 @@ def table_row(group: str, alt: float, rs: list[dict[str, object]]) -> list[str]:
         f"{_min(ok, 'found lawnmower'):.4f}",
         f"{_mean(ok, 'all coverage-tsp'):.4f}",
         f"{_mean(ok, 'all lawnmower'):.4f}",
-        f"{float(np.mean([r['seconds'] for r in rs])):.2f}",
+        f"{float(np.median([r['seconds'] for r in rs])):.2f}",
     ]
 
 
