@@ -51,7 +51,7 @@ from lmpath.mission import read_plan  # noqa: E402
 from lmpath.params import PlannerParams  # noqa: E402
 from lmpath.planning import TravelGraph, build_problem, check_route, plan_route  # noqa: E402
 from lmpath.waypoints import footprint, get_camera  # noqa: E402
-from lmpath.waypoints.cover import intersection, seeable_region  # noqa: E402
+from lmpath.waypoints.cover import GRID_M, difference, intersection, seeable_region  # noqa: E402
 from lmpath.waypoints.placement import INSET_M  # noqa: E402
 
 SHARED = ROOT.parent / "shared" / "data"
@@ -119,11 +119,13 @@ def mass_split(site: Site, ws: object, problem: object) -> dict[str, float]:
     inner = graph.reachable_region().buffer(-INSET_M)
     see_free = intersection(seeable_region(inner_free, cells.angle, fpm, slack_m=0.0), area)
     see = intersection(seeable_region(inner, cells.angle, fpm, slack_m=0.0), area)
-    covered = shapely.union_all(problem.waypoints.ground)  # type: ignore[attr-defined]
+    ground = problem.waypoints.ground  # type: ignore[attr-defined]
+    covered = shapely.union_all(ground, grid_size=GRID_M)  # snapped: GEOS is robust so
     whole, never, out_reach, seen_missed = (
         m
         for m in region_mass(
-            site, [area, area.difference(see_free), area.difference(see), see.difference(covered)]
+            site,
+            [area, difference(area, see_free), difference(area, see), difference(see, covered)],
         )
     )
     return {
@@ -309,6 +311,7 @@ def main() -> None:
     rows: dict[tuple[str, float], list[dict[str, object]]] = defaultdict(list)
     failures: list[str] = []
     no_fence: list[str] = []
+    no_reach: list[str] = []  # the documented error: nothing reachable from the launch
     worst: dict[str, tuple[float, str, dict[str, object]]] = {}
     t_all = time.perf_counter()
     cases = plan_cases() if SHARED.exists() and not args.no_plans else []
@@ -323,7 +326,8 @@ def main() -> None:
             with args.jsonl.open("a") as fh:
                 fh.write(json.dumps(r, default=float) + "\n")
         if not r["ok"]:
-            failures.append(f"{group} {name} {alt:g} m: {r['error']}")
+            documented = "no part of the searchable area can be photographed" in str(r["error"])
+            (no_reach if documented else failures).append(f"{group} {name} {alt:g} m")
             return
         for key in ("mass", "missed"):
             kind = f"{key} ({'generated' if group == 'generated' else 'plans'})"
@@ -354,6 +358,9 @@ def main() -> None:
         print(f"worst {kind}: {100 * v:.3f} % ({where}; {split}; margin {r.get('margin', '')})")
     print(f"plans without an inclusion fence (documented error, not planned): {len(no_fence)}")
     for line in no_fence:
+        print(f"  {line}")
+    print(f"nothing reachable from the launch (documented error): {len(no_reach)}")
+    for line in no_reach:
         print(f"  {line}")
     print(f"failures: {len(failures)}")
     for line in failures[:30]:

@@ -80,6 +80,12 @@ def test_coverage_planners_find_every_seeable_target_on_known_fences(
     _check(random_site(seed, altitude))
 
 
+def test_a_lawnmower_waypoint_searched_by_an_earlier_photo_passes_check_route() -> None:
+    # bench/robustness.py, seed 64 at 15 m: no survey line fits, the clean-up photos are the
+    # waypoints, and one photo covers the ground of a waypoint photographed later
+    _check(random_site(64, 15.0))
+
+
 @pytest.mark.parametrize(("altitude", "margin"), [(15.0, 5.0), (30.0, 0.0), (60.0, 5.0)])
 def test_coverage_planners_find_every_seeable_target_on_the_real_looking_site(
     altitude: float, margin: float

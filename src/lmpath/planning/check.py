@@ -86,12 +86,17 @@ def check_route(
     pts = problem.waypoints.xy
     wp_times = times[flags]
     lattice = len(wp_times) == len(order) and np.allclose(path[flags], pts[order], atol=1e-6)
-    if lattice:
-        if not np.allclose(wp_times, visit[order], rtol=1e-6, atol=1e-6):
-            _fail(route, "visit times differ from the arrival times along its path")
-    elif len(order) and not np.all(
-        np.min(np.abs(visit[order][:, None] - wp_times[None, :]), axis=1)
-        <= 1e-6 * max(1.0, float(times[-1]))
+    arrivals = lattice and np.allclose(wp_times, visit[order], rtol=1e-6, atol=1e-6)
+    if lattice and not arrivals and not is_coverage:
+        _fail(route, "visit times differ from the arrival times along its path")
+    # a coverage route may count a waypoint searched by an earlier photo that covers its ground
+    if (
+        not arrivals
+        and len(order)
+        and not np.all(
+            np.min(np.abs(visit[order][:, None] - wp_times[None, :]), axis=1)
+            <= 1e-6 * max(1.0, float(times[-1]))
+        )
     ):
         _fail(route, "a visit time is not the time of any photo point on its path")
     if is_coverage and len(problem.waypoints.ground) == problem.m:
