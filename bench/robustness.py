@@ -311,7 +311,7 @@ def main() -> None:
     rows: dict[tuple[str, float], list[dict[str, object]]] = defaultdict(list)
     failures: list[str] = []
     no_fence: list[str] = []
-    no_reach: list[str] = []  # the documented error: nothing reachable from the launch
+    no_reach: list[str] = []  # documented errors: nothing reachable, a budget below any trip
     worst: dict[str, tuple[float, str, dict[str, object]]] = {}
     t_all = time.perf_counter()
     cases = plan_cases() if SHARED.exists() and not args.no_plans else []
@@ -326,7 +326,10 @@ def main() -> None:
             with args.jsonl.open("a") as fh:
                 fh.write(json.dumps(r, default=float) + "\n")
         if not r["ok"]:
-            documented = "no part of the searchable area can be photographed" in str(r["error"])
+            err = str(r["error"])
+            documented = "no part of the searchable area can be photographed" in err or (
+                err.startswith("budget:") and "cannot reach any waypoint" in err
+            )  # nothing reachable; a budget (half the tour) below the shortest round trip
             (no_reach if documented else failures).append(f"{group} {name} {alt:g} m")
             return
         for key in ("mass", "missed"):
@@ -359,7 +362,7 @@ def main() -> None:
     print(f"plans without an inclusion fence (documented error, not planned): {len(no_fence)}")
     for line in no_fence:
         print(f"  {line}")
-    print(f"nothing reachable from the launch (documented error): {len(no_reach)}")
+    print(f"documented errors (nothing reachable; budget below any round trip): {len(no_reach)}")
     for line in no_reach:
         print(f"  {line}")
     print(f"failures: {len(failures)}")
