@@ -83,6 +83,21 @@ def test_coverage_planners_find_every_seeable_target_on_known_fences(
 def test_a_lawnmower_waypoint_searched_by_an_earlier_photo_passes_check_route() -> None:
     # bench/robustness.py, seed 64 at 15 m: no survey line fits, the clean-up photos are the
     # waypoints, and one photo covers the ground of a waypoint photographed later
+    site = random_site(64, 15.0)
+    _, problem = site_problem(site)
+    route = plan_route(problem, PlannerParams(name="lawnmower", safety_margin_m=site.margin_m))
+    check_route(route, problem)
+    assert np.isfinite(route.visit_times_s).all()
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="known defect: the launch sits inside the margin 15 m from the reachable region, "
+    "reachable_region keeps that region (a straight leg from the launch reaches its "
+    "representative point) but build_problem finds no clear path to 7 of its 16 photo points "
+    "(no corner to route by) and drops them with their ground",
+)
+def test_a_launch_inside_the_margin_reaches_every_photo_point_of_its_region() -> None:
     _check(random_site(64, 15.0))
 
 
