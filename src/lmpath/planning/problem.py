@@ -1,6 +1,8 @@
 """The travel model every planner shares: a distance and a time matrix over launch + waypoints.
 
-Node 0 is the launch point, node ``i + 1`` is waypoint ``i``. The time of the leg i -> j is
+Node 0 is the launch point, node ``i + 1`` is waypoint ``i``; a fleet with several launch points
+(:func:`lmpath.planning.fleet_launch.with_launches`) has its further launches after the waypoints,
+nodes ``m + 1 .. m + n_launches - 1``, with weight 0 and no dwell. The time of the leg i -> j is
 
     T[i, j] = d[i, j] / v + (dwell_s + turn_penalty_s) * [i is a waypoint] + turn_penalty_s * corners(i, j)
 
@@ -20,7 +22,8 @@ import numpy as np
 
 from lmpath.errors import ConfigError, PlanningError
 from lmpath.params import PlannerParams
-from lmpath.planning.estimate import FLOAT32_ABOVE, check_memory
+from lmpath.planning.estimate import FLOAT32_ABOVE, LAZY_ABOVE, check_memory, tests_every_pair
+from lmpath.planning.legs import LegTimes
 from lmpath.planning.visibility import BlockedLegs, TravelGraph
 from lmpath.types import SearchArea, Waypoints
 
@@ -55,6 +58,8 @@ class PlanningProblem:
     dropped
         Indices (into the waypoints given to :func:`build_problem`) of those no clear path
         reaches from the launch point; they are not in ``waypoints``.
+    n_launches
+        Launch nodes: node 0, then the last ``n_launches - 1`` nodes (after the waypoints).
     """
 
     area: SearchArea
@@ -70,6 +75,7 @@ class PlanningProblem:
     blocked: BlockedLegs
     dropped: np.ndarray = field(default_factory=lambda: np.empty(0, np.int64))
     _via_launch: np.ndarray | None = None  # (len(blocked.i),) legs flown over the launch
+    n_launches: int = 1
 
     @property
     def m(self) -> int:
@@ -82,9 +88,24 @@ class PlanningProblem:
         return np.float32 if self.m > FLOAT32_ABOVE else np.float64
 
     @property
+    def lazy(self) -> bool:
+        """True above :data:`LAZY_ABOVE` waypoints: min-time searches :meth:`leg_model`, no matrix."""
+        return self.m > LAZY_ABOVE
+
+    @cached_property
+    def leg_model(self) -> LegTimes:
+        """The time matrix's entries on demand, with the solvers' end node (O(m) memory)."""
+        return LegTimes(self)
+
+    @property
     def weights(self) -> np.ndarray:
-        """(m + 1,) node weights for the matrix solvers: 0 for the launch, then p."""
-        return np.r_[0.0, self.waypoints.p]
+        """(m + n_launches,) node weights for the matrix solvers: 0 for a launch, else p."""
+        return np.r_[0.0, self.waypoints.p, np.zeros(self.n_launches - 1)]
+
+    @property
+    def launch_nodes(self) -> np.ndarray:
+        """The launch node indices: 0, then ``m + 1 .. m + n_launches - 1``."""
+        return np.r_[0, np.arange(self.m + 1, self.m + self.n_launches)].astype(np.int64)
 
     @cached_property
     def dist_m(self) -> np.ndarray:
@@ -97,7 +118,8 @@ class PlanningProblem:
         return self._matrix(time=True)
 
     def _leave(self, i: np.ndarray) -> np.ndarray:
-        return np.where(i == 0, 0.0, self.dwell_s + self.turn_penalty_s)
+        launch = (i == 0) | (i > self.m)  # no photo at a launch node
+        return np.where(launch, 0.0, self.dwell_s + self.turn_penalty_s)
 
     def _matrix(self, *, time: bool) -> np.ndarray:
         xy, n = self.nodes_xy, len(self.nodes_xy)
@@ -140,9 +162,14 @@ class PlanningProblem:
         return out
 
     def leg_times(self, i: np.ndarray, j: np.ndarray) -> np.ndarray:
-        """Times of the legs i[k] -> j[k] (float64 values of the matrix entries)."""
+        """Times of the legs i[k] -> j[k] (float64 values of the matrix entries).
+
+        From the matrix when it is built, else computed (:attr:`leg_model`, the same values).
+        """
         i, j = np.asarray(i, dtype=np.int64), np.asarray(j, dtype=np.int64)
-        return np.asarray(self.time_s[i, j], dtype=np.float64)
+        if "time_s" in self.__dict__ or not self.lazy:
+            return np.asarray(self.time_s[i, j], dtype=np.float64)
+        return np.asarray(self.leg_model[i, j], dtype=np.float64)
 
     def leg_points(self, i: int, j: int) -> np.ndarray:
         """Corner points (k, 2) flown between nodes ``i`` and ``j`` (ends excluded)."""
@@ -160,7 +187,7 @@ class PlanningProblem:
 
     def leg_time(self, i: int, j: int) -> float:
         """Time of the leg between nodes ``i`` and ``j``."""
-        return float(self.time_s[i, j])
+        return float(self.leg_times(np.array([i]), np.array([j]))[0])
 
 
 def _straight(a: np.ndarray, b: np.ndarray, dtype: type) -> np.ndarray:
@@ -202,7 +229,7 @@ def build_problem(
         raise ConfigError(f"line_spacing_m must be positive, got {line_spacing_m}")
     if len(footprint_m) != 2 or not min(footprint_m) > 0:
         raise ConfigError(f"footprint_m must be two positive sizes, got {footprint_m}")
-    check_memory(len(waypoints), params)
+    check_memory(len(waypoints), params, every_pair=tests_every_pair(area))
     if graph is None or graph.margin != params.safety_margin_m:
         graph = TravelGraph(area, params.safety_margin_m)
     nodes = (
