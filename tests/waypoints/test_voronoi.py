@@ -63,3 +63,51 @@ def test_effective_cells_counts_equally_likely_cells() -> None:
     # concentrating mass lowers it
     assert effective_cells(np.array([0.7, 0.1, 0.1, 0.1])) < effective_cells(np.full(4, 0.25))
     assert effective_cells(np.zeros(3)) == 0.0
+
+
+def test_coarse_part_masses_equal_the_exact_overlay_of_each_part() -> None:
+    """Coarse pixels: a whole cell's part takes the cell's figures, a split cell's parts are
+    overlaid one by one; both agree with intersecting every part with every pixel."""
+    import shapely
+    from shapely.geometry import box
+
+    from lmpath.waypoints.lattice import lattice_cells
+    from lmpath.waypoints.voronoi import part_masses
+
+    area = box(0, 0, 100, 50)
+    rng = np.random.default_rng(5)
+    heat = GeoRaster(
+        rng.random((3, 4)).astype(np.float32), Affine(30, 0, -10, 0, -30, 70), "EPSG:32632"
+    )
+    mask = np.ones((3, 4), bool)
+    cells = lattice_cells(area, along_m=25, across_m=25, angle=0.0)
+    n = len(cells)
+    part_cell, parts = [], []
+    for i, piece in enumerate(cells.pieces):
+        if i % 3 == 0:  # split in two halves
+            x0, y0, x1, y1 = piece.bounds
+            xm = (x0 + x1) / 2
+            parts += [
+                piece.intersection(box(x0, y0, xm, y1)),
+                piece.intersection(box(xm, y0, x1, y1)),
+            ]
+            part_cell += [i, i]
+        else:
+            parts.append(piece)
+            part_cell.append(i)
+    pc, pg = np.array(part_cell), np.array(parts, dtype=object)
+    whole = np.array([i % 3 != 0 for i in range(n)])
+    mass, sampled, pmass, psampled = part_masses(cells, pc, pg, whole, heat, mask, area=area)
+    # reference: every part against every pixel box
+    t = heat.transform
+    ref_m, ref_a = np.zeros(len(pg)), np.zeros(len(pg))
+    for r in range(3):
+        for c in range(4):
+            px = box(t.c + c * t.a, t.f + (r + 1) * t.e, t.c + (c + 1) * t.a, t.f + r * t.e)
+            inter = shapely.area(shapely.intersection(pg, px))
+            ref_m += heat.data[r, c] * inter / heat.pixel_area
+            ref_a += inter
+    np.testing.assert_allclose(pmass, ref_m, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(psampled, ref_a, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(np.bincount(pc, weights=pmass, minlength=n), mass, rtol=1e-9)
+    assert sampled.sum() == pytest.approx(area.area)

@@ -170,15 +170,21 @@ def part_masses(
     if max(pixel_size(heatmap)) > step:  # coarse: exact pixel-by-piece overlap areas
         boxes, values = _pixels_over(heatmap, mask, area)
         tree = shapely.STRtree(boxes)
-        out = []
-        for geoms, m in ((cells.pieces, n), (parts, k)):
+
+        def overlap(geoms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
             pi, pj = tree.query(geoms, predicate="intersects")
             inter = shapely.area(shapely.intersection(geoms[pi], boxes[pj]))
-            out.append(
-                np.bincount(pi, weights=values[pj] * inter / heatmap.pixel_area, minlength=m)
-            )
-            out.append(np.bincount(pi, weights=inter, minlength=m).astype(np.float64))
-        return out[0], out[1], out[2], out[3]
+            m = len(geoms)
+            w = np.bincount(pi, weights=values[pj] * inter / heatmap.pixel_area, minlength=m)
+            return w, np.bincount(pi, weights=inter, minlength=m).astype(np.float64)
+
+        mass, sampled = overlap(cells.pieces)
+        # a whole cell's one part is its piece: its figures are the cell's (no second overlay)
+        pmass, psampled = mass[part_cell].copy(), sampled[part_cell].copy()
+        split = np.flatnonzero(~whole[part_cell])
+        if len(split):
+            pmass[split], psampled[split] = overlap(parts[split])
+        return mass, sampled, pmass, psampled
     owner = _grid_owner(cells)
     first = np.full(n, -1, dtype=np.int64)  # the part of a whole cell
     wp = np.flatnonzero(whole[part_cell])
