@@ -90,15 +90,13 @@ def test_a_lawnmower_waypoint_searched_by_an_earlier_photo_passes_check_route() 
     assert np.isfinite(route.visit_times_s).all()
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="known defect: the launch sits inside the margin 15 m from the reachable region, "
-    "reachable_region keeps that region (a straight leg from the launch reaches its "
-    "representative point) but build_problem finds no clear path to 7 of its 16 photo points "
-    "(no corner to route by) and drops them with their ground",
-)
 def test_a_launch_inside_the_margin_reaches_every_photo_point_of_its_region() -> None:
-    _check(random_site(64, 15.0))
+    # the launch sits inside the margin 15 m from the only free part and sees only some of its
+    # points straight: the graph's entry node routes to the rest (none is dropped)
+    site = random_site(64, 15.0)
+    _, problem = site_problem(site)
+    assert len(problem.dropped) == 0
+    _check(site)
 
 
 @pytest.mark.parametrize(("altitude", "margin"), [(15.0, 5.0), (30.0, 0.0), (60.0, 5.0)])

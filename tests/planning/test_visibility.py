@@ -3,9 +3,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import shapely
+from hypothesis import HealthCheck, given, settings
 
 from lmpath.planning.visibility import TravelGraph
 from lmpath.types import SearchArea
+from lmpath.waypoints.placement import INSET_M
+from tests.fences import Site, random_site, sites
 
 
 def test_leg_through_the_box_is_blocked_and_routed_around(square_area: SearchArea) -> None:
@@ -69,3 +72,44 @@ def test_leg_grazing_the_fence_margin_is_blocked(l_area: SearchArea) -> None:
     # passes 1.3 m from the L's inner corner (100, 100), then 11 m from it
     assert not g.clear(np.array([[90.0, 200.0]]), np.array([[103.0, 50.0]]))[0]
     assert g.clear(np.array([[80.0, 200.0]]), np.array([[93.0, 50.0]]))[0]
+
+
+def _unreached_share(site: Site, n: int = 400) -> tuple[float, int]:
+    """Share of ``n`` points drawn in the reachable region (as inset as photo points) that
+    the travel graph finds no clear path to from the launch, and the points drawn."""
+    g = TravelGraph(site.area, site.margin_m)
+    region = g.reachable_region().buffer(-INSET_M)
+    if region.is_empty:
+        return 0.0, 0
+    rng = np.random.default_rng(site.seed)
+    x0, y0, x1, y1 = region.bounds
+    pts = rng.uniform([x0, y0], [x1, y1], (40 * n, 2))
+    pts = pts[shapely.contains_xy(region, pts[:, 0], pts[:, 1])][:n]
+    legs = g.blocked_legs(np.vstack([site.area.launch_xy[None], pts]))
+    unreached = (legs.i == 0) & ~np.isfinite(legs.length)
+    return float(unreached.sum()) / max(len(pts), 1), len(pts)
+
+
+def test_a_launch_inside_the_margin_reaches_all_of_a_free_part_it_sees_one_point_of() -> None:
+    # issue 11: the launch sits inside the fence margin, 15 m from a small free triangle; it
+    # sees the triangle's representative point straight (so reachable_region keeps it) but not
+    # every point of it, and no corner lies there to route by: 7 of its 16 photo points were
+    # dropped with their ground. The entry node makes the graph route through the part.
+    site = random_site(64, 15.0)
+    g = TravelGraph(site.area, site.margin_m)
+    assert g.inside_margin(site.area.launch_xy[None])[0]
+    share, n = _unreached_share(site)
+    assert n > 100
+    assert share == 0.0, f"{share:.1%} of {n} points of the reachable region are unreachable"
+    # the paths are clear leg by leg
+    far = g.reachable_region().buffer(-INSET_M).representative_point()
+    _, corners = g.path(site.area.launch_xy, np.array([far.x, far.y]))
+    pts = np.vstack([site.area.launch_xy, corners, [far.x, far.y]])
+    assert g.clear(pts[:-1], pts[1:]).all()
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(sites())
+def test_every_point_of_the_reachable_region_has_a_clear_path_from_the_launch(site: Site) -> None:
+    share, n = _unreached_share(site)
+    assert share == 0.0, f"{share:.1%} of {n} points of the reachable region are unreachable"

@@ -3,7 +3,10 @@
 Which straight legs are clear is :class:`~lmpath.planning.clearance.Clearance`'s rule. The graph's
 corner nodes sit ``margin + CORNER_TOLERANCE_M`` outside every no-fly zone (convex corners of a
 mitred offset of the simplified zone) and as far inside the fence (its reflex corners), so that
-legs between corners are clear.
+legs between corners are clear. A launch inside the margin adds one *entry* node per free part it
+reaches on a straight leg (the part's representative point, see
+:meth:`TravelGraph.reachable_region`), so that a path from the launch can go on through a part
+none of whose corners it sees.
 
 A clear straight leg costs no graph search; only blocked legs go through the corners (a min-plus
 product over the corner-to-corner shortest paths from ``scipy.sparse.csgraph``).
@@ -81,6 +84,8 @@ class TravelGraph(Clearance):
     def __init__(self, area: SearchArea, safety_margin_m: float) -> None:
         super().__init__(area, safety_margin_m)
         self._reach: BaseGeometry | None = None
+        self._reps: np.ndarray | None = None
+        self._pieces: list[Polygon] = []
         self.corners_xy = self._corners(self._fence, self._zones)
         self._corner_graph()
 
@@ -91,16 +96,16 @@ class TravelGraph(Clearance):
         the clear test sees them: ``margin + CORNER_TOLERANCE_M`` mitred) split into its
         connected parts; a part is kept when a clear path joins a point of it to the launch.
         Every point of a kept part is then reachable (the corners ring each obstacle of the
-        part), so the waypoint stage can place photo points there without a graph search.
+        part, and a part the launch reaches only straight has its entry node), so the waypoint
+        stage can place photo points there without a graph search.
         """
         if self._reach is not None:
             return self._reach
-        free = self.free_space()
-        pieces = [p for p in parts(free) if p.area > 0]
+        reps = self._free_reps()
+        pieces = self._pieces
         if not pieces:
             self._reach = Polygon()
             return self._reach
-        reps = np.array([[q.x, q.y] for q in (p.point_on_surface() for p in pieces)])
         dist = self.node_distances(np.vstack([self.launch_xy[None], reps]))[0][0, 1:]
         kept = [p for p, d in zip(pieces, dist, strict=True) if np.isfinite(d)]
         self._reach = shapely.union_all(kept) if kept else Polygon()
@@ -117,11 +122,34 @@ class TravelGraph(Clearance):
         shrunk = simple(fence, "in").buffer(-off, join_style="mitre", mitre_limit=2.0)
         pts += [turning_vertices(g, convex=False) for g in parts(shrunk)]
         xy = np.vstack(pts) if pts else np.empty((0, 2))
-        if not len(xy):
-            return xy
-        keep = ~self.inside_margin(xy)
-        xy = np.unique(np.round(xy[keep], 6), axis=0)
+        if len(xy):
+            keep = ~self.inside_margin(xy)
+            xy = np.unique(np.round(xy[keep], 6), axis=0)
+        entries = self._entries()
+        if len(entries):
+            xy = np.vstack([xy.reshape(-1, 2), entries])
         return xy
+
+    def _entries(self) -> np.ndarray:
+        """A launch inside the margin may reach a free part only straight, at that part's
+        representative point (what :meth:`reachable_region` tests); those points become corners
+        so that paths from the launch go on through the part."""
+        if not self.inside_margin(self.launch_xy[None])[0]:
+            return np.empty((0, 2))
+        reps = self._free_reps()
+        if not len(reps):
+            return reps
+        ok = ~self.inside_margin(reps)
+        ok[ok] = self.clear(np.repeat(self.launch_xy[None], int(ok.sum()), axis=0), reps[ok])
+        return reps[ok]
+
+    def _free_reps(self) -> np.ndarray:
+        """A point on the surface of each part of the free space (cached)."""
+        if self._reps is None:
+            self._pieces = [p for p in parts(self.free_space()) if p.area > 0]
+            pts = (p.point_on_surface() for p in self._pieces)
+            self._reps = np.array([[q.x, q.y] for q in pts]).reshape(-1, 2)
+        return self._reps
 
     def _corner_graph(self) -> None:
         c = self.corners_xy
