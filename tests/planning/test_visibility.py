@@ -108,8 +108,27 @@ def test_a_launch_inside_the_margin_reaches_all_of_a_free_part_it_sees_one_point
     assert g.clear(pts[:-1], pts[1:]).all()
 
 
+def test_a_zone_corner_poking_into_another_zones_margin_still_routes() -> None:
+    # found by the property test below: two zones' grown corners each fall inside the other's
+    # margin (so neither is a corner node), yet the free space turns there; 3 of 400 points of
+    # a pocket behind them had no path. The tip nodes just inside the free space route there.
+    share, n = _unreached_share(random_site(784544668))
+    assert n > 100
+    assert share == 0.0, f"{share:.1%} of {n} points of the reachable region are unreachable"
+
+
 @settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(sites())
 def test_every_point_of_the_reachable_region_has_a_clear_path_from_the_launch(site: Site) -> None:
+    share, n = _unreached_share(site)
+    assert share == 0.0, f"{share:.1%} of {n} points of the reachable region are unreachable"
+
+
+@pytest.mark.slow
+@settings(max_examples=200, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(sites())
+def test_every_point_of_the_reachable_region_has_a_clear_path_from_the_launch_many(
+    site: Site,
+) -> None:
     share, n = _unreached_share(site)
     assert share == 0.0, f"{share:.1%} of {n} points of the reachable region are unreachable"

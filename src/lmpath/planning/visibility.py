@@ -6,7 +6,10 @@ mitred offset of the simplified zone) and as far inside the fence (its reflex co
 legs between corners are clear. A launch inside the margin adds one *entry* node per free part it
 reaches on a straight leg (the part's representative point, see
 :meth:`TravelGraph.reachable_region`), so that a path from the launch can go on through a part
-none of whose corners it sees.
+none of whose corners it sees. A reflex corner of the free space that no corner node marks (a
+zone's corner that, grown, pokes into another zone's margin) gets a *tip* node just inside the
+free space. With these, every point of a part :meth:`TravelGraph.reachable_region` keeps has a
+path from the launch (a property test checks it on generated fences).
 
 A clear straight leg costs no graph search; only blocked legs go through the corners (a min-plus
 product over the corner-to-corner shortest paths from ``scipy.sparse.csgraph``).
@@ -24,13 +27,15 @@ from scipy.sparse import csr_matrix
 from scipy.sparse.csgraph import shortest_path
 from shapely.geometry import Polygon
 from shapely.geometry.base import BaseGeometry
+from shapely.geometry.polygon import orient
 
 from lmpath.planning.clearance import EPS_M, Clearance
 from lmpath.planning.segments import CHUNK as _CHUNK
 from lmpath.planning.segments import CORNER_TOLERANCE_M, parts, simple, turning_vertices
 from lmpath.types import SearchArea
 
-__all__ = ["CORNER_TOLERANCE_M", "EPS_M", "BlockedLegs", "TravelGraph"]
+__all__ = ["CORNER_TOLERANCE_M", "EPS_M", "TIP_M", "BlockedLegs", "TravelGraph"]
+TIP_M = 0.2  # a reflex corner of the free space this close to a corner node is that node
 
 
 @dataclass(frozen=True, eq=False)
@@ -85,7 +90,7 @@ class TravelGraph(Clearance):
         super().__init__(area, safety_margin_m)
         self._reach: BaseGeometry | None = None
         self._reps: np.ndarray | None = None
-        self._pieces: list[Polygon] = []
+        self._pieces: list[Polygon] | None = None
         self.corners_xy = self._corners(self._fence, self._zones)
         self._corner_graph()
 
@@ -102,7 +107,7 @@ class TravelGraph(Clearance):
         if self._reach is not None:
             return self._reach
         reps = self._free_reps()
-        pieces = self._pieces
+        pieces = self._free_parts()
         if not pieces:
             self._reach = Polygon()
             return self._reach
@@ -125,10 +130,41 @@ class TravelGraph(Clearance):
         if len(xy):
             keep = ~self.inside_margin(xy)
             xy = np.unique(np.round(xy[keep], 6), axis=0)
-        entries = self._entries()
-        if len(entries):
-            xy = np.vstack([xy.reshape(-1, 2), entries])
+        xy = xy.reshape(-1, 2)
+        extra = np.vstack([self._tips(xy), self._entries()])
+        if len(extra):
+            xy = np.vstack([xy, extra])
         return xy
+
+    def _tips(self, corners: np.ndarray) -> np.ndarray:
+        """Nodes for the free space's reflex corners that no corner marks: a zone's corner that
+        pokes, grown, into another zone's margin is dropped, yet paths inside the free space
+        turn there. Each gets a node ``EPS_M / 2`` inside the free space on its bisector."""
+        out = []
+        for g in self._free_parts():
+            g = orient(g, 1.0)
+            for ring in [g.exterior, *g.interiors]:
+                pts = np.asarray(ring.coords)[:-1]
+                if len(pts) < 3:
+                    continue
+                u = pts - np.roll(pts, 1, axis=0)
+                w = np.roll(pts, -1, axis=0) - pts
+                reflex = u[:, 0] * w[:, 1] - u[:, 1] * w[:, 0] < -1e-9
+                if not reflex.any():
+                    continue
+                u_hat = u / np.hypot(*u.T)[:, None]
+                w_hat = w / np.hypot(*w.T)[:, None]
+                bis = u_hat - w_hat  # into the free space at a reflex corner
+                out.append(
+                    pts[reflex] + EPS_M / 2 * bis[reflex] / np.hypot(*bis[reflex].T)[:, None]
+                )
+        if not out:
+            return np.empty((0, 2))
+        tips = np.vstack(out)
+        if len(corners):
+            d = np.hypot(*(tips[:, None, :] - corners[None, :, :]).transpose(2, 0, 1))
+            tips = tips[d.min(axis=1) > TIP_M]
+        return tips[~self.inside_margin(tips)] if len(tips) else tips
 
     def _entries(self) -> np.ndarray:
         """A launch inside the margin may reach a free part only straight, at that part's
@@ -143,11 +179,16 @@ class TravelGraph(Clearance):
         ok[ok] = self.clear(np.repeat(self.launch_xy[None], int(ok.sum()), axis=0), reps[ok])
         return reps[ok]
 
+    def _free_parts(self) -> list[Polygon]:
+        """The parts of the free space (cached)."""
+        if self._pieces is None:
+            self._pieces = [p for p in parts(self.free_space()) if p.area > 0]
+        return self._pieces
+
     def _free_reps(self) -> np.ndarray:
         """A point on the surface of each part of the free space (cached)."""
         if self._reps is None:
-            self._pieces = [p for p in parts(self.free_space()) if p.area > 0]
-            pts = (p.point_on_surface() for p in self._pieces)
+            pts = (p.point_on_surface() for p in self._free_parts())
             self._reps = np.array([[q.x, q.y] for q in pts]).reshape(-1, 2)
         return self._reps
 
