@@ -301,6 +301,9 @@ def table_row(group: str, alt: float, rs: list[dict[str, object]]) -> list[str]:
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     ap.add_argument("--generated", type=int, default=30, help="generated fences (seeds 0..N-1)")
+    ap.add_argument(
+        "--first-seed", type=int, default=0, help="start the generated seeds here (resume a run)"
+    )
     ap.add_argument("--altitudes", type=float, nargs="*", default=list(ALTITUDES))
     ap.add_argument("--time-limit", type=float, default=0.2, help="seconds per planner")
     ap.add_argument("--no-plans", action="store_true", help="generated fences only")
@@ -346,7 +349,9 @@ def main() -> None:
             record(group, name, alt, Site(seed=0, area=area, altitude_m=alt, margin_m=5.0))  # type: ignore[arg-type]
         if cases:
             print(f"... plans at {alt:g} m done, {time.perf_counter() - t_all:.0f} s", flush=True)
-    for seed in range(args.generated):  # seed by seed: a run cut short still has every altitude
+    for seed in range(
+        args.first_seed, args.generated
+    ):  # seed by seed: a run cut short still has every altitude
         for alt in args.altitudes:
             record("generated", f"seed {seed}", alt, random_site(seed, alt))
         if seed % 10 == 9:
