@@ -15,6 +15,13 @@ from lmpath.errors import ConfigError
 
 T = TypeVar("T")
 
+
+def check(cond: bool, section: str, msg: str) -> None:
+    """Raise :class:`ConfigError` ``[section] msg`` unless ``cond``."""
+    if not cond:
+        raise ConfigError(f"[{section}] {msg}")
+
+
 _KIND_WORDS = {bool: "true or false", int: "an integer", float: "a number", str: "a string"}
 
 
