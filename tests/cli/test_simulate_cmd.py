@@ -231,15 +231,46 @@ def test_simulate_reports_the_found_fraction_over_the_seeable_targets(
     assert "(100% of the seeable)" in stdout
 
 
-def test_several_launches_are_refused_with_one_line(
+def test_several_launches_fly_one_drone_each_from_its_own_launch(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
+    """Issue 14: --launch repeated in simulate flies both plans from the same two launches."""
+    from tests.scenes import _ll
+
     plan, heat = write_field(tmp_path)
-    cfg = tmp_path / "p.toml"
-    cfg.write_text("[fleet]\nlaunches = [[47.37, 8.54], [47.38, 8.55]]\n")
-    code, _, err = run_cli(
+    a, b = _ll(LocalFrame(CRS), [(20, 20), (280, 180)])
+    out = tmp_path / "two"
+    code, stdout, err = run_cli(
         ["simulate", str(plan), "--prior", str(heat), "--target-raster", str(_classes(tmp_path)),
-         "--target-class", "5", "--config", str(cfg), "--out", str(tmp_path / "o"), *FAST],
+         "--target-class", "5", "--n-targets", "40", "--launch", f"{a[0]},{a[1]}",
+         "--launch", f"{b[0]},{b[1]}", "--out", str(out), *FAST],
         capsys,
     )  # fmt: skip
-    assert code == 2 and "one launch point" in err and len(err.strip().splitlines()) == 1
+    assert code == 0, err
+    rec = json.loads((out / "simulation.json").read_text())
+    assert rec["launches"] == 2 and rec["baseline"] == "split:coverage-tsp"
+    homes = np.array([[20.0, 20.0], [280.0, 180.0]])  # the launches in the field's frame
+    for p in rec["planners"].values():
+        assert {m["uav"] for m in p["missions"]} == {1, 2}
+        assert p["n_targets"] == 40 and 0 < p["found_fraction"] <= 1
+        for m in p["missions"]:  # each drone takes off from its own launch
+            start = np.asarray(m["start_xy"]) - np.asarray(ORIGIN)
+            np.testing.assert_allclose(start, homes[m["uav"] - 1], atol=0.5)
+    assert "fleet:min-time" in stdout
+
+
+def test_a_launch_outside_the_fence_is_named_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from tests.scenes import _ll
+
+    plan, heat = write_field(tmp_path)
+    a, b = _ll(LocalFrame(CRS), [(20, 20), (600, 180)])
+    code, _, err = run_cli(
+        ["simulate", str(plan), "--prior", str(heat), "--target-raster", str(_classes(tmp_path)),
+         "--target-class", "5", "--launch", f"{a[0]},{a[1]}", "--launch", f"{b[0]},{b[1]}",
+         "--out", str(tmp_path / "o"), *FAST],
+        capsys,
+    )  # fmt: skip
+    assert code == 2 and "launch 2 of 2" in err and len(err.strip().splitlines()) == 1
+    assert not (tmp_path / "o").exists()

@@ -16,7 +16,12 @@ import click
 import numpy as np
 
 from lmpath.cli.app import cli
-from lmpath.cli.options import apply_planner_options, config_option, load_params
+from lmpath.cli.options import (
+    apply_launch_options,
+    apply_planner_options,
+    config_option,
+    load_params,
+)
 from lmpath.errors import ConfigError, SimulationError
 from lmpath.params import FleetParams, Params
 from lmpath.simulation.runner import (
@@ -172,6 +177,13 @@ def _sample_raster(area: Any, path: Path, class_id: int, per: str, n: int, seed:
     "--battery-s", type=float, default=None, help="Flight time per battery (s, fleet mode)."
 )
 @click.option("--swap-s", type=float, default=None, help="Battery swap time (s, default 120).")
+@click.option(
+    "--launch",
+    "launch_texts",
+    multiple=True,
+    metavar="LAT,LON",
+    help="Launch point instead of the plan's; repeated: one drone per launch (fleet mode).",
+)
 @click.option("--out", "out_dir", required=True, type=click.Path(file_okay=False, path_type=Path))
 @config_option
 def simulate_cmd(
@@ -211,22 +223,27 @@ def simulate_cmd(
     if not 0 < p_detect <= 1:
         raise ConfigError(f"--p-detect must be in (0, 1], got {p_detect}")
     fleet_values = {k: planner_values.pop(k) for k in ("uavs", "battery_s", "swap_s")}
+    launch_texts: tuple[str, ...] = planner_values.pop("launch_texts")
     params = _params(config_path, altitude_m, speed_m_s, camera, seed, planner_values)
     params = params.replace("fleet", **fleet_values)
+    params, launch_lonlat = apply_launch_options(params, launch_texts)
     fleet = params.fleet
-    if len(fleet.launches) > 1:
-        raise ConfigError(
-            "lmpath simulate flies drones from one launch point; [fleet] launches with several "
-            "points is planned by lmpath plan (simulate them with --uavs from one launch)"
-        )
-    if fleet.uavs > 1 or fleet.battery_s is not None:
+    if fleet.launches:  # [fleet] launches: the first is the launch, one drone each
+        launch_lonlat = (fleet.launches[0][1], fleet.launches[0][0])
+    fleet_mode = fleet.uavs > 1 or fleet.battery_s is not None or len(fleet.launches) > 1
+    if fleet_mode:
         # fleet mode: min-time's fleet plan against the split coverage baseline (issue 14)
         names = ["coverage-tsp"]
         params = dataclasses.replace(params, fleet=FleetParams())
     else:
         names = parse_planners(planners_text, baseline)
     # Targets first (cheap, and user errors surface before any planning).
-    area = build_search_area(read_plan(plan_path))
+    plan_file = read_plan(plan_path)
+    area = build_search_area(plan_file)
+    if len(fleet.launches) > 1:  # each launch checked before any work, named when wrong
+        from lmpath.planning.fleet_launch import launch_points
+
+        launch_points(plan_file, area, fleet.launches)
     xy, info = load_targets(
         area,
         points=points_path,
@@ -244,11 +261,12 @@ def simulate_cmd(
         prior=prior_path,
         imagery=imagery,
         progress=tqdm_progress,
+        launch_lonlat=launch_lonlat,
     )
     if params.planner.turn_penalty_s > 0:
         log.warning("the simulator does not model the planners' turn penalty")
     flight = flight_model(planned.outcome, mode=mode, p_detect=p_detect, yaw=yaw)
-    if names == ["coverage-tsp"] and (fleet.uavs > 1 or fleet.battery_s is not None):
+    if names == ["coverage-tsp"] and fleet_mode:
         _fleet_done(planned.outcome, fleet, xy, flight, seed, out_dir, info)
         return
     from lmpath.simulation.targets import seeable_targets
@@ -292,7 +310,13 @@ def _fleet_done(
     from lmpath.atomic import write_json
     from lmpath.simulation.fleet_eval import evaluate_fleet
 
-    record = evaluate_fleet(outcome, fleet, xy, flight, seed=seed) | {"targets": info}
+    launches_xy = None
+    if len(fleet.launches) > 1:
+        from lmpath.planning.fleet_launch import launch_points
+
+        launches_xy = launch_points(outcome.plan, outcome.area, fleet.launches)[1:]
+    record = evaluate_fleet(outcome, fleet, xy, flight, seed=seed, launches_xy=launches_xy)
+    record |= {"targets": info}
     write_json(out_dir / "simulation.json", record)
     base = record["baseline"]
     for name, rec in record["planners"].items():

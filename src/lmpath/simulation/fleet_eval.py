@@ -18,6 +18,7 @@ import numpy as np
 
 from lmpath.params import FleetParams
 from lmpath.planning.fleet_baseline import split_coverage
+from lmpath.planning.fleet_launch import drone_starts, with_launches
 from lmpath.planning.fleet_route import FleetRoutes, plan_fleet_routes, routes_from_plan
 from lmpath.simulation.compare import compare
 from lmpath.simulation.evaluate import FlightModel
@@ -28,10 +29,23 @@ SPLIT = "split:coverage-tsp"
 
 
 def evaluate_fleet(
-    outcome: Any, fleet: FleetParams, targets_xy: np.ndarray, flight: FlightModel, *, seed: int
+    outcome: Any,
+    fleet: FleetParams,
+    targets_xy: np.ndarray,
+    flight: FlightModel,
+    *,
+    seed: int,
+    launches_xy: np.ndarray | None = None,
 ) -> dict[str, Any]:
-    """The ``simulation.json`` record of a fleet run (``outcome`` planned with coverage-tsp)."""
+    """The ``simulation.json`` record of a fleet run (``outcome`` planned with coverage-tsp).
+
+    ``launches_xy`` (k, 2): launch points besides the outcome's, one drone each (or
+    ``fleet.uavs / (k + 1)`` at each); both plans fly from the same launches.
+    """
     problem = outcome.problem
+    if launches_xy is not None and len(launches_xy):
+        problem = with_launches(problem, launches_xy)
+    starts = drone_starts(problem.launch_nodes, fleet.uavs)
     fleet = dataclasses.replace(fleet, p_detect=flight.p_detect)
     planner = dataclasses.replace(outcome.params.planner, name="min-time")
     ours = plan_fleet_routes(problem, planner, fleet)
@@ -39,7 +53,8 @@ def evaluate_fleet(
         problem.time_s,
         problem.weights,
         outcome.route.order + 1,
-        fleet.uavs,
+        len(starts),
+        starts=starts,
         battery_s=fleet.battery_s,
         swap_s=fleet.swap_s,
         p_detect=flight.p_detect,
@@ -68,10 +83,12 @@ def evaluate_fleet(
         rec["model_expected_time_s"] = fr.plan.expected_time_s
         rec["missions"] = [
             {"uav": m.uav, "sortie": m.sortie, "takeoff_s": m.takeoff_s,
-             "flight_time_s": m.flight_time_s, "n_waypoints": int(m.route.path_is_waypoint.sum())}
+             "flight_time_s": m.flight_time_s, "n_waypoints": int(m.route.path_is_waypoint.sum()),
+             "start_xy": [float(v) for v in m.route.path_xy[0]]}
             for m in fr.missions
         ]  # fmt: skip
     record["flight"] = flight.to_dict()
     record["fleet"] = dataclasses.asdict(fleet)
     record["n_targets"] = len(targets_xy)
+    record["launches"] = len(problem.launch_nodes)
     return record

@@ -70,14 +70,23 @@ def plan_all(
     prior: Path | None = None,
     imagery: str | None = None,
     progress: Any = None,
+    launch_lonlat: tuple[float, float] | None = None,
 ) -> PlannedRoutes:
-    """Run the pipeline with ``names[0]`` (the baseline), then re-plan with the other planners."""
+    """Run the pipeline with ``names[0]`` (the baseline), then re-plan with the other planners.
+
+    ``launch_lonlat``: the launch point instead of the plan's (``--launch``).
+    """
     from lmpath.pipeline import run_plan
     from lmpath.planning import plan_route
 
     baseline = names[0]
     outcome = run_plan(
-        plan, target, planner_settings(params, baseline, None), prior=prior, imagery=imagery
+        plan,
+        target,
+        planner_settings(params, baseline, None),
+        prior=prior,
+        imagery=imagery,
+        launch_lonlat=launch_lonlat,
     )
     routes = {baseline: outcome.route}
     settings = {baseline: dataclasses.asdict(outcome.params.planner)}
