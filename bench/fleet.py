@@ -144,6 +144,8 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
     battery = max(0.35 * tour_s, 1.2 * float((t[0] + t[:, 0]).max()))
     if args.launches:
         return _launch_rows(sc["name"], problem, cycle, battery, args)
+    if args.bound:
+        return _bound_rows(sc["name"], problem, cycle, args)
     rows = []
     unlimited: dict[int, FleetPlan] = {}
     # targets at cell centres drawn from the prior (seeded): the model's own world
@@ -245,6 +247,33 @@ def _launch_rows(
     return rows
 
 
+def _bound_rows(
+    name: str, problem: Any, cycle: np.ndarray, args: argparse.Namespace
+) -> list[dict[str, Any]]:
+    """The N-drone goal against what any plan can reach (P = 1, no battery).
+
+    A cell is photographed no sooner than a straight (routed) flight from the launch takes, so
+    J(N) >= LB = sum_i p_i t(launch, i) for every N, and N J(N) / J(1) >= N LB / J(1): where that
+    exceeds 1.15 the issue's goal cannot be met on that lattice by any planner.
+    """
+    t, w = problem.time_s, problem.weights
+    p = w[1:] / w[1:].sum()
+    lb = float(p @ t[0, 1:])
+    js: dict[int, float] = {}
+    for n in (1, 2, 3, 4):
+        base = split_coverage(t, w, cycle, n, swap_s=args.swap_s)
+        fp = plan_fleet(t, w, [0] * n, swap_s=args.swap_s, time_limit_s=args.time_limit, seed=0,
+                        restarts=2, candidates=[list(map(list, base.sorties))])  # fmt: skip
+        js[n] = fp.expected_time_s
+    row: dict[str, Any] = {"scene": name, "m": problem.m, "J1": js[1], "LB": lb}
+    cells = [f"| {name} | {problem.m} | {js[1]:.1f} | {lb:.1f} | {lb / js[1]:.3f}"]
+    for n in (2, 3, 4):
+        row[f"ratio{n}"], row[f"bound{n}"] = n * js[n] / js[1], n * lb / js[1]
+        cells.append(f"{row[f'ratio{n}']:.2f} (>= {row[f'bound{n}']:.2f})")
+    print(" | ".join(cells) + " |", flush=True)
+    return [row]
+
+
 def _value(
     t: np.ndarray, w: np.ndarray, x: FleetPlan, objective: str, swap_s: float, p_detect: float
 ) -> float:
@@ -343,6 +372,8 @@ def main() -> None:
     ap.add_argument("--summary-of", default=None, help="print the summary of a --json run only")
     ap.add_argument("--launches", action="store_true",
                     help="only the two-launch rows: 2 drones from the home vs home + far point")  # fmt: skip
+    ap.add_argument("--bound", action="store_true",
+                    help="only N J(N) / J(1) for N = 2..4 against its lower bound N LB / J(1)")  # fmt: skip
     args = ap.parse_args()
     if args.summary_of:
         print("\n".join(summary(json.loads(Path(args.summary_of).read_text()))))
@@ -350,6 +381,13 @@ def main() -> None:
     if args.scenes == "none":
         args.scenes = ""
     print(f"# bench/fleet.py on {platform.node()}, python {platform.python_version()}")
+    if args.bound:
+        print("| scene | m | J(1) s | LB s | LB / J(1) | 2 J(2)/J(1) (bound) | 3 J(3)/J(1) (bound) "
+              "| 4 J(4)/J(1) (bound) |\n|---|---:|---:|---:|---:|---:|---:|---:|")  # fmt: skip
+        with tempfile.TemporaryDirectory() as tmp:
+            for sc in _scenes(args, Path(tmp)):
+                run_scene(sc, args)
+        return
     if args.launches:
         print(
             "| scene | m | battery s | J 2 from home | split-cov 2 from home | J home + far | "
