@@ -1,12 +1,17 @@
 from __future__ import annotations
 
+import hashlib
 import itertools
+import types
+from typing import Any
 
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+import lmpath.planning.fleet as fleet_mod
+import lmpath.planning.search as search_mod
 from lmpath.errors import ConfigError
 from lmpath.planning import solve_min_latency
 from lmpath.planning.fleet import _extended, fleet_cost, solve_multi_latency
@@ -144,3 +149,91 @@ def test_end_weight_charges_each_route_end(starts: list[int]) -> None:
             best = min(best, fleet_cost(t, w0, starts, parts) + e * ends)
     got = solve_multi_latency(t, w, starts, seed=0, end_weight=e)
     assert got.objective == pytest.approx(best)
+
+
+def _xy_instance(seed: int, n: int) -> tuple[np.ndarray, np.ndarray]:
+    rng = np.random.default_rng(seed)
+    xy = rng.uniform(0, 1000, (n, 2))
+    return np.hypot(*(xy[:, None] - xy[None]).transpose(2, 0, 1)) / 10, rng.gamma(0.7, size=n)
+
+
+@pytest.mark.parametrize(
+    ("seed", "n", "starts", "end", "cost", "digest"),
+    [
+        (11, 60, [0, 0], 0.0, 4202.267548648035, "08d6a26e1549211a"),
+        (12, 90, [0, 5, 9], 0.5, 6544.781087410991, "c1e9eba5d12e1195"),
+    ],
+)
+def test_small_instances_plan_as_before_the_deadline_work(
+    seed: int, n: int, starts: list[int], end: float, cost: float, digest: str
+) -> None:
+    # recorded from b4cb873 (before the in-scan deadline and the granular inter moves): on
+    # iteration limits the dense search gives the very same routes
+    t, w = _xy_instance(seed, n)
+    r = solve_multi_latency(
+        t, w, starts, seed=seed, restarts=2, ils_iterations=8, end_weight=end, time_limit_s=600
+    )
+    got = hashlib.sha256(b"|".join(x.tobytes() for x in r.routes)).hexdigest()[:16]
+    assert (r.objective, got) == (cost, digest)
+
+
+class _Clock:
+    """A clock that moves ``tick`` seconds each time it is read, and ``scan`` per dense scan."""
+
+    def __init__(self, tick: float) -> None:
+        self.now = 0.0
+        self.tick = tick
+
+    def perf_counter(self) -> float:
+        self.now += self.tick
+        return self.now
+
+
+def _slow(clock: _Clock, fn: Any, scan_s: float) -> Any:
+    def wrapped(*a: Any) -> Any:
+        clock.now += scan_s
+        return fn(*a)
+
+    return wrapped
+
+
+def test_a_route_pair_scan_is_not_begun_past_the_deadline(monkeypatch: pytest.MonkeyPatch) -> None:
+    clock = _Clock(1e-4)
+    fake = types.SimpleNamespace(perf_counter=clock.perf_counter)
+    for mod in (fleet_mod, search_mod):
+        monkeypatch.setattr(mod, "time", fake)
+    for name in ("relocate_deltas", "swap_deltas", "cross_deltas"):  # each scan takes 1 s
+        monkeypatch.setattr(fleet_mod, name, _slow(clock, getattr(fleet_mod, name), 1.0))
+    t, w = _xy_instance(3, 40)
+    r = solve_multi_latency(t, w, [0, 0, 0], seed=0, time_limit_s=4.0)
+    assert clock.now <= 4.0 + 0.05, clock.now  # without the check: up to 6 scans (6 s) past it
+    assert sorted(np.concatenate(r.routes).tolist()) == list(range(1, 40))
+    assert r.objective == pytest.approx(fleet_cost(t, w, [0, 0, 0], r.routes))
+
+
+@pytest.mark.parametrize("starts", [[0, 0], [0, 0, 0]])
+def test_granular_search_keeps_its_deadline_and_its_seed(
+    starts: list[int], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(fleet_mod, "GRANULAR_ABOVE", 100)
+    monkeypatch.setattr(search_mod, "FULL_MAX", 40)  # granular intra-route lists too
+    monkeypatch.setattr(fleet_mod, "FULL_MAX", 40)
+    t, w = _xy_instance(8, 400)
+    ctx = fleet_mod.FleetSearch(_extended(t, w, np.array(starts))[0], len(starts))
+    assert ctx.near is not None
+    a = solve_multi_latency(t, w, starts, seed=2, restarts=1, ils_iterations=3, time_limit_s=600)
+    b = solve_multi_latency(t, w, starts, seed=2, restarts=1, ils_iterations=3, time_limit_s=600)
+    assert [r.tolist() for r in a.routes] == [r.tolist() for r in b.routes]
+    assert sorted(np.concatenate(a.routes).tolist()) == list(range(1, 400))
+    assert a.objective == pytest.approx(fleet_cost(t, w, starts, a.routes))
+    greedy = fleet_mod.construct_fleet(
+        t, w, np.array(starts), np.arange(1, 400), 0.0, np.random.default_rng(0)
+    )
+    assert a.objective < 0.95 * fleet_cost(t, w, starts, [np.array(g) for g in greedy])
+    clock = _Clock(1e-3)
+    fake = types.SimpleNamespace(perf_counter=clock.perf_counter)
+    for mod in (fleet_mod, search_mod):
+        monkeypatch.setattr(mod, "time", fake)
+    c = solve_multi_latency(t, w, starts, seed=2, time_limit_s=0.5)
+    assert clock.now <= 0.5 + 0.05, clock.now
+    assert sorted(np.concatenate(c.routes).tolist()) == list(range(1, 400))

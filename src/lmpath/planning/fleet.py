@@ -15,6 +15,12 @@ local search whose descent is a randomised VND over the intra-route moves of
 :mod:`lmpath.planning.fleet_moves`, and whose perturbation is a double bridge in each route plus a
 random block moved to another route. :func:`exact_multi_latency` solves tiny instances exactly.
 
+Above ``GRANULAR_ABOVE`` nodes the nodes' nearest neighbours are found once per solve
+(:class:`FleetSearch`); each route's intra-route lists are read from them, and the inter-route
+moves are only those that create a near edge (no dense route-pair delta matrices). The deadline is
+checked before each route pair's scan: one that the longest so far would carry past it is not
+begun. Below that size the search is the dense one and, unless the clock stops it, unchanged.
+
 Examples
 --------
 >>> t = np.array([[0, 1, 1], [1, 0, 2], [1, 2, 0]], float)
@@ -32,11 +38,71 @@ from dataclasses import dataclass
 import numpy as np
 
 from lmpath.errors import ConfigError
-from lmpath.planning.fleet_moves import apply_move, cross_deltas, relocate_deltas, swap_deltas
+from lmpath.planning.fleet_moves import (
+    apply_move,
+    candidate_pairs,
+    cross_deltas,
+    nearest,
+    pair_deltas,
+    relocate_deltas,
+    swap_deltas,
+)
 from lmpath.planning.latency import Tour
-from lmpath.planning.search import ALPHAS, NEIGHBOURHOODS, Neighbours, descend, double_bridge
+from lmpath.planning.search import (
+    ALPHAS,
+    FULL_MAX,
+    K_NEAR,
+    NEIGHBOURHOODS,
+    Neighbours,
+    descend,
+    double_bridge,
+)
 
 INTER = ("relocate", "swap", "cross")
+GRANULAR_ABOVE = 2000  # nodes: above, neighbour lists once per solve and granular inter moves
+
+
+class _RouteNeighbours(Neighbours):
+    """Granular :class:`~lmpath.planning.search.Neighbours` from given lists (no matrix work)."""
+
+    def __init__(self, knn: np.ndarray) -> None:
+        self.full = False
+        self._cache = {}
+        self.lazy = False
+        self.scan_s = 0.0
+        self.knn = knn
+
+
+class FleetSearch:
+    """State shared by the descents of one solve: the nearest-neighbour lists, the scan clock.
+
+    ``near`` (n, k): every non-sink node's nearest others (None below ``GRANULAR_ABOVE`` nodes:
+    the dense search); ``scan_s``: the longest route-pair scan so far.
+    """
+
+    def __init__(self, te: np.ndarray, n_routes: int) -> None:
+        n = len(te) - 1  # the last node is the sink
+        self.near = nearest(te[:n, :n], K_NEAR * min(n_routes, 3)) if n > GRANULAR_ABOVE else None
+        self.scan_s = 0.0
+
+    def route_neighbours(self, tour: Tour) -> Neighbours:
+        """A route's own lists: its K_NEAR nearest among ``near`` that lie on it."""
+        movable = tour.seq[1:-1]
+        start = int(tour.seq[0])
+        if self.near is None or len(movable) <= FULL_MAX:
+            return Neighbours(tour.t, movable, start)
+        rows = tour.seq[:-1]
+        v = self.near[rows]
+        on = np.zeros(len(tour.t), dtype=bool)
+        on[rows] = True
+        mask = on[v]
+        k = min(K_NEAR, len(rows) - 1)
+        order = np.argsort(~mask, axis=1, kind="stable")[:, :k]
+        pick = np.take_along_axis(v, order, axis=1)
+        pick[~np.take_along_axis(mask, order, axis=1)] = start
+        knn = np.full((len(tour.t), k), start, dtype=np.int64)
+        knn[rows] = pick
+        return _RouteNeighbours(knn)
 
 
 @dataclass(frozen=True, eq=False)
@@ -138,32 +204,56 @@ def construct_fleet(
     return routes
 
 
-def _best_inter(tours: list[Tour], kind: str) -> tuple[float, int, int, int, int]:
-    """Best move of one inter-route kind over all route pairs: (delta, A, B, i, j)."""
+def _best_inter(
+    tours: list[Tour], kind: str, ctx: FleetSearch, deadline: float
+) -> tuple[float, int, int, int, int]:
+    """Best move of one inter-route kind over all route pairs: (delta, A, B, i, j).
+
+    A pair's scan that the longest one so far would carry past ``deadline`` is not begun.
+    """
     best = (0.0, -1, -1, 0, 0)
     fn = {"relocate": relocate_deltas, "swap": swap_deltas, "cross": cross_deltas}[kind]
     for a in range(len(tours)):
         for b in range(len(tours)):
             if a == b or (kind != "relocate" and b < a):
                 continue
-            d = fn(tours[a], tours[b])
-            if not d.size:
-                continue
-            k = int(np.argmin(d))
-            if d.flat[k] < best[0]:
-                i, j = np.unravel_index(k, d.shape)
-                best = (float(d.flat[k]), a, b, int(i), int(j))
+            t0 = time.perf_counter()
+            if t0 + ctx.scan_s >= deadline:
+                return best
+            if ctx.near is not None:
+                ii, jj = candidate_pairs(tours[a], tours[b], ctx.near, kind)
+                d = pair_deltas(tours[a], tours[b], kind, ii, jj)
+                k = int(np.argmin(d)) if d.size else -1
+                if k >= 0 and d[k] < best[0]:
+                    best = (float(d[k]), a, b, int(ii[k]), int(jj[k]))
+            else:
+                d = fn(tours[a], tours[b])
+                if d.size:
+                    k = int(np.argmin(d))
+                    if d.flat[k] < best[0]:
+                        i, j = np.unravel_index(k, d.shape)
+                        best = (float(d.flat[k]), a, b, int(i), int(j))
+            ctx.scan_s = max(ctx.scan_s, time.perf_counter() - t0)
     return best
 
 
-def _intra(tour: Tour, rng: np.random.Generator, deadline: float) -> None:
-    movable = tour.seq[1:-1]
-    if len(movable) >= 2:
-        descend(tour, Neighbours(tour.t, movable, int(tour.seq[0])), NEIGHBOURHOODS, rng, deadline)
+def _intra(tour: Tour, rng: np.random.Generator, deadline: float, ctx: FleetSearch) -> None:
+    if len(tour.seq) - 2 >= 2:
+        descend(tour, ctx.route_neighbours(tour), NEIGHBOURHOODS, rng, deadline)
 
 
-def fleet_descend(tours: list[Tour], rng: np.random.Generator, deadline: float) -> None:
-    """RVND over intra-route descent and the inter-route moves, until none improves."""
+def fleet_descend(
+    tours: list[Tour],
+    rng: np.random.Generator,
+    deadline: float,
+    ctx: FleetSearch | None = None,
+) -> None:
+    """RVND over intra-route descent and the inter-route moves, until none improves.
+
+    ``ctx``: the solve's :class:`FleetSearch` (built here, once for this descent, when None).
+    """
+    if ctx is None:
+        ctx = FleetSearch(np.asarray(tours[0].t), len(tours))  # fleet tours: a dense matrix
     kinds = ["intra", *INTER]
     left = list(kinds)
     while left and time.perf_counter() < deadline:
@@ -173,10 +263,12 @@ def fleet_descend(tours: list[Tour], rng: np.random.Generator, deadline: float) 
         tol = 1e-9 * max(1.0, abs(before))
         if kind == "intra":
             for x in tours:
-                _intra(x, rng, deadline)
+                _intra(x, rng, deadline, ctx)
             improved = sum(x.cost for x in tours) < before - tol
         else:
-            d, a, b, i, j = _best_inter(tours, kind) if len(tours) > 1 else (0.0, -1, -1, 0, 0)
+            d, a, b, i, j = (
+                _best_inter(tours, kind, ctx, deadline) if len(tours) > 1 else (0.0, -1, -1, 0, 0)
+            )
             improved = d < -tol
             if improved:
                 na, nb = apply_move(tours[a].seq, tours[b].seq, kind, i, j)
@@ -264,24 +356,28 @@ def solve_multi_latency(
     sink = len(t)
     rng = np.random.default_rng(seed)
     n_ils = ils_iterations if ils_iterations is not None else min(100, len(movable))
+    ctx = FleetSearch(te, len(st))
     best: list[np.ndarray] | None = None
     best_cost = np.inf
+    build_s = 0.0  # a restart that cannot build its routes before the deadline is not begun
     for r in range(restarts):
-        if r > 0 and time.perf_counter() >= deadline:
+        if r > 0 and time.perf_counter() + build_s >= deadline:
             break
+        b0 = time.perf_counter()
         alpha = 0.0 if r == 0 else float(rng.choice(ALPHAS[1:]))
         init = construct_fleet(t, w, st, movable, alpha, rng)
         tours = [
             Tour(te, we, np.r_[s, o, sink].astype(np.int64)) for s, o in zip(st, init, strict=True)
         ]
-        fleet_descend(tours, rng, deadline)
+        build_s = max(build_s, time.perf_counter() - b0)
+        fleet_descend(tours, rng, deadline, ctx)
         local = [x.seq.copy() for x in tours]
         local_cost = sum(x.cost for x in tours)
         it = 0
         while it < n_ils and time.perf_counter() < deadline:
             for x, s in zip(tours, perturb(local, rng), strict=True):
                 x.set(s)
-            fleet_descend(tours, rng, deadline)
+            fleet_descend(tours, rng, deadline, ctx)
             cost = sum(x.cost for x in tours)
             if cost < local_cost - 1e-9 * max(1.0, abs(local_cost)):
                 local, local_cost, it = [x.seq.copy() for x in tours], cost, 0

@@ -34,6 +34,7 @@ import numpy as np
 
 from lmpath.errors import ConfigError, PlanningError
 from lmpath.planning.fleet import (
+    FleetSearch,
     _check,
     _extended,
     fleet_descend,
@@ -203,11 +204,12 @@ def solve_sorties(
     sink = len(t)
     rng = np.random.default_rng(seed + 1)
     seqs = [np.r_[s, r, sink].astype(np.int64) for s, r in zip(st, routes, strict=True)]
+    ctx = FleetSearch(te, len(st))  # neighbour lists once, not per descent
     for _ in range(improve_iterations):
         if time.perf_counter() >= deadline:
             break
         tours = [Tour(te, we, s) for s in perturb(seqs, rng)]
-        fleet_descend(tours, rng, deadline)
+        fleet_descend(tours, rng, deadline, ctx)
         try:
             cand = _split_all(t, w, st, [x.seq[1:-1] for x in tours], battery_s, swap_s, end_weight)
         except PlanningError:  # a node moved to a drone whose launch it is too far from
