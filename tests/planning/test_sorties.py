@@ -112,3 +112,19 @@ def test_tail_weight_is_charged_at_the_last_arrival() -> None:
     best = min(total(c) for c in _all_splits(order) if _fits(t, 0, c, battery))
     assert sp.cost == pytest.approx(best)
     assert sp.cost == pytest.approx(total(list(sp.sorties)))
+
+
+def test_small_instance_sorties_as_before_the_deadline_work() -> None:
+    # recorded from b4cb873 (before the fleet search's in-scan deadline and the setup check
+    # of improve_sorties): on iteration limits the same sorties come out
+    import hashlib
+
+    rng = np.random.default_rng(14)
+    xy = rng.uniform(0, 1000, (50, 2))
+    t = np.hypot(*(xy[:, None] - xy[None]).transpose(2, 0, 1)) / 10
+    w = rng.gamma(0.7, size=50)
+    p = solve_sorties(
+        t, w, [0, 0], battery_s=400.0, swap_s=30.0, seed=2, restarts=2, time_limit_s=600
+    )
+    h = hashlib.sha256(b"|".join(s.tobytes() for sp in p for s in sp.sorties)).hexdigest()[:16]
+    assert (sum(sp.cost for sp in p), h) == (3655.2148378553484, "6804501c410f00d7")

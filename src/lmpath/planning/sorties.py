@@ -200,7 +200,12 @@ def solve_sorties(
     best = _split_all(t, w, st, routes, battery_s, swap_s, end_weight)
     best_cost = sum(p.cost for p in best)
     deadline = t0 + 0.8 * time_limit_s  # the rest: the local search on the sorties
+    e0 = time.perf_counter()
     te, we = _extended(t, w, st, end_weight)
+    # improve_sorties copies t to float64 and builds an (n + 2)^2 float64 matrix per launch, each
+    # up to 4x the bytes of this copy: not begun when that alone would pass the time limit
+    # (8-9 s at 10,000 nodes, against the 4-6 s left there)
+    setup_s = 4.0 * (time.perf_counter() - e0) * (1 + len(set(st.tolist())))
     sink = len(t)
     rng = np.random.default_rng(seed + 1)
     seqs = [np.r_[s, r, sink].astype(np.int64) for s, r in zip(st, routes, strict=True)]
@@ -219,6 +224,8 @@ def solve_sorties(
             best, best_cost, seqs = cand, cost, [x.seq.copy() for x in tours]
     from lmpath.planning.sorties_search import improve_sorties
 
+    if time.perf_counter() + setup_s >= t0 + time_limit_s:
+        return best
     out, cost = improve_sorties(
         t, w, st, [list(p.sorties) for p in best], battery_s=battery_s, swap_s=swap_s,
         deadline=max(t0 + time_limit_s, time.perf_counter() + 0.05 * time_limit_s),
