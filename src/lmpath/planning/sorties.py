@@ -43,6 +43,8 @@ from lmpath.planning.fleet import (
 )
 from lmpath.planning.latency import Tour
 
+SETUP_BYTES_PER_S = 2e8  # improve_sorties' matrix setup, measured 1.6 GB in 8.8 s (2-core VM)
+
 
 @dataclass(frozen=True, eq=False)
 class SortiePlan:
@@ -200,12 +202,11 @@ def solve_sorties(
     best = _split_all(t, w, st, routes, battery_s, swap_s, end_weight)
     best_cost = sum(p.cost for p in best)
     deadline = t0 + 0.8 * time_limit_s  # the rest: the local search on the sorties
-    e0 = time.perf_counter()
     te, we = _extended(t, w, st, end_weight)
-    # improve_sorties copies t to float64 and builds an (n + 2)^2 float64 matrix per launch, each
-    # up to 4x the bytes of this copy: not begun when that alone would pass the time limit
-    # (8-9 s at 10,000 nodes, against the 4-6 s left there)
-    setup_s = 4.0 * (time.perf_counter() - e0) * (1 + len(set(st.tolist())))
+    # improve_sorties copies t to float64 and builds an (n + 2)^2 float64 matrix per launch: not
+    # begun when that alone would pass the time limit (1.6 GB, 8-9 s at 10,000 nodes on the 2-core
+    # VM under load, against the 4-6 s left there; a measured copy time was too noisy to go by)
+    setup_s = 8.0 * (len(t) + 2) ** 2 * (1 + len(set(st.tolist()))) / SETUP_BYTES_PER_S
     sink = len(t)
     rng = np.random.default_rng(seed + 1)
     seqs = [np.r_[s, r, sink].astype(np.int64) for s, r in zip(st, routes, strict=True)]
