@@ -34,6 +34,7 @@ import numpy as np
 
 from lmpath.errors import ConfigError, PlanningError
 from lmpath.planning.fleet import (
+    FleetSearch,
     _check,
     _extended,
     fleet_descend,
@@ -41,6 +42,8 @@ from lmpath.planning.fleet import (
     solve_multi_latency,
 )
 from lmpath.planning.latency import Tour
+
+SETUP_BYTES_PER_S = 2e8  # improve_sorties' matrix setup, measured 1.6 GB in 8.8 s (2-core VM)
 
 
 @dataclass(frozen=True, eq=False)
@@ -200,14 +203,19 @@ def solve_sorties(
     best_cost = sum(p.cost for p in best)
     deadline = t0 + 0.8 * time_limit_s  # the rest: the local search on the sorties
     te, we = _extended(t, w, st, end_weight)
+    # improve_sorties copies t to float64 and builds an (n + 2)^2 float64 matrix per launch: not
+    # begun when that alone would pass the time limit (1.6 GB, 8-9 s at 10,000 nodes on the 2-core
+    # VM under load, against the 4-6 s left there; a measured copy time was too noisy to go by)
+    setup_s = 8.0 * (len(t) + 2) ** 2 * (1 + len(set(st.tolist()))) / SETUP_BYTES_PER_S
     sink = len(t)
     rng = np.random.default_rng(seed + 1)
     seqs = [np.r_[s, r, sink].astype(np.int64) for s, r in zip(st, routes, strict=True)]
+    ctx = FleetSearch(te, len(st))  # neighbour lists once, not per descent
     for _ in range(improve_iterations):
         if time.perf_counter() >= deadline:
             break
         tours = [Tour(te, we, s) for s in perturb(seqs, rng)]
-        fleet_descend(tours, rng, deadline)
+        fleet_descend(tours, rng, deadline, ctx)
         try:
             cand = _split_all(t, w, st, [x.seq[1:-1] for x in tours], battery_s, swap_s, end_weight)
         except PlanningError:  # a node moved to a drone whose launch it is too far from
@@ -217,6 +225,8 @@ def solve_sorties(
             best, best_cost, seqs = cand, cost, [x.seq.copy() for x in tours]
     from lmpath.planning.sorties_search import improve_sorties
 
+    if time.perf_counter() + setup_s >= t0 + time_limit_s:
+        return best
     out, cost = improve_sorties(
         t, w, st, [list(p.sorties) for p in best], battery_s=battery_s, swap_s=swap_s,
         deadline=max(t0 + time_limit_s, time.perf_counter() + 0.05 * time_limit_s),
