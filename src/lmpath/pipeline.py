@@ -240,14 +240,14 @@ def run_plan(
             side_overlap=params.survey.side_overlap,
         )
         from lmpath.planning import TravelGraph, build_problem, plan_route
-        from lmpath.planning.estimate import check_memory, tests_every_pair
+        from lmpath.planning.estimate import check_memory, every_pair_tested
 
         # refuse before the cells and matrices (the lattice has about area / cell cells)
         check_memory(
             int(area.area.area / (fp.trigger_distance_m * fp.line_spacing_m)),
             params.planner,
             dense=params.fleet.active,  # the fleet plans on the matrices at any size
-            every_pair=tests_every_pair(area),
+            every_pair=every_pair_tested(area),
         )
         graph = TravelGraph(area, params.planner.safety_margin_m)
         site = search_waypoints(

@@ -169,13 +169,13 @@ def test_zones_and_concave_fences_price_the_leg_tests(
 ) -> None:
     from shapely.geometry import box
 
-    from lmpath.planning.estimate import PAIR_WORK, tests_every_pair
+    from lmpath.planning.estimate import PAIR_WORK, every_pair_tested
 
     from .conftest import make_area
 
     convex = make_area(box(0, 0, 300, 300), (), (0.0, 0.0))
-    assert tests_every_pair(square_area) and tests_every_pair(l_area)
-    assert not tests_every_pair(convex)
+    assert every_pair_tested(square_area) and every_pair_tested(l_area)
+    assert not every_pair_tested(convex)
     plain = setup_seconds(19_200, rate=1e7)
     zoned = setup_seconds(19_200, rate=1e7, every_pair=True)
     assert zoned == pytest.approx(plain + PAIR_WORK * 19_200 * 19_201 / 2 / 1e7)

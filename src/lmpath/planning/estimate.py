@@ -131,7 +131,7 @@ def entries_per_second() -> float:
     return _CAL_ROWS * _CAL_COLS / max(float(np.median(runs)), 1e-9)
 
 
-def tests_every_pair(area: SearchArea) -> bool:
+def every_pair_tested(area: SearchArea) -> bool:
     """Whether the travel model tests every pair of points (a no-fly zone or a concave fence)."""
     fence = area.fence
     return bool(area.no_fly) or fence.convex_hull.area > fence.area * (1 + 1e-3)
@@ -148,7 +148,7 @@ def setup_seconds(
     """Seconds the route stage needs for ``m`` waypoints before its search can stop.
 
     ``rate`` is the machine's matrix entries a second (default: :func:`entries_per_second`);
-    ``every_pair``: the travel model tests every pair of waypoints (:func:`tests_every_pair`).
+    ``every_pair``: the travel model tests every pair of waypoints (:func:`every_pair_tested`).
     """
     on_demand = lazy(m, planner, dense=dense)
     work = LAZY_WORK * (m + 1) if on_demand else DENSE_WORK * (m + 2) ** 2
@@ -199,7 +199,7 @@ def check_memory(
     than :data:`REFUSE_ABOVE_S`, and warns when it takes over half the limit; ``rate`` overrides
     the measured :func:`entries_per_second`; ``dense`` prices the matrices even where the planner
     alone would not build them (the fleet planner does); ``every_pair`` adds the leg tests of a
-    fence with no-fly zones or a concave outline (:func:`tests_every_pair`).
+    fence with no-fly zones or a concave outline (:func:`every_pair_tested`).
 
     Raises
     ------

@@ -22,7 +22,7 @@ import numpy as np
 
 from lmpath.errors import ConfigError, PlanningError
 from lmpath.params import PlannerParams
-from lmpath.planning.estimate import FLOAT32_ABOVE, LAZY_ABOVE, check_memory, tests_every_pair
+from lmpath.planning.estimate import FLOAT32_ABOVE, LAZY_ABOVE, check_memory, every_pair_tested
 from lmpath.planning.legs import LegTimes
 from lmpath.planning.visibility import BlockedLegs, TravelGraph
 from lmpath.types import SearchArea, Waypoints
@@ -229,7 +229,7 @@ def build_problem(
         raise ConfigError(f"line_spacing_m must be positive, got {line_spacing_m}")
     if len(footprint_m) != 2 or not min(footprint_m) > 0:
         raise ConfigError(f"footprint_m must be two positive sizes, got {footprint_m}")
-    check_memory(len(waypoints), params, every_pair=tests_every_pair(area))
+    check_memory(len(waypoints), params, every_pair=every_pair_tested(area))
     if graph is None or graph.margin != params.safety_margin_m:
         graph = TravelGraph(area, params.safety_margin_m)
     nodes = (
