@@ -26,8 +26,8 @@ import numpy as np
 
 from lmpath.errors import ConfigError
 from lmpath.planning.detection import check_p_detect
-from lmpath.planning.fleet_plan import FleetPlan, _evaluate
-from lmpath.planning.sorties import sortie_times, split_tour
+from lmpath.planning.fleet_plan import FleetPlan, _evaluate, timed_plan
+from lmpath.planning.sorties import split_tour
 
 
 def equal_parts(times: np.ndarray, cycle: np.ndarray, n: int, start: int = 0) -> list[np.ndarray]:
@@ -99,21 +99,9 @@ def split_coverage(
             flown[q, int(s0)] = (best_cost, best)
     order = _assign([[flown[q, int(s0)][0] for s0 in st] for q in range(n_uavs)])
     plan = [flown[order[k], int(st[k])][1] for k in range(n_uavs)]
-    take, dur = [], []
-    for s0, d in zip(st, plan, strict=True):
-        a, b, _ = sortie_times(t, int(s0), d, swap_s)
-        take.append(a)
-        dur.append(b)
-    return FleetPlan(
-        starts=tuple(int(s) for s in st),
-        sorties=tuple(tuple(np.asarray(o, dtype=np.int64) for o in d) for d in plan),
-        takeoff_s=tuple(take),
-        duration_s=tuple(dur),
-        expected_time_s=_evaluate(t, w, st, plan, pd, battery_s, swap_s, objective),
-        p_detect=pd,
-        battery_s=battery_s,
-        swap_s=float(swap_s),
-        objective=objective,
+    cost = _evaluate(t, w, st, plan, pd, battery_s, swap_s, objective)
+    return timed_plan(
+        t, st, plan, cost, p_detect=pd, battery_s=battery_s, swap_s=swap_s, objective=objective
     )
 
 

@@ -219,18 +219,38 @@ def plan_fleet(
         if val < best_cost:
             best, best_cost = better, val
     best = [[o for o in d if len(o)] for d in best]
+    return timed_plan(
+        t, st, best, float(best_cost), p_detect=pd, battery_s=battery_s, swap_s=swap_s,
+        source=source, objective=objective,
+    )  # fmt: skip
+
+
+def timed_plan(
+    t: np.ndarray,
+    starts: Sequence[int] | np.ndarray,
+    sorties: Sequence[Sequence[np.ndarray]],
+    expected_time_s: float,
+    *,
+    p_detect: float,
+    battery_s: float | None,
+    swap_s: float,
+    source: str = "search",
+    objective: str = "cyclic",
+) -> FleetPlan:
+    """The :class:`FleetPlan` of ``sorties[k][j]`` flown from ``starts[k]``, with each sortie's
+    take-off and flight time on the leg times ``t`` (swaps of ``swap_s`` between sorties)."""
     take, dur = [], []
-    for s, d in zip(st, best, strict=True):
+    for s, d in zip(starts, sorties, strict=True):
         a, b, _ = sortie_times(t, int(s), d, swap_s)
         take.append(a)
         dur.append(b)
     return FleetPlan(
-        starts=tuple(int(s) for s in st),
-        sorties=tuple(tuple(np.asarray(o, dtype=np.int64) for o in d) for d in best),
+        starts=tuple(int(s) for s in starts),
+        sorties=tuple(tuple(np.asarray(o, dtype=np.int64) for o in d) for d in sorties),
         takeoff_s=tuple(take),
         duration_s=tuple(dur),
-        expected_time_s=float(best_cost),
-        p_detect=pd,
+        expected_time_s=float(expected_time_s),
+        p_detect=p_detect,
         battery_s=battery_s,
         swap_s=float(swap_s),
         source=source,
