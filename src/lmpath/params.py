@@ -248,6 +248,10 @@ class SubjectParams:
     ipp: tuple[float, float] | None = None  # (lat, lon) of the IPP; None: the plan's launch point
     ring_model: str = "rings"  # rings (MapScore's) | lognormal (fitted to the percentiles)
     context_weight: float = 1.0  # H = ring x ((1 - w) + w x context / mean(context))
+    # shares: with a map (--context), each find feature holds its ISRID share of each distance
+    # ring (lmpath.subjects.find_context) and the map wins over imagery; weights: the share as a
+    # per-pixel label weight of the image / map prior (the rule before issue 16's follow-up)
+    context_rule: str = "shares"
 
     def __post_init__(self) -> None:
         _check(
@@ -269,6 +273,11 @@ class SubjectParams:
             0 <= self.context_weight <= 1,
             "subject",
             f"context_weight must be in [0, 1], got {self.context_weight}",
+        )
+        _check(
+            self.context_rule in ("shares", "weights"),
+            "subject",
+            f"context_rule must be shares or weights, got {self.context_rule!r}",
         )
         if self.ipp is not None:
             ok = len(self.ipp) == 2 and -90 <= self.ipp[0] <= 90 and -180 <= self.ipp[1] <= 180

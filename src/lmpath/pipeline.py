@@ -220,6 +220,8 @@ def run_plan(
                 area,
                 params.subject,
                 use_context=image_like or prior is not None,
+                map_masks=extra.get("map_masks"),
+                map_weights=extra.get("map_weights"),
             )
         extra["heatmap"] = heat
         extra["warnings"] = [*extra["warnings"], *warn]

@@ -228,6 +228,11 @@ def context_prior(
         "attribution": prior.attribution,
     }
     warnings = [*prior.warnings, *warn]
+    # the per-label masks, for a subject's find-share context (lmpath.subjects.find_context)
+    labelled = {
+        "map_masks": {k: np.asarray(v.data) for k, v in prior.per_label.items()},
+        "map_weights": dict(prior.label_weights),
+    }
     if image_extra is None:
         return {
             "labels": labels,
@@ -237,6 +242,7 @@ def context_prior(
             "attribution": prior.attribution,
             "prior_info": {"context": info},
             "map_prior": heat,
+            **labelled,
         }
     image_heat = image_extra["heatmap"]
     fused = fuse_priors(np.asarray(image_heat.data), np.asarray(heat.data), weight, mask)
@@ -249,4 +255,5 @@ def context_prior(
         "prior_info": {**image_extra["prior_info"], "context": info},
         "image_prior": image_heat,
         "map_prior": heat,
+        **labelled,
     }

@@ -107,7 +107,8 @@ def test_demo_wilderness_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixtur
     )  # fmt: skip
     s = json.loads((out / "summary.json").read_text())
     subj = s["prior"]["subject"]
-    assert subj["name"] == "hiker" and subj["ipp_from"] == "--ipp" and subj["context"] == "prior"
+    assert subj["name"] == "hiker" and subj["ipp_from"] == "--ipp"
+    assert subj["context"] == "map find shares per ring"
     assert s["prior"]["context"]["source"].endswith("map.osm")
     assert 0 < subj["fence_mass_of_ring"] < 1 and s["label_source"] == "isrid-find-locations"
     assert s["camera"]["altitude_m"] == 80.0
@@ -115,3 +116,4 @@ def test_demo_wilderness_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixtur
         assert (out / name).is_file(), name
     html = (out / "report.html").read_text()
     assert "lost hikers of the wilderness scene" in html and "coverage-tsp" in html
+    assert "distance ring x map find shares" in html

@@ -173,7 +173,8 @@ def test_ring_times_map_context(tmp_path: Path) -> None:
     outcome = run_plan(files["plan"], "lost hiker", params, context=str(files["map"]))
     s = summary(outcome)
     assert s["label_source"] == "isrid-find-locations"
-    assert "context" in s["prior"] and s["prior"]["subject"]["context"] == "prior"
+    assert "context" in s["prior"]
+    assert s["prior"]["subject"]["context"] == "map find shares per ring"
     assert s["prior"]["subject"]["ipp_from"] == "--ipp"
     h = np.asarray(outcome.heatmap.data)
     assert h.sum() == pytest.approx(1.0, abs=1e-4) and not h[~outcome.mask].any()

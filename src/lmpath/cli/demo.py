@@ -302,13 +302,17 @@ def _demo_report(outcome: Any, targets_lonlat: Any, note: str, path: Path) -> Pa
     ctx = build_report_context(outcome, evaluation, notes)
     if outcome.image_prior is not None and outcome.map_prior is not None:
         w = outcome.params.context.weight
-        ring = " x distance ring" if "subject" in outcome.prior_info else ""
+        subject = outcome.prior_info.get("subject", {})
+        ring = " x distance ring" if subject else ""
+        fused = f"fused ({1 - w:g} image + {w:g} map){ring}"
+        if subject.get("context") == "map find shares per ring":
+            fused = "distance ring x map find shares (the map wins over the image)"
         ctx = dataclasses.replace(
             ctx,
             priors=(
                 ("image prior", outcome.image_prior),
                 ("map prior (map.osm)", outcome.map_prior),
-                (f"fused ({1 - w:g} image + {w:g} map){ring}", outcome.heatmap),
+                (fused, outcome.heatmap),
             ),
         )
     return write_report(path, context=ctx)

@@ -24,7 +24,7 @@ Examples
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import shapely
@@ -57,6 +57,9 @@ class MapPrior:
         Recoverable oddities (no feature in the area, unknown labels in a file).
     source, attribution
         Where the features came from and the credit they require.
+    label_weights
+        The weight of each served label (the key of ``per_label``), summed over labels one rule
+        serves.
     """
 
     heatmap: GeoRaster
@@ -66,6 +69,7 @@ class MapPrior:
     warnings: tuple[str, ...]
     source: str
     attribution: str | None
+    label_weights: dict[str, float] = field(default_factory=dict)
 
 
 def project(features: MapFeatures, crs: str) -> np.ndarray:
@@ -182,6 +186,9 @@ def build_map_prior(
         rules.append(rule)
         weights.append(lab.weight)
     masks, counts = label_masks(features, rules, grid)
+    label_weights: dict[str, float] = {}
+    for rule, w in zip(rules, weights, strict=True):
+        label_weights[rule.label] = label_weights.get(rule.label, 0.0) + float(w)
     score = np.zeros(shape, dtype=np.float32)
     for rule, w in zip(rules, weights, strict=True):
         if fusion == "max":
@@ -206,6 +213,7 @@ def build_map_prior(
         warnings=tuple(warnings),
         source=features.source,
         attribution=features.attribution,
+        label_weights=label_weights,
     )
 
 

@@ -5,11 +5,18 @@ prior, a given ``--prior`` raster, or map context) and returns H = ring x contex
 :func:`lmpath.subjects.ring.fuse_ring`) with what ``summary.json`` records, ``fence_mass_of_ring``
 (the share of the ring's probability the searchable area holds) among it. :func:`blank_grid` gives
 the grid for the ring alone.
+
+With a map (``--context``) and ``[subject] context_rule = "shares"`` (the default) the context is
+the map's per-label masks read by :func:`lmpath.subjects.find_context.find_share_context`: each
+find feature holds its share of each distance ring, and the map (exact where it is mapped) wins
+over the image prior (a segmentation, the fallback when there is no map). ``"weights"`` keeps the
+given context prior (image and/or map, labels weighted per pixel), the rule before.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -19,6 +26,7 @@ from affine import Affine
 from lmpath.errors import ConfigError
 from lmpath.geo.rasterize import area_mask
 from lmpath.subjects.base import get_profile
+from lmpath.subjects.find_context import find_share_context
 from lmpath.subjects.ring import fence_mass, fuse_ring, ring_density, ring_grid
 from lmpath.subjects.words import find_labels, profile_for_target
 from lmpath.types import GeoRaster, LabelSet, SearchArea
@@ -84,11 +92,14 @@ def subject_prior(
     params: SubjectParams,
     *,
     use_context: bool = True,
+    map_masks: Mapping[str, np.ndarray] | None = None,
+    map_weights: Mapping[str, float] | None = None,
 ) -> tuple[GeoRaster, dict[str, Any], list[str]]:
     """H = ring(distance from the IPP) x context over ``mask``; (heatmap, info, warnings).
 
     ``context`` must be on a grid of ``area.frame.crs``; ``use_context=False`` gives the ring
-    alone on that grid.
+    alone on that grid. ``map_masks`` (each map label's mask on that grid) and ``map_weights``
+    (its weight, read as its share of finds) give the ``shares`` context of the module docstring.
     """
     if context.crs != area.frame.crs:
         raise ConfigError(f"context prior in {context.crs}, expected {area.frame.crs}")
@@ -110,6 +121,10 @@ def subject_prior(
             f"(95 % of finds lie within {ring.quartiles_km[3]:g} km of the IPP)"
         )
     ctx = np.asarray(context.data) if use_context else None
+    rule = "prior"
+    if ctx is not None and params.context_rule == "shares" and map_masks and map_weights:
+        ctx = find_share_context(map_masks, map_weights, dist, ring, mask)
+        rule = "map find shares per ring"
     heat = fuse_ring(density, ctx, mask, params.context_weight)
     lon_lat = area.frame.to_wgs84(ipp_xy.reshape(1, 2))[0]
     info = {
@@ -120,7 +135,7 @@ def subject_prior(
         "table_row": ring.source,
         "distance_km_25_50_75_95": list(ring.quartiles_km),
         "ring_model": params.ring_model,
-        "context": "none" if ctx is None else "prior",
+        "context": "none" if ctx is None else rule,
         "context_weight": params.context_weight if ctx is not None else 0.0,
         "ipp_lat_lon": [round(float(lon_lat[1]), 7), round(float(lon_lat[0]), 7)],
         "ipp_from": "launch point" if params.ipp is None else "--ipp",
