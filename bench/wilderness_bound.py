@@ -15,8 +15,10 @@ broken down:
   flies the direction with the lower expected time under the prior);
 - ``loss<q25``: share of the losses within ISRID's 25 % distance of the IPP.
 
-Configurations (fixed before any was run): ``demo`` (ring x (image + map.osm), 80 m AGL, the demo's
-prior), ``alt60`` / ``alt100`` / ``alt120`` (the same at 60, 100, 120 m: the lattice scale),
+Configurations (fixed before any was run): ``demo`` (``lmpath demo``'s prior at 80 m AGL: since
+the find-share rule, ring x the map's find shares per ring, :mod:`lmpath.subjects.find_context`),
+``weights`` (the demo's prior before it: ring x (image + map.osm), shares as label weights),
+``alt60`` / ``alt100`` / ``alt120`` (the same at 60, 100, 120 m: the lattice scale),
 ``hedge`` (``[prior] uniform_share = 0.3``), ``lognormal`` (``[subject] ring_model``), and
 ``oracle`` / ``oracle@ALT`` (the hikers' true density: see ``bench/wilderness.py``). When
 ``demo`` runs first, the altitude and hedge configurations plan on its heatmap (written as a
@@ -26,7 +28,8 @@ demo that way, the check that the reuse changes nothing but run-to-run noise.
 Protocol: choose on seeds 3-5 (the rule: the highest mean win rate among the configurations whose
 mean ratio is <= 0.6, else the highest win rate; ``alt80``, the reuse check, is no candidate),
 report the demo, the choice and the oracle (at the demo's and the choice's altitude) on seeds
-6-11. Seeds 0-2 were used before.
+6-11. Seeds 0-2 were used before. ``--time-limit S`` sets min-time's limit for every configuration
+(default 30 s, the demo's): the convergence check.
 
     nice python bench/wilderness_bound.py --seeds 3 4 5 --configs demo alt60 alt100 alt120 hedge
         lognormal [--json OUT]
@@ -58,19 +61,22 @@ from lmpath.simulation.targets import inside_area
 from lmpath.subjects import get_profile
 from wilderness import ALTITUDE_M, oracle_prior
 
-CONFIGS = ("demo", "alt60", "alt80", "alt100", "alt120", "hedge", "lognormal", "oracle")
+CONFIGS = ("demo", "weights", "alt60", "alt80", "alt100", "alt120", "hedge", "lognormal", "oracle")
 #: configurations planned on the demo's heatmap (run ``demo`` first in the same call)
 REUSE = ("alt60", "alt80", "alt100", "alt120", "hedge")
 
 
-def config_params(name: str, seed: int, ipp: tuple[float, float]) -> tuple[Params, float, bool]:
+def config_params(
+    name: str, seed: int, ipp: tuple[float, float], time_limit_s: float = 30.0
+) -> tuple[Params, float, bool]:
     """(params, altitude, oracle?) of configuration ``name`` (``oracle@ALT`` too)."""
     alt = ALTITUDE_M
     if name.startswith("alt"):
         alt = float(name[3:])
     if name.startswith("oracle@"):
         alt = float(name.split("@")[1])
-    base = Params().replace("survey", altitude_m=alt).replace("planner", restarts=3, seed=seed)
+    base = Params().replace("survey", altitude_m=alt)
+    base = base.replace("planner", restarts=3, seed=seed, time_limit_s=time_limit_s)
     if name.startswith("oracle"):
         return base, alt, True
     p = base.replace("prior", fusion="weighted").replace(
@@ -80,6 +86,8 @@ def config_params(name: str, seed: int, ipp: tuple[float, float]) -> tuple[Param
         p = p.replace("prior", uniform_share=0.3)
     if name == "lognormal":
         p = p.replace("subject", ring_model="lognormal")
+    if name == "weights":  # the demo's prior before the shares rule (find shares as label weights)
+        p = p.replace("subject", context_rule="weights")
     return p, alt, False
 
 
@@ -132,6 +140,7 @@ def main() -> None:
     ap.add_argument("--seeds", type=int, nargs="+", default=[3, 4, 5])
     ap.add_argument("--configs", nargs="+", default=["demo"])
     ap.add_argument("--json", default=None)
+    ap.add_argument("--time-limit", type=float, default=30.0, help="min-time's limit (s)")
     a = ap.parse_args()
     for c in a.configs:
         if c not in CONFIGS and not c.startswith("oracle@"):
@@ -150,7 +159,7 @@ def main() -> None:
             demo_tif: Path | None = None
             for name in a.configs:
                 t0 = time.perf_counter()
-                params, alt, is_oracle = config_params(name, seed, wild.ipp_latlon)
+                params, alt, is_oracle = config_params(name, seed, wild.ipp_latlon, a.time_limit)
                 if is_oracle:
                     if oracle_tif is None:
                         oracle_tif = oracle_prior(wild, Path(tmp) / "oracle.tif")
@@ -158,7 +167,9 @@ def main() -> None:
                 elif name in REUSE and demo_tif is not None:
                     # the demo's prior (ring x (image + map)) from its heatmap.tif: the same H,
                     # without segmenting the image again; only the lattice / hedge differ
-                    base, _, _ = config_params(f"oracle@{alt:g}", seed, wild.ipp_latlon)
+                    base, _, _ = config_params(
+                        f"oracle@{alt:g}", seed, wild.ipp_latlon, a.time_limit
+                    )
                     base = base.replace("prior", uniform_share=params.prior.uniform_share)
                     outcome = run_plan(files["plan"], "person", base, prior=demo_tif)
                 else:

@@ -248,9 +248,10 @@ class SubjectParams:
     ipp: tuple[float, float] | None = None  # (lat, lon) of the IPP; None: the plan's launch point
     ring_model: str = "rings"  # rings (MapScore's) | lognormal (fitted to the percentiles)
     context_weight: float = 1.0  # H = ring x ((1 - w) + w x context / mean(context))
-    # shares: with a map (--context), each find feature holds its ISRID share of each distance
-    # ring (lmpath.subjects.find_context) and the map wins over imagery; weights: the share as a
-    # per-pixel label weight of the image / map prior (the rule before issue 16's follow-up)
+    # with a map (--context) the map wins over imagery and each find feature holds its ISRID
+    # share of the finds (lmpath.subjects.find_context): shares (over the area, times the ring) |
+    # ring-shares (in each distance ring) | weights: the share as a per-pixel label weight of the
+    # image / map prior (the rule before issue 16's follow-up)
     context_rule: str = "shares"
 
     def __post_init__(self) -> None:
@@ -275,9 +276,9 @@ class SubjectParams:
             f"context_weight must be in [0, 1], got {self.context_weight}",
         )
         _check(
-            self.context_rule in ("shares", "weights"),
+            self.context_rule in ("shares", "ring-shares", "weights"),
             "subject",
-            f"context_rule must be shares or weights, got {self.context_rule!r}",
+            f"context_rule must be shares, ring-shares or weights, got {self.context_rule!r}",
         )
         if self.ipp is not None:
             ok = len(self.ipp) == 2 and -90 <= self.ipp[0] <= 90 and -180 <= self.ipp[1] <= 180

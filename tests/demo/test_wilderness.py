@@ -108,7 +108,7 @@ def test_demo_wilderness_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixtur
     s = json.loads((out / "summary.json").read_text())
     subj = s["prior"]["subject"]
     assert subj["name"] == "hiker" and subj["ipp_from"] == "--ipp"
-    assert subj["context"] == "map find shares per ring"
+    assert subj["context"] == "map find shares"
     assert s["prior"]["context"]["source"].endswith("map.osm")
     assert 0 < subj["fence_mass_of_ring"] < 1 and s["label_source"] == "isrid-find-locations"
     assert s["camera"]["altitude_m"] == 80.0

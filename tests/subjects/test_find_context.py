@@ -44,6 +44,23 @@ def test_each_feature_holds_its_share_of_each_ring() -> None:
     assert heat[0, 0] / heat[0, 1] == pytest.approx((0.25 / 1) / (0.14 / 9), rel=1e-5)
 
 
+def test_shares_over_the_area_then_times_the_ring() -> None:
+    """``per_ring=False`` (the default ``shares`` rule): the shares hold over the whole area."""
+    dist, mask = _grid()
+    hut = np.zeros(dist.shape)
+    hut[0, 35] = 1.0  # only in the 30-40 m ring
+    field = 1.0 - hut
+    masks = {"hut": hut, "field": field}
+    ctx = find_share_context(masks, {"hut": 0.13, "field": 0.14}, dist, RING, mask, per_ring=False)
+    assert ctx.mean() == pytest.approx(1.0, rel=1e-6)
+    assert ctx[0, 35] == pytest.approx(60 * 0.13 / 0.27, rel=1e-6)
+    assert ctx[0, 0] == pytest.approx(60 / 59 * 0.14 / 0.27, rel=1e-6)
+    # per ring, the hut's share is all of its ring's: it holds more than over the area
+    ring_ctx = find_share_context(masks, {"hut": 0.13, "field": 0.14}, dist, RING, mask)
+    assert ring_ctx[0, 35] == pytest.approx(10 * 0.13 / 0.27, rel=1e-6)
+    assert ring_ctx[0, 0] == pytest.approx(1.0) != ctx[0, 0]
+
+
 def test_absent_feature_share_goes_to_the_features_present() -> None:
     dist, mask = _grid()
     hut = np.zeros(dist.shape)
@@ -112,5 +129,5 @@ def test_shares_rule_gives_the_wilderness_hikers_more_probability(tmp_path: Path
     scene of seed 0; 1.36-1.54x on seeds 0-2); the floor is 1.2x."""
     shares, how = _hiker_log_p("shares", tmp_path)
     weights, old = _hiker_log_p("weights", tmp_path)
-    assert how == "map find shares per ring" and old == "prior"
+    assert how == "map find shares" and old == "prior"
     assert np.exp(shares - weights) > 1.2

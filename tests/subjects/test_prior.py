@@ -174,7 +174,7 @@ def test_ring_times_map_context(tmp_path: Path) -> None:
     s = summary(outcome)
     assert s["label_source"] == "isrid-find-locations"
     assert "context" in s["prior"]
-    assert s["prior"]["subject"]["context"] == "map find shares per ring"
+    assert s["prior"]["subject"]["context"] == "map find shares"
     assert s["prior"]["subject"]["ipp_from"] == "--ipp"
     h = np.asarray(outcome.heatmap.data)
     assert h.sum() == pytest.approx(1.0, abs=1e-4) and not h[~outcome.mask].any()

@@ -305,7 +305,7 @@ def _demo_report(outcome: Any, targets_lonlat: Any, note: str, path: Path) -> Pa
         subject = outcome.prior_info.get("subject", {})
         ring = " x distance ring" if subject else ""
         fused = f"fused ({1 - w:g} image + {w:g} map){ring}"
-        if subject.get("context") == "map find shares per ring":
+        if str(subject.get("context", "")).startswith("map find shares"):
             fused = "distance ring x map find shares (the map wins over the image)"
         ctx = dataclasses.replace(
             ctx,

@@ -1,4 +1,4 @@
-"""Find-location shares as probability mass: each feature holds its share of each distance ring.
+"""Find-location shares as probability mass: each mapped feature holds its share of the finds.
 
 ISRID's find-location table (:data:`lmpath.subjects.isrid.FIND_SHARES`) gives the *share of finds*
 by feature (25 % on a trail or other linear feature, 13 % at a structure, 14 % in a field, ...),
@@ -7,17 +7,26 @@ denser than the average pixel, a field covering 40 % of it that holds 14 % is th
 Used as per-pixel label weights (the ``weights`` rule, how an image prior combines its labels),
 the big area classes swamp the narrow features the finds concentrate on.
 
-The ``shares`` rule reads the two published marginals as they are published and combines them
-as independent, the maximum-entropy joint with those marginals (Koester, *Lost Person Behavior*,
-2008, gives distance and find feature as separate tables; MapScore's combined model multiplies
-them in the same way, Sava et al., Transactions in GIS 2016): in each distance ring ``b`` (the
-bands of :class:`~lmpath.subjects.ring.DistanceRing`) each mapped feature ``l`` holds its share
-``phi_l`` of the ring's probability, spread over the feature's mask ``M_l`` (a trail's buffer,
-a field's polygon) in proportion to ``M_l``; shares of features absent from the ring go to those
-present (the conditional given what is there). The result is returned as a context whose mean
-over each ring's searchable pixels is 1, so ``ring x context``
-(:func:`lmpath.subjects.ring.fuse_ring`) keeps each ring's published mass and gives feature ``l``
-of ring ``b`` exactly ``phi_l`` of it.
+The find-share rules read the table as published: feature ``l`` holds its share ``phi_l`` of the
+probability, spread over its mapped mask ``M_l`` (a trail's buffer and distance kernel, a field's
+polygon: :mod:`lmpath.context.rules`) in proportion to ``M_l``; shares of features the map does
+not show in the area go to those it shows (the conditional given what is there). Distance and
+find feature are two separate published marginals (Koester, *Lost Person Behavior*, 2008), combined
+as independent, as MapScore's combined models multiply a distance model and a feature model (Sava
+et al., Transactions in GIS 2016):
+
+``shares`` (default)
+    the feature density over the whole searchable area, times the ring:
+    ``H = ring x sum_l phi_l M_l / mean(M_l)``;
+``ring-shares``
+    the shares hold in each distance ring ``b`` (the bands of
+    :class:`~lmpath.subjects.ring.DistanceRing`) on their own: each ring keeps its published mass
+    and feature ``l`` of ring ``b`` gets exactly ``phi_l`` of it, the shares of features absent
+    from a ring going to those present in it.
+
+Both are returned as a context whose mean over each ring's (``shares``: the whole area's)
+searchable pixels is 1, for ``ring x context`` (:func:`lmpath.subjects.ring.fuse_ring`). On the
+wilderness scene's tuning seeds (3-5) ``shares`` gave the lower mean time-to-find (bench/RESULTS.md).
 
 Examples
 --------
@@ -28,7 +37,7 @@ Examples
 >>> field = np.array([[0.0, 1.0, 1.0, 1.0]])
 >>> ctx = find_share_context({"trail": trail, "field": field}, {"trail": 0.25, "field": 0.75},
 ...                          dist, ring, mask)
->>> ctx.astype(float).round(3).tolist()  # the trail pixel holds 25 % of the ring, each field pixel 25 %
+>>> ctx.astype(float).round(3).tolist()  # the trail pixel holds 25 %, each field pixel 25 %
 [[1.0, 1.0, 1.0, 1.0]]
 >>> ctx = find_share_context({"trail": trail, "field": field}, {"trail": 0.5, "field": 0.5},
 ...                          dist, ring, mask)
@@ -46,7 +55,7 @@ from lmpath.errors import ConfigError
 from lmpath.subjects.ring import DistanceRing
 
 #: How find-location shares become a context prior (``[subject] context_rule``).
-CONTEXT_RULES = ("shares", "weights")
+CONTEXT_RULES = ("shares", "ring-shares", "weights")
 
 
 def ring_bands(dist_m: np.ndarray, ring: DistanceRing) -> np.ndarray:
@@ -70,8 +79,10 @@ def find_share_context(
     dist_m: np.ndarray,
     ring: DistanceRing,
     mask: np.ndarray,
+    *,
+    per_ring: bool = True,
 ) -> np.ndarray:
-    """The ``shares`` context (module docstring): mean 1 over each ring's pixels in ``mask``.
+    """The find-share context (module docstring): mean 1 over each ring's pixels in ``mask``.
 
     Parameters
     ----------
@@ -85,6 +96,9 @@ def find_share_context(
         The subject's distance ring (its bands are where the shares hold).
     mask
         (H, W) bool, the searchable pixels.
+    per_ring
+        True: the shares hold in each ring (``ring-shares``); False: over the whole searchable
+        area, then times the ring (``shares``).
 
     Returns
     -------
@@ -93,6 +107,8 @@ def find_share_context(
     """
     search = np.asarray(mask, bool)
     bands = ring_bands(dist_m, ring)
+    if not per_ring:
+        bands = np.zeros_like(bands)
     if bands.shape != search.shape:
         raise ConfigError(f"distance grid {bands.shape} and search mask {search.shape} differ")
     use = {k: float(w) for k, w in shares.items() if k in masks and w > 0}

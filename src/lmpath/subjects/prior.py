@@ -6,11 +6,12 @@ prior, a given ``--prior`` raster, or map context) and returns H = ring x contex
 (the share of the ring's probability the searchable area holds) among it. :func:`blank_grid` gives
 the grid for the ring alone.
 
-With a map (``--context``) and ``[subject] context_rule = "shares"`` (the default) the context is
-the map's per-label masks read by :func:`lmpath.subjects.find_context.find_share_context`: each
-find feature holds its share of each distance ring, and the map (exact where it is mapped) wins
-over the image prior (a segmentation, the fallback when there is no map). ``"weights"`` keeps the
-given context prior (image and/or map, labels weighted per pixel), the rule before.
+With a map (``--context``) and ``[subject] context_rule = "shares"`` (the default) or
+``"ring-shares"`` the context is the map's per-label masks read by
+:func:`lmpath.subjects.find_context.find_share_context`: each find feature holds its share of the
+finds, and the map (exact where it is mapped) wins over the image prior (a segmentation, the
+fallback when there is no map). ``"weights"`` keeps the given context prior (image and/or map,
+labels weighted per pixel), the rule before.
 """
 
 from __future__ import annotations
@@ -122,9 +123,10 @@ def subject_prior(
         )
     ctx = np.asarray(context.data) if use_context else None
     rule = "prior"
-    if ctx is not None and params.context_rule == "shares" and map_masks and map_weights:
-        ctx = find_share_context(map_masks, map_weights, dist, ring, mask)
-        rule = "map find shares per ring"
+    if ctx is not None and params.context_rule != "weights" and map_masks and map_weights:
+        per_ring = params.context_rule == "ring-shares"
+        ctx = find_share_context(map_masks, map_weights, dist, ring, mask, per_ring=per_ring)
+        rule = "map find shares" + (" per ring" if per_ring else "")
     heat = fuse_ring(density, ctx, mask, params.context_weight)
     lon_lat = area.frame.to_wgs84(ipp_xy.reshape(1, 2))[0]
     info = {
