@@ -13,7 +13,9 @@ broken down:
   an upper bound on any planner's win rate against this coverage tour;
 - ``win rev``: the win rate against the same coverage tour flown the other way (the fair baseline
   flies the direction with the lower expected time under the prior);
-- ``loss<q25``: share of the losses within ISRID's 25 % distance of the IPP.
+- ``loss<q25``: share of the losses within ISRID's 25 % distance of the IPP;
+- ``prior_ratio``: min-time's expected time-to-find under the prior it planned on over
+  coverage-tsp's (the planner's own objective: what a longer ``--time-limit`` should lower).
 
 Configurations (fixed before any was run): ``demo`` (``lmpath demo``'s prior at 80 m AGL: since
 the find-share rule, ring x the map's find shares per ring, :mod:`lmpath.subjects.find_context`),
@@ -132,6 +134,8 @@ def breakdown(outcome: Any, hikers_lonlat: np.ndarray, ipp_lonlat: np.ndarray) -
         "loss_within_q25": float((loss & (dist <= q25)).sum() / max(loss.sum(), 1)),
         "hikers_within_q25": float((dist <= q25).mean()),
         "win_rate_reported": ev.comparison.score("min-time").win.rate,
+        # the planner's own objective: E[T] under the prior it planned on, over coverage-tsp's
+        "prior_ratio": outcome.route.expected_time_s / cov.expected_time_s,
     }
 
 
@@ -146,7 +150,7 @@ def main() -> None:
         if c not in CONFIGS and not c.startswith("oracle@"):
             ap.error(f"unknown configuration {c!r}; choose from {CONFIGS} or oracle@ALT")
     cols = ("n", "cells", "ratio", "win", "ties", "win_half_ties", "beatable", "win_vs_reverse",
-            "reverse_ratio", "loss_within_q25")  # fmt: skip
+            "reverse_ratio", "loss_within_q25", "prior_ratio")  # fmt: skip
     print(f"{'seed':>4} {'config':<11} " + " ".join(f"{c[:9]:>9}" for c in cols) + "     s")
     rows = []
     for seed in a.seeds:

@@ -33,9 +33,14 @@ the car park took every accepted draw). The rule without step 3, with 200 hikers
 crowded the 50-75 % band's quarter of the hikers into the scene's far corners, denser there than by
 the car park, against the published ring; step 3 mends that and is the rule since.
 
-Win-rate bound (``bench/wilderness_bound.py``, figures in bench/RESULTS.md; this rule untouched):
-on fresh seeds 6-11 the demo's prior gives min-time 0.614 x coverage-tsp's mean time-to-find and
-63 % wins; the hikers' true density itself gives 75 % wins at 80 m AGL and 79 % at 60 m, so the
+The demo's prior (this rule untouched; ``bench/wilderness_ablation.py``, figures in
+bench/RESULTS.md): since the find-share rule (:mod:`lmpath.subjects.find_context`, chosen on seeds
+3-5) the demo plans on ring x the map's find shares, and on fresh seeds 6-11 min-time takes 0.441 x
+coverage-tsp's mean time-to-find with 74 % wins (the rule before, shares as per-pixel label
+weights of image + map: 0.576 and 64 % in the same run).
+
+Win-rate bound (``bench/wilderness_bound.py``): before the find-share rule, on fresh seeds 6-11
+the demo's prior gave min-time 0.614 x coverage-tsp's mean time-to-find and 63 % wins; the hikers' true density itself gives 75 % wins at 80 m AGL and 79 % at 60 m, so the
 issue's 80 % is out of reach of min-time with any prior here. Ties (1-2 %), cells no route can
 reach sooner than coverage-tsp (1-5 %) and the hikers by the car park (losses there no more
 frequent than elsewhere) do not explain it; the objective does: min-time minimises the mean
