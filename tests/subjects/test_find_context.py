@@ -131,3 +131,32 @@ def test_shares_rule_gives_the_wilderness_hikers_more_probability(tmp_path: Path
     weights, old = _hiker_log_p("weights", tmp_path)
     assert how == "map find shares" and old == "prior"
     assert np.exp(shares - weights) > 1.2
+
+
+def test_subject_prior_uses_the_map_shares_unless_the_map_is_empty_or_weights() -> None:
+    from affine import Affine
+    from shapely.geometry import box
+
+    from lmpath.geo.frame import LocalFrame
+    from lmpath.params import SubjectParams
+    from lmpath.subjects.prior import Subject, subject_prior
+    from lmpath.types import GeoRaster, SearchArea
+
+    area = SearchArea(LocalFrame("EPSG:32633"), box(0, 0, 100, 50), (), box(0, 0, 100, 50), [1, 1])
+    image = GeoRaster(np.ones((5, 10), np.float32), Affine(10, 0, 0, 0, -10, 50), "EPSG:32633")
+    mask = np.ones((5, 10), bool)
+    trail = np.zeros((5, 10))
+    trail[2, :] = 1.0
+    hiker = Subject("hiker", "--subject")
+    args = (hiker, image, mask, area)
+
+    def run(params: SubjectParams, masks: dict[str, np.ndarray]) -> tuple[np.ndarray, str]:
+        heat, info, _ = subject_prior(*args, params, map_masks=masks, map_weights={"trail": 1.0})
+        return np.asarray(heat.data), info["context"]
+
+    heat, how = run(SubjectParams(), {"trail": trail})
+    assert how == "map find shares" and heat[2].sum() == pytest.approx(1.0, abs=1e-6)
+    heat, how = run(SubjectParams(), {"trail": np.zeros((5, 10))})  # nothing mapped: the image
+    assert how == "prior" and heat[2].sum() == pytest.approx(heat[1].sum(), rel=1e-4)
+    heat, how = run(SubjectParams(context_rule="weights"), {"trail": trail})
+    assert how == "prior" and heat[2].sum() < 0.5

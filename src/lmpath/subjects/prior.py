@@ -123,9 +123,12 @@ def subject_prior(
         )
     ctx = np.asarray(context.data) if use_context else None
     rule = "prior"
-    if ctx is not None and params.context_rule != "weights" and map_masks and map_weights:
+    masks = dict(map_masks or {})
+    mapped = any(np.asarray(m)[mask].any() for m in masks.values())
+    # a map with nothing in the area leaves the given prior (the image's) as the context
+    if ctx is not None and params.context_rule != "weights" and mapped and map_weights:
         per_ring = params.context_rule == "ring-shares"
-        ctx = find_share_context(map_masks, map_weights, dist, ring, mask, per_ring=per_ring)
+        ctx = find_share_context(masks, map_weights, dist, ring, mask, per_ring=per_ring)
         rule = "map find shares" + (" per ring" if per_ring else "")
     heat = fuse_ring(density, ctx, mask, params.context_weight)
     lon_lat = area.frame.to_wgs84(ipp_xy.reshape(1, 2))[0]
