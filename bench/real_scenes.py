@@ -14,7 +14,8 @@ WORD``, labels from the offline table), ``learned`` (the same with ``--segmenter
 on ``../shared/data/imagery`` only by ``bench/train_segmenter.py``), ``default+ev`` (the default
 with ``[prior] target_evidence = 0.5``: the target itself as compact objects of its size),
 ``default+ev-loso`` (the same with the evidence setting that ``bench/target_evidence.py`` picks on
-the *other* scenes, visible protocol), the bounds ``oracle-10m`` and ``oracle-20m`` (NOT priors: the
+the *other* scenes, visible protocol), ``context-loso`` (``--segmenter context`` with the model that
+``bench/train_context.py`` fits on the *other* nine scenes' erased images), the bounds ``oracle-10m`` and ``oracle-20m`` (NOT priors: the
 true target density blurred by a Gaussian of 10 or 20 m, an upper reference for what a context
 map at that scale could give) and the trivial priors of :mod:`lmpath.prior.trivial` in the same run: ``uniform``, ``grey`` (unsaturated, not dark), ``not-veg`` (excess green < 0.05) and
 ``threshold``: the single-feature hand threshold with the best mean rank score over the *other*
@@ -108,6 +109,8 @@ def fingerprint(source: str) -> str:
         files += [src / "vocabulary.py", src / "labels" / "table.json"]
         if source == "default+ev-loso":  # the sweep and its pick live there
             files.append(ROOT / "bench" / "target_evidence.py")
+        if source == "context-loso":  # its fold models are trained there
+            files.append(ROOT / "bench" / "train_context.py")
     h = hashlib.sha256(BENCH_VERSION.encode())
     for f in files:
         if f.is_file():
@@ -119,12 +122,16 @@ def fingerprint(source: str) -> str:
 
 
 def segmenter_prior(
-    scene: RealScene, protocol: str, segmenter: str = "default", evidence: float = 0.0
+    scene: RealScene,
+    protocol: str,
+    segmenter: str = "default",
+    evidence: float = 0.0,
+    model: str | None = None,
 ) -> np.ndarray:
     """A segmenter's prior as ``lmpath prior IMAGE --target WORD --segmenter S`` makes it."""
     image = scene.images[protocol]
     labels = get_labels(scene.word, LabelParams())
-    params = PriorParams(segmenter=segmenter, target_evidence=evidence)
+    params = PriorParams(segmenter=segmenter, target_evidence=evidence, model=model)
     prior = build_prior(image, labels, params, mask=scene.mask)
     return np.asarray(prior.heatmap.data, dtype=np.float32)
 
@@ -305,6 +312,13 @@ def sources_for(
         heat = evidence_prior(scene, protocol, st, default_heat(scene, protocol, cache))
         return heat, "sharpness {:g}, larger {:g}, weight {:g}, floor {:g}".format(*st)
 
+    def context_loso() -> tuple[np.ndarray, str]:
+        from train_context import loso_models
+
+        path = loso_models(scene.folder.parent, cache / "context-models")[scene.name]
+        heat = segmenter_prior(scene, protocol, "context", model=str(path))
+        return heat, f"--segmenter context, a model fitted without {scene.name}"
+
     def oracle(sigma_m: float) -> tuple[np.ndarray, str]:
         dens = np.zeros(scene.mask.shape, np.float64)
         np.add.at(dens, (scene.targets_rc[:, 0], scene.targets_rc[:, 1]), 1.0)
@@ -313,6 +327,7 @@ def sources_for(
 
     return {
         "default+ev-loso": loso,
+        "context-loso": context_loso,
         **{k: (lambda v=v: oracle(v)) for k, v in ORACLE_M.items()},
         "default": lambda: (default_heat(scene, protocol, cache), "offline table labels"),
         "learned": lambda: (segmenter_prior(scene, protocol, "learned"), "offline table labels"),
@@ -438,7 +453,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--sources",
         default="default,uniform,threshold,grey,not-veg,default+ev,default+ev-loso,learned,"
-        "oracle-10m,oracle-20m",
+        "context-loso,oracle-10m,oracle-20m",
     )
     ap.add_argument("--protocols", default=",".join(PROTOCOLS))
     ap.add_argument("--time-limit", type=float, default=1.0, help="solver limit per planner (s)")

@@ -3,12 +3,13 @@
 :func:`build_prior` is the pure heart (image + labels in, :class:`Prior` out); :func:`write_prior`
 writes it. Segmenters sit behind :class:`Segmenter` and the :data:`segmenters` registry
 (``default``: offline colour/texture/shape; ``learned``: an offline per-pixel network;
-``sam3``: Hugging Face SAM 3; ``clipseg``).
+``sam3``: Hugging Face SAM 3; ``clipseg``; ``context``: a learned context prior from a model file).
 """
 
 from __future__ import annotations
 
 from lmpath.prior import clipseg_model as _clipseg  # noqa: F401  registers "clipseg" (lazy torch)
+from lmpath.prior import context_model as _context  # noqa: F401  registers "context" (a model file)
 from lmpath.prior import default as _default  # noqa: F401  registers "default"
 from lmpath.prior import learned as _learned  # noqa: F401  registers "learned" (numpy weights)
 from lmpath.prior import sam3_model as _sam3  # noqa: F401  registers "sam3" (imports torch lazily)

@@ -1,0 +1,191 @@
+"""Train the learned context prior (``--segmenter context``) on the real scenes, reproducibly.
+
+Training data: ``image_context.tif`` of the scenes under ``../shared/data/scenes`` (every target
+erased), never ``image.tif``; the fit is :func:`lmpath.prior.context_train.train` (a scene- and
+class-balanced logistic regression on ~1 m cells labelled "a target within 5 m", its sharpening
+power picked on the same training scenes), written as a plain ``.npz``.
+
+Leave one scene out: ``--loso DIR`` writes ``DIR/context-minus-SCENE.npz`` for every scene (a
+model that never saw SCENE) and prints each held-out scene's lift, rank score and erased-spot
+ratio on the whole image; ``bench/real_scenes.py`` scores the same fold models end to end
+(source ``context-loso``). Licences: the scenes are for research use (SDD non-commercial and
+share-alike, Minsk share-alike, DOTA and VEDAI without a stated licence), so the model trained on
+them is not shipped in the package; this script makes it.
+
+Usage::
+
+    nice python bench/train_context.py --out context.npz [--scenes a,b] [--exclude c]
+    nice python bench/train_context.py --loso .cache/context-models
+"""
+
+from __future__ import annotations
+
+import argparse
+import hashlib
+import sys
+import time
+from pathlib import Path
+from types import SimpleNamespace
+
+import numpy as np
+from scipy import sparse
+from scipy.sparse.linalg import spsolve
+from scipy.spatial import cKDTree
+
+from lmpath.prior.context_model import ContextModel, context_map, read_context_model
+from lmpath.prior.context_train import L2, POWERS, RADIUS_M, train
+from lmpath.simulation.prior_scores import lift, rank_score
+from lmpath.simulation.real_scenes import RealScene, load_scene, scene_names
+
+ROOT = Path(__file__).resolve().parents[1]
+DATA = ROOT.parent / "shared" / "data" / "scenes"
+
+
+def model_key(radius_m: float = RADIUS_M, l2: float = L2) -> str:
+    """Hash of the code and settings a fold model depends on (for caching)."""
+    h = hashlib.sha256(f"{radius_m}/{l2}/{POWERS}".encode())
+    for f in (ROOT / "src" / "lmpath" / "prior" / "context_model.py", Path(__file__)):
+        h.update(f.read_bytes())
+    return h.hexdigest()[:12]
+
+
+def harmonic_fill(img: np.ndarray, hole: np.ndarray) -> np.ndarray:
+    """``img`` with the ``hole`` pixels replaced by the harmonic (Laplace) fill of their border."""
+    out = img.astype(np.float64).copy()
+    idx = -np.ones(hole.shape, np.int64)
+    rr, cc = np.nonzero(hole)
+    idx[rr, cc] = np.arange(len(rr))
+    n = len(rr)
+    rows, cols, vals = [np.arange(n)], [np.arange(n)], [np.full(n, 4.0)]
+    rhs = np.zeros((n, img.shape[2]))
+    for dr, dc in ((-1, 0), (1, 0), (0, -1), (0, 1)):
+        r2 = np.clip(rr + dr, 0, hole.shape[0] - 1)
+        c2 = np.clip(cc + dc, 0, hole.shape[1] - 1)
+        inner = hole[r2, c2]
+        rows.append(np.arange(n)[inner])
+        cols.append(idx[r2[inner], c2[inner]])
+        vals.append(np.full(int(inner.sum()), -1.0))
+        rhs[~inner] += out[r2[~inner], c2[~inner]]
+    a = sparse.csr_matrix(
+        (np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), (n, n)
+    )
+    sol = spsolve(a.tocsc(), rhs)
+    out[rr, cc] = np.asarray(sol).reshape(n, -1)
+    return np.clip(np.rint(out), 0, 255).astype(np.uint8)
+
+
+def placebo(scene: RealScene, model: ContextModel, n_spots: int = 40, seed: int = 0) -> float:
+    """Leakage check: the erased-spot ratio at *placebo* spots, filled over their unfilled ratio.
+
+    Up to ``n_spots`` discs of the scene's erasure size are drawn at random in the fence, at
+    least 8 m from every target, and filled harmonically from their border (no grain: smoother
+    than the scenes' own fill, so a stricter test), a few at a time so that one round fills at
+    most 2 % of the fence (the scenes erase 0.5-10 %, the marina 33 %). A model that keys on the
+    fill's smoothness puts more prior on them once filled, so the ratio (mean over rounds) rises
+    above 1; a context model stays near 1.
+    """
+    sys.path.insert(0, str(ROOT / "bench"))
+    from lmpath.simulation.prior_scores import _discs
+    from real_scenes import spot_ratio
+
+    rng = np.random.default_rng(seed)
+    img = np.asarray(scene.images["context"].data)
+    r = (0.5 * 1.25 * scene.target_length_m + 0.5) / scene.gsd_m
+    tree = cKDTree(scene.targets_rc)
+    inside = np.argwhere(scene.mask)
+    picks: list[np.ndarray] = []
+    for rc in inside[rng.permutation(len(inside))[: 20 * n_spots]]:
+        if tree.query(rc)[0] * scene.gsd_m >= 8.0 and all(
+            np.hypot(*(rc - q)) > 2 * r + 2.0 / scene.gsd_m for q in picks
+        ):
+            picks.append(rc)
+        if len(picks) == n_spots:
+            break
+    per_round = max(1, int(0.02 * scene.mask.sum() / (np.pi * r * r)))
+    base = context_map(img, scene.gsd_m, model) * scene.mask
+    ratios = []
+    for i in range(0, len(picks), per_round):
+        fake = SimpleNamespace(
+            mask=scene.mask, targets_rc=np.array(picks[i : i + per_round]),
+            target_length_m=scene.target_length_m, gsd_m=scene.gsd_m,
+        )  # fmt: skip
+        filled = harmonic_fill(img, _discs(scene.mask.shape, fake.targets_rc, r))
+        after = context_map(filled, scene.gsd_m, model) * scene.mask
+        ratios.append(spot_ratio(after, fake) / spot_ratio(base, fake))  # type: ignore[arg-type]
+        if len(ratios) == 10:
+            break
+    return float(np.mean(ratios))
+
+
+def loso_models(data: Path, out: Path) -> dict[str, Path]:
+    """Scene -> the path of a model fitted on every *other* scene (made once, cached by key)."""
+    names = scene_names(data)
+    key = model_key()
+    paths = {n: out / f"context-minus-{n}-{key}.npz" for n in names}
+    if all(p.is_file() for p in paths.values()):
+        return paths
+    scenes = {n: load_scene(data / n) for n in names}
+    out.mkdir(parents=True, exist_ok=True)
+    for n, p in paths.items():
+        if not p.is_file():
+            train([s for m, s in scenes.items() if m != n]).save(p)
+    return paths
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Train one model (``--out``) or every leave-one-out fold (``--loso``)."""
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
+    ap.add_argument("--data", type=Path, default=DATA)
+    ap.add_argument("--scenes", default="", help="train on these scenes (default: all)")
+    ap.add_argument("--exclude", default="", help="leave these scenes out")
+    ap.add_argument("--out", type=Path, default=None, help="write the model here (.npz)")
+    ap.add_argument("--loso", type=Path, default=None, help="write and score every fold here")
+    args = ap.parse_args(argv)
+    names = scene_names(args.data)
+    if not names:
+        print(f"no scenes under {args.data}", file=sys.stderr)
+        return 2
+    t0 = time.perf_counter()
+    if args.loso is not None:
+        paths = loso_models(args.data, args.loso)
+        print(
+            "| held-out scene | lift | rank | spot | placebo | power |\n|---|---:|---:|---:|---:|---:|"
+        )
+        rows = []
+        for n, p in paths.items():
+            s = load_scene(args.data / n)
+            heat = context_map(np.asarray(s.images["context"].data), s.gsd_m, read_context_model(p))
+            heat = heat * s.mask
+            sys.path.insert(0, str(ROOT / "bench"))
+            from real_scenes import spot_ratio
+
+            model = read_context_model(p)
+            r = (
+                lift(heat, s.mask, s.targets_rc, radius_px=3.0 / s.gsd_m),
+                rank_score(heat, s.mask, s.targets_rc),
+                spot_ratio(heat, s),
+                placebo(s, model),
+            )
+            rows.append(r)
+            print(f"| {n} | {r[0]:.2f} | {r[1]:.3f} | {r[2]:.2f} | {r[3]:.2f} | {model.power:g} |")
+        m = np.mean(rows, axis=0)
+        print(f"| **mean** | {m[0]:.2f} | {m[1]:.3f} | {m[2]:.2f} | {m[3]:.2f} | |")
+    if args.out is not None:
+        keep = [n for n in args.scenes.split(",") if n] or names
+        drop = set(n for n in args.exclude.split(",") if n)
+        unknown = sorted((set(keep) | drop) - set(names))
+        if unknown:
+            print(f"unknown scene(s): {', '.join(unknown)}", file=sys.stderr)
+            return 2
+        scenes = [load_scene(args.data / n) for n in keep if n not in drop]
+        model = train(scenes)
+        model.save(args.out)
+        print(f"wrote {args.out}: trained on {', '.join(model.trained_on)}")
+    print(f"{time.perf_counter() - t0:.0f} s", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
