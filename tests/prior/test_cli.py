@@ -52,7 +52,10 @@ def test_usage_and_user_errors_are_one_line_exit_2(
         ["prior", str(town_tif), "--labels", "road", "--target", "car", "--out", out],
         ["prior", str(town_tif), "--labels", "road=2", "--out", out],
         ["prior", str(town_tif), "--labels", "road", "--overlap", "1.5", "--out", out],
-    ):
+        ["prior", str(town_tif), "--target", "car", "--segmenter", "context", "--out", out],
+        ["prior", str(town_tif), "--target", "car", "--segmenter", "context",
+         "--model", str(tmp_path / "missing.npz"), "--out", out],
+    ):  # fmt: skip
         with pytest.raises(SystemExit) as exc:
             main(argv)
         assert exc.value.code == 2

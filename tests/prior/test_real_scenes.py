@@ -3,6 +3,8 @@
 Figures from ``bench/real_scenes.py`` (bench/RESULTS.md), each floor a little under the measured
 value (lift 0.05, rank 0.03; with target evidence, whose lifts reach 33, lift 3 % + 0.05), so a
 change that loses on real imagery fails here even when it gains on the synthetic towns. The small scenes run by default; every scene runs with ``-m slow``.
+The learned context prior is fitted here on the other scenes' erased images and scored on the one
+left out (one cheap fold by default, all ten with ``-m slow``).
 Skipped with a reason where ``../shared`` is absent.
 """
 
@@ -112,3 +114,56 @@ def test_target_evidence_holds_its_floor_on_every_visible_scene(
     shared_dir: Path, name: str
 ) -> None:
     _check_evidence(shared_dir, name)
+
+
+# -- the learned context prior (``--segmenter context``), leave one scene out ------------------
+
+#: scene -> measured (lift, rank) of ``--segmenter context`` with a model fitted on the other
+#: nine scenes (``bench/real_scenes.py`` source ``context-loso``), context protocol.
+CONTEXT_LOSO = {
+    "dota_p0706": (1.79, 0.26),
+    "kit_munich_mos179": (1.18, 0.17),
+    "kit_munich_munichstreet02_mos90": (1.40, 0.40),
+    "minsk_dji_0005_0018": (1.23, 0.17),
+    "minsk_dji_0013_0028": (2.48, 0.54),
+    "minsk_dji_00760_00022": (1.74, 0.39),
+    "sdd_deathcircle_video2": (1.84, 0.59),
+    "sdd_nexus_video5": (1.15, 0.12),
+    "vedai_00000057": (0.80, 0.09),
+    "vedai_00000096": (1.36, 0.60),
+}
+#: A cheap fold for the default run: fitted on three small scenes only, scored on a fourth.
+QUICK_TRAIN = ("kit_munich_mos179", "kit_munich_munichstreet02_mos90", "vedai_00000057")
+QUICK_SCENE, QUICK_FLOOR = "vedai_00000096", (1.92, 0.74)  # measured: lift 1.92, rank 0.748
+
+
+def _context_scores(
+    shared_dir: Path, name: str, train_on: tuple[str, ...], tmp_path: Path
+) -> tuple[float, float]:
+    from lmpath.prior.context_train import train
+
+    model = train([_scene(shared_dir, n) for n in train_on])
+    assert name not in model.trained_on
+    path = model.save(tmp_path / "context.npz")
+    return _scores(_scene(shared_dir, name), "context", PriorParams("context", str(path)))
+
+
+def test_context_prior_holds_its_floor_on_a_scene_it_never_saw(
+    shared_dir: Path, tmp_path: Path
+) -> None:
+    """A model fitted on three small scenes still ranks the fourth's targets above uniform."""
+    got = _context_scores(shared_dir, QUICK_SCENE, QUICK_TRAIN, tmp_path)
+    assert got[0] >= QUICK_FLOOR[0] - LIFT_MARGIN, got
+    assert got[1] >= QUICK_FLOOR[1] - RANK_MARGIN, got
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(CONTEXT_LOSO))
+def test_context_prior_holds_its_floor_leaving_each_scene_out(
+    shared_dir: Path, tmp_path: Path, name: str
+) -> None:
+    others = tuple(n for n in sorted(CONTEXT_LOSO) if n != name)
+    got = _context_scores(shared_dir, name, others, tmp_path)
+    want_lift, want_rank = CONTEXT_LOSO[name]
+    assert got[0] >= want_lift - LIFT_MARGIN, (name, got)
+    assert got[1] >= want_rank - RANK_MARGIN, (name, got)

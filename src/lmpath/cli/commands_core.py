@@ -93,7 +93,11 @@ def _user_cache(kind: str) -> Path:
 @click.option(
     "--base-url", default=None, help="OpenAI-compatible base URL (default: OPENAI_BASE_URL)."
 )
-@click.option("--segmenter", default=None, help="default (offline), sam3 or clipseg.")
+@click.option(
+    "--segmenter",
+    default=None,
+    help="default (offline), learned, context (a model file), sam3 or clipseg.",
+)
 @click.option(
     "--trigger",
     default=None,
