@@ -15,7 +15,9 @@ on ``../shared/data/imagery`` only by ``bench/train_segmenter.py``), ``default+e
 with ``[prior] target_evidence = 0.5``: the target itself as compact objects of its size),
 ``default+ev-loso`` (the same with the evidence setting that ``bench/target_evidence.py`` picks on
 the *other* scenes, visible protocol), ``context-loso`` (``--segmenter context`` with the model that
-``bench/train_context.py`` fits on the *other* nine scenes' erased images), the bounds ``oracle-10m`` and ``oracle-20m`` (NOT priors: the
+``bench/train_context.py`` fits on the *other* nine scenes' erased images), ``context-kit`` (the
+same fitted on the two KIT crops only, the CC-BY ones that could be shipped; on a KIT scene, on the
+other KIT crop alone), the bounds ``oracle-10m`` and ``oracle-20m`` (NOT priors: the
 true target density blurred by a Gaussian of 10 or 20 m, an upper reference for what a context
 map at that scale could give) and the trivial priors of :mod:`lmpath.prior.trivial` in the same run: ``uniform``, ``grey`` (unsaturated, not dark), ``not-veg`` (excess green < 0.05) and
 ``threshold``: the single-feature hand threshold with the best mean rank score over the *other*
@@ -92,6 +94,7 @@ BENCH_VERSION = "1"
 
 
 TRIVIAL = ("uniform", "grey", "not-veg", "threshold")
+KIT_SCENES = ("kit_munich_mos179", "kit_munich_munichstreet02_mos90")  # CC-BY 3.0
 ORACLE_M = {"oracle-10m": 10.0, "oracle-20m": 20.0}
 
 
@@ -109,7 +112,7 @@ def fingerprint(source: str) -> str:
         files += [src / "vocabulary.py", src / "labels" / "table.json"]
         if source == "default+ev-loso":  # the sweep and its pick live there
             files.append(ROOT / "bench" / "target_evidence.py")
-        if source == "context-loso":  # its fold models are trained there
+        if source in ("context-loso", "context-kit"):  # their fold models are trained there
             files.append(ROOT / "bench" / "train_context.py")
     h = hashlib.sha256(BENCH_VERSION.encode())
     for f in files:
@@ -319,6 +322,14 @@ def sources_for(
         heat = segmenter_prior(scene, protocol, "context", model=str(path))
         return heat, f"--segmenter context, a model fitted without {scene.name}"
 
+    def context_kit() -> tuple[np.ndarray, str]:
+        from train_context import without
+
+        path = without(scene.folder.parent, KIT_SCENES, scene.name, cache / "context-models")
+        heat = segmenter_prior(scene, protocol, "context", model=str(path))
+        kept = "+".join(n for n in KIT_SCENES if n != scene.name)
+        return heat, f"--segmenter context fitted on {kept}"
+
     def oracle(sigma_m: float) -> tuple[np.ndarray, str]:
         dens = np.zeros(scene.mask.shape, np.float64)
         np.add.at(dens, (scene.targets_rc[:, 0], scene.targets_rc[:, 1]), 1.0)
@@ -328,6 +339,7 @@ def sources_for(
     return {
         "default+ev-loso": loso,
         "context-loso": context_loso,
+        "context-kit": context_kit,
         **{k: (lambda v=v: oracle(v)) for k, v in ORACLE_M.items()},
         "default": lambda: (default_heat(scene, protocol, cache), "offline table labels"),
         "learned": lambda: (segmenter_prior(scene, protocol, "learned"), "offline table labels"),
@@ -453,7 +465,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--sources",
         default="default,uniform,threshold,grey,not-veg,default+ev,default+ev-loso,learned,"
-        "context-loso,oracle-10m,oracle-20m",
+        "context-loso,context-kit,oracle-10m,oracle-20m",
     )
     ap.add_argument("--protocols", default=",".join(PROTOCOLS))
     ap.add_argument("--time-limit", type=float, default=1.0, help="solver limit per planner (s)")

@@ -132,6 +132,16 @@ def loso_models(data: Path, out: Path) -> dict[str, Path]:
     return paths
 
 
+def without(data: Path, names: tuple[str, ...], held_out: str, out: Path) -> Path:
+    """A model fitted on ``names`` minus ``held_out`` (cached by key)."""
+    keep = [n for n in names if n != held_out]
+    path = out / f"context-{'+'.join(keep)}-{model_key()}.npz"
+    if not path.is_file():
+        out.mkdir(parents=True, exist_ok=True)
+        train([load_scene(data / n) for n in keep]).save(path)
+    return path
+
+
 def main(argv: list[str] | None = None) -> int:
     """Train one model (``--out``) or every leave-one-out fold (``--loso``)."""
     ap = argparse.ArgumentParser(

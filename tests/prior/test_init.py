@@ -7,7 +7,7 @@ def test_public_exports_resolve_and_registry_lists_the_backends() -> None:
     assert sorted(prior.__all__) == prior.__all__
     for name in prior.__all__:
         assert getattr(prior, name) is not None
-    assert prior.segmenters.names() == ("clipseg", "default", "learned", "sam3")
+    assert prior.segmenters.names() == ("clipseg", "context", "default", "learned", "sam3")
 
 
 def test_importing_the_prior_does_not_import_torch() -> None:

@@ -16,7 +16,10 @@ covers much of a 9 m box (a boat, or a car on 25 cm imagery) still shifts the co
 No model is packaged. ``bench/train_context.py`` trains one reproducibly from the scenes (their
 licences: research use; SDD non-commercial share-alike, Minsk share-alike, DOTA and VEDAI with no
 stated licence, so a model derived from them is not shipped inside this MIT package); give its
-path with ``[prior] model`` (``--segmenter-model``). The model file records the scenes it saw.
+path with ``[prior] model`` (``--model`` for ``lmpath prior``, ``--segmenter-model`` for
+``lmpath plan``). The model file records the scenes it saw. A model fitted on the two CC-BY 3.0
+KIT crops alone (the only scenes whose licence allows shipping it) was tried as a packaged model
+and rejected: it fails on images with the cars present (``bench/RESULTS.md``).
 """
 
 from __future__ import annotations
@@ -231,8 +234,8 @@ def load_context_model(path: str | Path | None) -> ContextModel:
     """
     if path is None:
         raise SegmentationError(
-            f"the context segmenter needs a model file ([prior] model, --segmenter-model); "
-            f"{TRAIN_HINT}"
+            "the context segmenter needs a model file ([prior] model: --model for lmpath prior, "
+            f"--segmenter-model for lmpath plan); {TRAIN_HINT}"
         )
     p = Path(path)
     try:
