@@ -252,24 +252,36 @@ def _bound_rows(
 ) -> list[dict[str, Any]]:
     """The N-drone goal against what any plan can reach (P = 1, no battery).
 
-    A cell is photographed no sooner than a straight (routed) flight from the launch takes, so
-    J(N) >= LB = sum_i p_i t(launch, i) for every N, and N J(N) / J(1) >= N LB / J(1): where that
-    exceeds 1.15 the issue's goal cannot be met on that lattice by any planner.
+    Two lower bounds on J(N), valid for every planner (:mod:`lmpath.planning.fleet_bound`):
+    ``LB`` = sum_i p_i d_i (every cell flown to straight from the launch) and ``LBr`` = the
+    rank-slot assignment bound (the r-th earliest first look of N drones comes no sooner than
+    t0 + the ceil(r / N) - 1 fastest legs into cells). N J(N) / J(1) >= N LBr(N) / J(1): where
+    that exceeds 1.15 the issue's goal cannot be met on that lattice by any planner. LBr(1) /
+    J(1) bounds how far the one-drone plan itself can be from its optimum.
     """
+    from lmpath.planning.fleet_bound import direct_bound, rank_bound
+
     t, w = problem.time_s, problem.weights
-    p = w[1:] / w[1:].sum()
-    lb = float(p @ t[0, 1:])
+    lb = direct_bound(t, w, [0]) / float(w.sum())
     js: dict[int, float] = {}
+    lbr: dict[int, float] = {}
     for n in (1, 2, 3, 4):
         base = split_coverage(t, w, cycle, n, swap_s=args.swap_s)
         fp = plan_fleet(t, w, [0] * n, swap_s=args.swap_s, time_limit_s=args.time_limit, seed=0,
                         restarts=2, candidates=[list(map(list, base.sorties))])  # fmt: skip
         js[n] = fp.expected_time_s
-    row: dict[str, Any] = {"scene": name, "m": problem.m, "J1": js[1], "LB": lb}
-    cells = [f"| {name} | {problem.m} | {js[1]:.1f} | {lb:.1f} | {lb / js[1]:.3f}"]
+        lbr[n] = rank_bound(t, w, [0] * n) / float(w.sum())
+    row: dict[str, Any] = {"scene": name, "m": problem.m, "J1": js[1], "LB": lb, "LBr1": lbr[1]}
+    cells = [
+        f"| {name} | {problem.m} | {js[1]:.1f} | {lb:.1f} | {lbr[1]:.1f} | {lbr[1] / js[1]:.3f}"
+    ]
     for n in (2, 3, 4):
+        row[f"J{n}"], row[f"LBr{n}"] = js[n], lbr[n]
         row[f"ratio{n}"], row[f"bound{n}"] = n * js[n] / js[1], n * lb / js[1]
-        cells.append(f"{row[f'ratio{n}']:.2f} (>= {row[f'bound{n}']:.2f})")
+        row[f"rbound{n}"] = n * lbr[n] / js[1]
+        cells.append(
+            f"{row[f'ratio{n}']:.2f} (>= {row[f'rbound{n}']:.2f}; old {row[f'bound{n}']:.2f})"
+        )
     print(" | ".join(cells) + " |", flush=True)
     return [row]
 
@@ -382,11 +394,15 @@ def main() -> None:
         args.scenes = ""
     print(f"# bench/fleet.py on {platform.node()}, python {platform.python_version()}")
     if args.bound:
-        print("| scene | m | J(1) s | LB s | LB / J(1) | 2 J(2)/J(1) (bound) | 3 J(3)/J(1) (bound) "
-              "| 4 J(4)/J(1) (bound) |\n|---|---:|---:|---:|---:|---:|---:|---:|")  # fmt: skip
+        print("| scene | m | J(1) s | LB s | LBr(1) s | LBr(1) / J(1) | 2 J(2)/J(1) (>= rank "
+              "bound; old) | 3 J(3)/J(1) (...) | 4 J(4)/J(1) (...) |\n"
+              "|---|---:|---:|---:|---:|---:|---:|---:|---:|")  # fmt: skip
+        rows = []
         with tempfile.TemporaryDirectory() as tmp:
             for sc in _scenes(args, Path(tmp)):
-                run_scene(sc, args)
+                rows += run_scene(sc, args)
+        if args.json:
+            Path(args.json).write_text(json.dumps(rows, indent=1))
         return
     if args.launches:
         print(

@@ -1,0 +1,219 @@
+"""Lower bounds on the expected time to find of N drones (perfect detection), for any plan.
+
+A plan's cost is J = sum_i w_i T_i, T_i the first time any drone photographs cell i (each drone's
+clock from 0 at its launch; :func:`~lmpath.planning.fleet.fleet_cost`). Two facts hold for every
+plan, whatever the planner:
+
+1. *Direct time*: cell i is photographed no sooner than the fastest flight to it from a launch,
+   d_i, the shortest path in the leg times from any launch (through other nodes too: with turn
+   penalties the legs need not obey the triangle inequality; where they do, d_i = min_L t[L, i]).
+   So J >= LB_direct = sum_i w_i d_i (:func:`direct_bound`).
+2. *Rank slots*: let t0 = min_{L, c} t[L, c] (the earliest any photo can be taken) and, for each
+   cell c, a_c = min_{k != c} t[k, c] (the fastest leg into c from another cell; with battery
+   sorties also at most min_{k, L} t[k, L] + swap_s + min_L t[L, c], the way home, the swap and
+   out again). Write A_j for the sum of the j smallest a_c. Between two consecutive first looks of
+   one drone (cells seen by nobody before) at b and then c, the drone flies at least the last leg
+   into c, so >= a_c; those c are distinct cells, hence that drone's j-th first look is at
+   >= t0 + A_{j-1}. Among the r earliest first looks of the fleet one drone has at least
+   ceil(r / N) of them, so the r-th earliest first look of the fleet is at
+
+       >= s_r = t0 + A_{ceil(r / N) - 1}.
+
+   Sorting the cells of positive weight by their first look gives a one-to-one map rank(i) with
+   T_i >= max(d_i, s_rank(i)) (the r-th earliest among them is at least the r-th earliest of
+   all first looks). Hence
+
+       J >= LB_rank = min over one-to-one maps rank of sum_i w_i max(d_i, s_rank(i)),
+
+   a linear assignment (:func:`scipy.optimize.linear_sum_assignment`), >= LB_direct.
+3. *Far cells*: the same holds for the cells farther than any threshold tau alone. Let S be the
+   cells of positive weight with d_i >= tau. A drone's first look in S is at >= tau, and each of
+   its later first looks c in S comes after one at another cell k of S, >= D(k, c) later, D
+   the shortest path between nodes in the leg times (through any nodes, launches included: a
+   landing and a battery swap on the way only add time, so this covers sorties). So with
+   a^S_c = min_{k in S, k != c} D(k, c) the r-th earliest first look in S is at
+   >= tau + A^S_{ceil(r / N) - 1} (A^S: sums of the smallest a^S_c), and
+
+       J >= sum_{i not in S} w_i d_i + min over rank maps of S of sum_{i in S} w_i max(d_i, s^S_r).
+
+   Above ``CLOSURE_MAX`` nodes D is not computed and a^S_c is the a_c of fact 2 (smaller, so
+   still valid). :func:`rank_bound` returns the largest of these over tau in the distinct d_i of the cells of
+   positive weight (the smallest tau is fact 2 with t0 <= min d_i; at most ``THRESHOLDS_MAX``
+   thresholds, ``THRESHOLDS_LARGE`` above 500 cells, quantiles of d beyond that: any set of
+   thresholds gives a valid bound). With the
+   prior's mass far from the launch this is what binds: the drones reach the far cells no
+   sooner than tau, and then one leg at a time.
+
+What it covers: N drones from one or several launches (``starts``; one launch node per drone),
+all flying at once, P = 1, with or without battery sorties (``swap_s`` given: one sortie after
+another with a swap between them; the battery itself is not used, so the bound holds for every
+battery). It does not cover P < 1 (repeat looks change the objective).
+
+Above ``ASSIGN_MAX`` cells the assignment is replaced by the larger of LB_direct and the sorted
+bound sum_r w_(r) s_r (weights in decreasing order: the best any ranks can do when d_i is
+dropped, by the rearrangement inequality), both valid and weaker.
+
+Examples
+--------
+>>> t = np.array([[0, 1, 1, 1], [1, 0, 1, 1], [1, 1, 0, 1], [1, 1, 1, 0]], float)
+>>> w = np.array([0, 0.5, 0.3, 0.2])
+>>> direct_bound(t, w, [0]), round(rank_bound(t, w, [0]), 9)  # 0.5 * 1 + 0.3 * 2 + 0.2 * 3
+(1.0, 1.7)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from scipy.optimize import linear_sum_assignment
+
+from lmpath.planning.fleet import _check
+
+ASSIGN_MAX = 3000  # cells: above, the weaker sorted bound (an m x m assignment gets slow)
+CLOSURE_MAX = 1000  # nodes: up to this, shortest paths between all of them (fact 3)
+THRESHOLDS_MAX = 200  # distance thresholds tried (quantiles of d above that)
+THRESHOLDS_LARGE = 16  # the same above 500 cells (each threshold is one assignment)
+
+
+def _cells(
+    times: np.ndarray, weights: np.ndarray, starts: Sequence[int] | np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """(t, w, launch nodes, cell nodes, d): d[k] the direct time to cells[k] from a launch."""
+    t, w, st = _check(times, weights, starts)
+    launch = np.unique(st)
+    cells = np.setdiff1d(np.arange(len(t)), launch)
+    return t, w, launch, cells, shortest_from(t, launch)[cells]
+
+
+def shortest_from(times: np.ndarray, sources: np.ndarray) -> np.ndarray:
+    """(n,) shortest path time from the nearest of ``sources`` to every node (dense Dijkstra).
+
+    >>> shortest_from(np.array([[0, 5, 1], [5, 0, 5], [1, 1, 0]], float), np.array([0])).tolist()
+    [0.0, 2.0, 1.0]
+    """
+    t = np.asarray(times, dtype=float)
+    n = len(t)
+    dist = t[sources].min(axis=0)
+    dist[sources] = 0.0
+    done = np.zeros(n, dtype=bool)
+    done[sources] = True
+    for _ in range(n - len(np.unique(sources))):
+        k = int(np.argmin(np.where(done, np.inf, dist)))
+        done[k] = True
+        np.minimum(dist, dist[k] + t[k], out=dist)
+    return dist
+
+
+def direct_bound(
+    times: np.ndarray, weights: np.ndarray, starts: Sequence[int] | np.ndarray
+) -> float:
+    """LB_direct = sum_i w_i min_L t[L, i]: every cell flown to straight from its nearest launch."""
+    _, w, _, cells, d = _cells(times, weights, starts)
+    return float(w[cells] @ d)
+
+
+def _in_legs(
+    t: np.ndarray, launch: np.ndarray, cells: np.ndarray, swap_s: float | None
+) -> np.ndarray:
+    """a_c: the fastest way into each cell between two photos (module docstring)."""
+    sub = t[np.ix_(cells, cells)].astype(float)
+    np.fill_diagonal(sub, np.inf)
+    a = sub.min(axis=0) if len(cells) > 1 else np.full(len(cells), np.inf)
+    if swap_s is not None:
+        home = float(t[np.ix_(cells, launch)].min())
+        a = np.minimum(a, home + float(swap_s) + t[np.ix_(launch, cells)].min(axis=0))
+    return np.asarray(a)
+
+
+def _slots(base: float, a: np.ndarray, n_drones: int) -> np.ndarray:
+    """s_r = base + A_{ceil(r / N) - 1}, r = 1..len(a)."""
+    acc = np.r_[0.0, np.cumsum(np.sort(a))[:-1]]  # A_0 .. A_{m-1}
+    r = np.arange(1, len(a) + 1)
+    return np.asarray(base + acc[(r + n_drones - 1) // n_drones - 1])
+
+
+def rank_slots(
+    times: np.ndarray,
+    starts: Sequence[int] | np.ndarray,
+    *,
+    swap_s: float | None = None,
+) -> np.ndarray:
+    """(m,) s_r, r = 1..m: no plan's r-th earliest first look comes sooner (module docstring).
+
+    ``swap_s`` None: one flight per drone; a number: sorties with that swap time between them.
+
+    >>> t = np.array([[0, 2, 2, 2], [2, 0, 1, 3], [2, 1, 0, 1], [2, 3, 1, 0]], float)
+    >>> rank_slots(t, [0]).tolist(), rank_slots(t, [0, 0]).tolist()
+    ([2.0, 3.0, 4.0], [2.0, 2.0, 3.0])
+    """
+    t = np.asarray(times, dtype=float)
+    launch = np.unique(np.asarray(list(starts), dtype=np.int64))
+    cells = np.setdiff1d(np.arange(len(t)), launch)
+    if not len(cells):
+        return np.empty(0)
+    t0 = float(t[np.ix_(launch, cells)].min())
+    return _slots(t0, _in_legs(t, launch, cells, swap_s), len(list(starts)))
+
+
+def _assign(p: np.ndarray, d: np.ndarray, s: np.ndarray) -> float:
+    """min over one-to-one rank maps of sum p_i max(d_i, s_rank(i)) (weaker above ASSIGN_MAX)."""
+    if len(p) > ASSIGN_MAX:
+        return max(float(p @ d), float(np.sort(p)[::-1] @ s))
+    cost = p[:, None] * np.maximum(d[:, None], s[None, :])
+    rows, cols = linear_sum_assignment(cost)
+    return max(float(cost[rows, cols].sum()), float(p @ d))
+
+
+def rank_bound(
+    times: np.ndarray,
+    weights: np.ndarray,
+    starts: Sequence[int] | np.ndarray,
+    *,
+    swap_s: float | None = None,
+) -> float:
+    """LB_rank: no plan of ``len(starts)`` drones has a lower sum_i w_i T_i (module docstring).
+
+    Parameters
+    ----------
+    times
+        (n, n) leg times (the photo's dwell included in the legs, as the planner charges it).
+    weights
+        (n,) cell weights; the starts' are ignored.
+    starts
+        Launch node of each drone (repeated for drones that share a launch).
+    swap_s
+        None: one flight per drone; a number: battery sorties with that swap time (the bound
+        then holds for every battery).
+    """
+    t, w, launch, cells, d = _cells(times, weights, starts)
+    pos = w[cells] > 0
+    p, dd = w[cells][pos], d[pos]
+    if not len(p):
+        return 0.0
+    n = len(list(starts))
+    closure = None
+    if len(t) <= CLOSURE_MAX:  # shortest paths between all nodes (launches included)
+        closure = t.astype(float)
+        for k in range(len(t)):
+            np.minimum(closure, closure[:, k : k + 1] + closure[k : k + 1, :], out=closure)
+        sp = closure[np.ix_(cells[pos], cells[pos])]
+        np.fill_diagonal(sp, np.inf)
+    else:
+        a_all = _in_legs(t, launch, cells, swap_s)[pos]
+    taus = np.unique(dd)
+    k = THRESHOLDS_MAX if len(p) <= 500 else THRESHOLDS_LARGE
+    if len(taus) > k:
+        taus = np.unique(np.quantile(dd, np.linspace(0, 1, k), method="lower"))
+    best = float(p @ dd)
+    for tau in taus:
+        far = dd >= tau
+        if closure is None:
+            a = a_all[far]
+        elif far.sum() > 1:
+            a = sp[np.ix_(far, far)].min(axis=0)
+        else:
+            a = np.full(1, np.inf)
+        near = float(p[~far] @ dd[~far])
+        best = max(best, near + _assign(p[far], dd[far], _slots(float(tau), a, n)))
+    return best
