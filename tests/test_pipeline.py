@@ -91,6 +91,30 @@ def test_needs_exactly_one_source(tmp_path: Path) -> None:
         run_plan(plan, "car", Params(), imagery="x.tif", prior=heat)
 
 
+@pytest.mark.parametrize(
+    ("planner", "fleet", "named"),
+    [
+        ("coverage-tsp", {"uavs": 2}, "--uavs 2"),
+        ("lawnmower", {"battery_s": 300.0}, "--battery-s 300"),
+        ("threshold", {"launches": ((47.0, 8.0), (47.001, 8.001))}, "--launch (2 points)"),
+        ("budget", {"p_detect": 0.8, "uavs": 3}, "--uavs 3 and --p-detect 0.8"),
+    ],
+)
+def test_fleet_options_with_another_planner_are_refused_before_any_work(
+    tmp_path: Path, planner: str, fleet: dict[str, object], named: str
+) -> None:
+    # the plan file does not exist: the refusal comes before it is read
+    params = Params().replace("planner", name=planner).replace("fleet", **fleet)
+    with pytest.raises(ConfigError) as err:
+        run_plan(tmp_path / "absent.plan", "car", params, prior=tmp_path / "absent.tif")
+    msg = str(err.value)
+    assert named in msg and f"the {planner} planner" in msg and "--planner min-time" in msg
+    # min-time with the same options gets past the check (to the missing plan file)
+    with pytest.raises(PlanFileError):
+        run_plan(tmp_path / "absent.plan", "car", params.replace("planner", name="min-time"),
+                 prior=tmp_path / "absent.tif")  # fmt: skip
+
+
 def test_never_overwrites_input(tmp_path: Path) -> None:
     plan, heat = write_field(tmp_path)
     outcome = run_plan(plan, "car", Params().replace("planner", name="greedy"), prior=heat)

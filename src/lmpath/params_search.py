@@ -139,3 +139,35 @@ class FleetParams:
             or self.p_detect < 1
             or len(self.launches) > 1
         )
+
+
+def check_fleet_planner(planner: str, fleet: FleetParams) -> None:
+    """Refuse fleet settings with a planner that plans one drone, one flight, perfect detection.
+
+    Only the min-time planner has a fleet mode (:mod:`lmpath.planning.fleet_route`); the others
+    would silently plan one drone. The message names the planner and each fleet option set.
+
+    >>> check_fleet_planner("lawnmower", FleetParams(uavs=2, battery_s=600))
+    Traceback (most recent call last):
+    ...
+    lmpath.errors.ConfigError: [fleet] --uavs 2 and --battery-s 600 need the min-time planner (\
+--planner min-time); the lawnmower planner plans one drone in one flight with perfect detection
+    """
+    if planner == "min-time" or not fleet.active:
+        return
+    used = []
+    if fleet.uavs > 1:
+        used.append(f"--uavs {fleet.uavs}")
+    if len(fleet.launches) > 1:
+        used.append(f"--launch ({len(fleet.launches)} points)")
+    if fleet.battery_s is not None:
+        used.append(f"--battery-s {fleet.battery_s:g}")
+    if fleet.p_detect < 1:
+        used.append(f"--p-detect {fleet.p_detect:g}")
+    opts = ", ".join(used[:-1]) + (" and " if len(used) > 1 else "") + used[-1]
+    _check(
+        False,
+        "fleet",
+        f"{opts} need{'s' if len(used) == 1 else ''} the min-time planner (--planner min-time); "
+        f"the {planner} planner plans one drone in one flight with perfect detection",
+    )

@@ -157,6 +157,9 @@ def run_plan(
         Map context: ``"osm"`` (Overpass) or a map/vector file; alone (no imagery needed) or
         fused with the image prior by ``params.context.weight``.
     """
+    from lmpath.params_search import check_fleet_planner
+
+    check_fleet_planner(params.planner.name, params.fleet)  # before any work (issue 14)
     services = services or Services()
     subject = resolve_subject(target, params.subject)
     image_like = imagery is not None or context is not None

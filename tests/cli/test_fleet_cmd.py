@@ -128,3 +128,49 @@ def test_a_bad_second_launch_is_named(tmp_path: Path, capsys: pytest.CaptureFixt
     assert "Traceback" not in err
     code, _, err = run_cli([*args[:-1], "91,8", "--out", str(tmp_path / "x")], capsys)
     assert code == 2 and "--launch #2" in err, err
+
+
+@pytest.mark.parametrize(
+    ("extra", "named"),
+    [
+        (["--planner", "coverage-tsp", "--uavs", "2"], "--uavs 2"),
+        (["--planner", "lawnmower", "--battery-s", "600"], "--battery-s 600"),
+        (
+            ["--planner", "threshold", "--launch", "47.0,8.0", "--launch", "47.001,8.001"],
+            "--launch (2 points)",
+        ),
+        (["--planner", "greedy", "--p-detect", "0.8"], "--p-detect 0.8"),
+    ],
+)
+def test_fleet_options_with_another_planner_are_one_line_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], extra: list[str], named: str
+) -> None:
+    from tests.scenes import write_field
+
+    plan, _ = write_field(tmp_path)
+    out = tmp_path / "x"
+    # the prior file does not exist: a late check would report that instead
+    args = ["plan", str(plan), "--target", "car", "--prior", str(tmp_path / "absent.tif")]
+    code, stdout, err = run_cli([*args, *extra, "--out", str(out)], capsys)
+    planner = extra[1]
+    assert code == 2 and "Traceback" not in err, err
+    assert len(err.strip().splitlines()) == 1, err
+    assert named in err and f"the {planner} planner" in err and "--planner min-time" in err, err
+    assert not out.exists() and not stdout
+
+
+def test_simulate_fleet_mode_refuses_planners_it_does_not_fly(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from tests.scenes import write_field
+
+    plan, heat = write_field(tmp_path)
+    base = ["simulate", str(plan), "--prior", str(heat), "--targets", str(tmp_path / "no.geojson"),
+            "--uavs", "2", "--out", str(tmp_path / "s")]  # fmt: skip
+    for extra, word in (
+        (["--planners", "lawnmower,min-time"], "--planners lawnmower"),
+        (["--baseline", "lawnmower"], "--baseline lawnmower"),
+    ):
+        code, _, err = run_cli([*base, *extra], capsys)
+        assert code == 2 and word in err and "Traceback" not in err, (extra, err)
+        assert not (tmp_path / "s").exists()

@@ -233,6 +233,7 @@ def simulate_cmd(
     fleet_mode = fleet.uavs > 1 or fleet.battery_s is not None or len(fleet.launches) > 1
     if fleet_mode:
         # fleet mode: min-time's fleet plan against the split coverage baseline (issue 14)
+        _check_fleet_planners(params.planner.name, fleet, planners_text, baseline)
         names = ["coverage-tsp"]
         params = dataclasses.replace(params, fleet=FleetParams())
     else:
@@ -326,6 +327,29 @@ def _fleet_done(
             f"win rate vs {base} {rec['win_rate_vs_baseline']:.0%}"
         )
     click.echo(f"outputs in {out_dir}/: simulation.json (fleet mode writes no report.html)")
+
+
+def _check_fleet_planners(
+    planner: str, fleet: FleetParams, planners_text: str | None, baseline: str
+) -> None:
+    """Fleet mode flies min-time's fleet plan and the split coverage tour, nothing else."""
+    from lmpath.params_search import check_fleet_planner
+
+    check_fleet_planner(planner, fleet)
+    others = [n for n in parse_planners(planners_text, baseline) if n not in FLEET_FLOWN]
+    if planners_text is not None and others:
+        raise ConfigError(
+            f"--planners {','.join(others)}: with --uavs, --battery-s or several --launch, "
+            "simulate flies min-time's fleet plan against the split coverage-tsp tour only"
+        )
+    if baseline != "coverage-tsp":
+        raise ConfigError(
+            f"--baseline {baseline}: with --uavs, --battery-s or several --launch, the "
+            "baseline is the coverage-tsp tour split between the drones"
+        )
+
+
+FLEET_FLOWN = ("min-time", "coverage-tsp")
 
 
 def _params(

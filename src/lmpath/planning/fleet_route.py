@@ -19,6 +19,7 @@ import numpy as np
 
 from lmpath.errors import ConfigError
 from lmpath.params import FleetParams, PlannerParams
+from lmpath.params_search import check_fleet_planner
 from lmpath.planning.fleet_plan import FleetPlan, plan_fleet
 from lmpath.planning.problem import PlanningProblem
 from lmpath.progress import ProgressFactory, get_progress
@@ -102,11 +103,9 @@ def plan_fleet_routes(
     PlanningError
         A waypoint whose round trip from the launch exceeds the battery.
     """
+    check_fleet_planner(planner.name, fleet)  # the fleet options named, when any is set
     if planner.name != "min-time":
-        raise ConfigError(
-            f"--uavs, --launch (several), --battery-s and --p-detect plan with the min-time planner; got planner "
-            f"{planner.name!r}"
-        )
+        raise ConfigError(f"the fleet mode plans with the min-time planner, got {planner.name!r}")
     limit = planner.time_limit_s
     from lmpath.planning.fleet_launch import drone_starts, with_launches
 

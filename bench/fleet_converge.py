@@ -1,0 +1,110 @@
+"""Is the N-drone search converged? J(N) at the bench limit against more time, more restarts, seeds.
+
+On the lattices of ``bench/fleet.py`` (same scenes, same altitude rule, P = 1, no battery) and
+N = 2..4, :func:`~lmpath.planning.fleet_plan.plan_fleet` is run as ``bench/fleet.py --bound``
+runs it (``--time-limit``, restarts 2, seed 0, the split coverage plan as a candidate), then with
+10x the limit and 10x the restarts, and with seeds 1..3 at the bench limit. The rank-slot lower
+bound (:func:`~lmpath.planning.fleet_bound.rank_bound`) says how much room any search has left.
+
+Usage::
+
+    nice python bench/fleet_converge.py --data ../shared/data [--max-cells 130] [--time-limit 2]
+        [--cache DIR]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from fleet import _altitude, _scenes
+from lmpath.params import Params
+from lmpath.pipeline import run_plan
+from lmpath.planning.fleet_baseline import split_coverage
+from lmpath.planning.fleet_bound import rank_bound
+from lmpath.planning.fleet_plan import plan_fleet
+
+
+def problem_of(sc: dict[str, Any], args: argparse.Namespace) -> tuple[np.ndarray, ...]:
+    """(t, w, coverage cycle) of a scene, as bench/fleet.py builds it (cached in ``--cache``)."""
+    from lmpath.geo.area import build_search_area
+    from lmpath.mission import read_plan
+
+    cache = Path(args.cache) / f"{sc['name']}.npz" if args.cache else None
+    if cache is not None and cache.is_file():
+        z = np.load(cache)
+        return z["t"], z["w"], z["cycle"]
+    params = Params().replace("planner", name="coverage-tsp", time_limit_s=2.0,
+                              restarts=2, tsp_solver="fast-tsp")  # fmt: skip
+    if sc["altitude"] == "rule":
+        area = build_search_area(read_plan(sc["plan"]))
+        params = params.replace(
+            "survey", altitude_m=_altitude(area.area.area, params.survey.camera)
+        )
+    outcome = run_plan(sc["plan"], sc["word"], params, imagery=str(sc["imagery"]))
+    t = np.asarray(outcome.problem.time_s, dtype=float)
+    w = np.asarray(outcome.problem.weights, dtype=float)
+    cycle = outcome.route.order + 1
+    if cache is not None:
+        cache.parent.mkdir(parents=True, exist_ok=True)
+        np.savez(cache, t=t, w=w, cycle=cycle)
+    return t, w, cycle
+
+
+def solve(
+    t: np.ndarray, w: np.ndarray, cycle: np.ndarray, n: int, limit: float, restarts: int, seed: int
+) -> tuple[float, float]:
+    """(J, seconds) of the bench's fleet plan with these search settings."""
+    base = split_coverage(t, w, cycle, n)
+    t0 = time.perf_counter()
+    fp = plan_fleet(t, w, [0] * n, time_limit_s=limit, seed=seed, restarts=restarts,
+                    candidates=[list(map(list, base.sorties))])  # fmt: skip
+    return fp.expected_time_s, time.perf_counter() - t0
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--data", default="../shared/data")
+    ap.add_argument("--towns", default="grid:0,suburb:0")
+    ap.add_argument("--scenes", default="all")
+    ap.add_argument("--max-cells", type=int, default=130)
+    ap.add_argument("--time-limit", type=float, default=2.0)
+    ap.add_argument("--uavs", default="2,3,4")
+    ap.add_argument("--seeds", type=int, default=3, help="further seeds at the bench limit")
+    ap.add_argument("--cache", default=None, help="folder for the scenes' matrices")
+    args = ap.parse_args()
+    if args.scenes == "none":
+        args.scenes = ""
+    lim = args.time_limit
+    print(
+        f"| scene | m | N | J bench ({lim:g} s, 2 restarts) | s | J 10x ({10 * lim:g} s, 20 "
+        f"restarts) | s | J seeds 1..{args.seeds} (min / max) | best / bench | LBr / best |"
+    )
+    print("|---|---:|---:|---:|---:|---:|---:|---|---:|---:|")
+    with tempfile.TemporaryDirectory() as tmp:
+        for sc in _scenes(args, Path(tmp)):
+            t, w, cycle = problem_of(sc, args)
+            m = len(w) - 1
+            if m > args.max_cells:
+                continue
+            for n in map(int, args.uavs.split(",")):
+                j0, s0 = solve(t, w, cycle, n, lim, 2, 0)
+                j10, s10 = solve(t, w, cycle, n, 10 * lim, 20, 0)
+                js = [solve(t, w, cycle, n, lim, 2, s)[0] for s in range(1, args.seeds + 1)]
+                best = min(j0, j10, *js)
+                lb = rank_bound(t, w, [0] * n)
+                print(f"| {sc['name']} | {m} | {n} | {j0:.2f} | {s0:.1f} | {j10:.2f} | {s10:.1f} | "
+                      f"{min(js):.2f} / {max(js):.2f} | {best / j0:.3f} | {lb / best:.3f} |",
+                      flush=True)  # fmt: skip
+
+
+if __name__ == "__main__":
+    main()
