@@ -139,3 +139,14 @@ def test_zero_weight_cells_and_the_large_fallback(monkeypatch: pytest.MonkeyPatc
     assert direct_bound(t, w, [0, 0]) <= rank_bound(t, w, [0, 0]) <= weak
     assert ASSIGN_MAX >= 1000
     assert rank_bound(t, np.zeros(10), [0]) == 0.0
+
+
+def test_heavy_cells_far_apart_need_a_long_leg_each() -> None:
+    # two heavy cells 100 m either side of the launch, a light one next to each: every cell is
+    # ~10 s out and has a neighbour 1 s away, so only the heavy pair's own 20 s leg binds
+    xy = np.array([[0, 0], [100, 0], [-100, 0], [100, 10], [-100, 10]], float)
+    t = np.hypot(*(xy[:, None, :] - xy[None, :, :]).transpose(2, 0, 1)) / 10.0
+    w = np.array([0, 0.45, 0.45, 0.05, 0.05])
+    opt = exact_multi_latency(t, w, [0]).objective
+    assert direct_bound(t, w, [0]) < 0.55 * opt
+    assert 0.85 * opt < rank_bound(t, w, [0]) <= opt

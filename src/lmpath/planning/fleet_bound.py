@@ -26,23 +26,24 @@ plan, whatever the planner:
        J >= LB_rank = min over one-to-one maps rank of sum_i w_i max(d_i, s_rank(i)),
 
    a linear assignment (:func:`scipy.optimize.linear_sum_assignment`), >= LB_direct.
-3. *Far cells*: the same holds for the cells farther than any threshold tau alone. Let S be the
-   cells of positive weight with d_i >= tau. A drone's first look in S is at >= tau, and each of
-   its later first looks c in S comes after one at another cell k of S, >= D(k, c) later, D
-   the shortest path between nodes in the leg times (through any nodes, launches included: a
-   landing and a battery swap on the way only add time, so this covers sorties). So with
-   a^S_c = min_{k in S, k != c} D(k, c) the r-th earliest first look in S is at
-   >= tau + A^S_{ceil(r / N) - 1} (A^S: sums of the smallest a^S_c), and
+3. *Any subset of cells*: the same holds for any set S of cells of positive weight alone. A
+   drone's first look in S is at >= tau_S = min_{i in S} d_i, and each of its later first looks
+   c in S comes after one at another cell k of S, >= D(k, c) later, D the shortest path between
+   nodes in the leg times (through any nodes, launches included: a landing and a battery swap
+   on the way only add time, so this covers sorties). So with a^S_c = min_{k in S, k != c}
+   D(k, c) the r-th earliest first look in S is at >= s^S_r = tau_S + A^S_{ceil(r / N) - 1}
+   (A^S: sums of the smallest a^S_c), every other cell is seen no sooner than d_i, and
 
        J >= sum_{i not in S} w_i d_i + min over rank maps of S of sum_{i in S} w_i max(d_i, s^S_r).
 
+   S = all cells is fact 2 (with t0 <= tau_S). Far cells (d_i >= tau) reach the far mass no
+   sooner than tau and then one leg at a time; the heaviest cells, when far apart, need one
+   long leg each. :func:`rank_bound` returns the largest of these over the far-cell sets (tau
+   in the distinct d_i), the heaviest-k sets and, up to ``IMPROVE_MAX`` cells, the best of them
+   changed one cell at a time while the bound rises (at most ``THRESHOLDS_MAX`` sets of each
+   family, ``THRESHOLDS_LARGE`` above 500 cells: any family of subsets gives a valid bound).
    Above ``CLOSURE_MAX`` nodes D is not computed and a^S_c is the a_c of fact 2 (smaller, so
-   still valid). :func:`rank_bound` returns the largest of these over tau in the distinct d_i of the cells of
-   positive weight (the smallest tau is fact 2 with t0 <= min d_i; at most ``THRESHOLDS_MAX``
-   thresholds, ``THRESHOLDS_LARGE`` above 500 cells, quantiles of d beyond that: any set of
-   thresholds gives a valid bound). With the
-   prior's mass far from the launch this is what binds: the drones reach the far cells no
-   sooner than tau, and then one leg at a time.
+   still valid).
 
 What it covers: N drones from one or several launches (``starts``; one launch node per drone),
 all flying at once, P = 1, with or without battery sorties (``swap_s`` given: one sortie after
@@ -72,6 +73,8 @@ from lmpath.planning.fleet import _check
 
 ASSIGN_MAX = 3000  # cells: above, the weaker sorted bound (an m x m assignment gets slow)
 CLOSURE_MAX = 1000  # nodes: up to this, shortest paths between all of them (fact 3)
+IMPROVE_MAX = 300  # cells: up to this, the best subset is improved one cell at a time
+IMPROVE_PASSES = 2
 THRESHOLDS_MAX = 200  # distance thresholds tried (quantiles of d above that)
 THRESHOLDS_LARGE = 16  # the same above 500 cells (each threshold is one assignment)
 
@@ -201,13 +204,11 @@ def rank_bound(
         np.fill_diagonal(sp, np.inf)
     else:
         a_all = _in_legs(t, launch, cells, swap_s)[pos]
-    taus = np.unique(dd)
-    k = THRESHOLDS_MAX if len(p) <= 500 else THRESHOLDS_LARGE
-    if len(taus) > k:
-        taus = np.unique(np.quantile(dd, np.linspace(0, 1, k), method="lower"))
-    best = float(p @ dd)
-    for tau in taus:
-        far = dd >= tau
+
+    def value(far: np.ndarray) -> float:
+        """The bound of fact 3 for the subset ``far`` of the cells of positive weight."""
+        if not far.any():
+            return float(p @ dd)
         if closure is None:
             a = a_all[far]
         elif far.sum() > 1:
@@ -215,5 +216,29 @@ def rank_bound(
         else:
             a = np.full(1, np.inf)
         near = float(p[~far] @ dd[~far])
-        best = max(best, near + _assign(p[far], dd[far], _slots(float(tau), a, n)))
-    return best
+        return near + _assign(p[far], dd[far], _slots(float(dd[far].min()), a, n))
+
+    k = THRESHOLDS_MAX if len(p) <= 500 else THRESHOLDS_LARGE
+    taus = np.unique(dd)
+    if len(taus) > k:
+        taus = np.unique(np.quantile(dd, np.linspace(0, 1, k), method="lower"))
+    heavy = np.argsort(-p, kind="stable")
+    sizes = np.unique(np.linspace(1, len(p), min(k, len(p))).astype(np.int64))
+    subsets = [dd >= tau for tau in taus]
+    for size in sizes:  # the heaviest cells alone: far apart, they need a leg each
+        mask = np.zeros(len(p), dtype=bool)
+        mask[heavy[:size]] = True
+        subsets.append(mask)
+    vals = [value(m) for m in subsets]
+    best_set, best = subsets[int(np.argmax(vals))], max(vals)
+    if len(p) <= IMPROVE_MAX:  # single cells in or out of the best subset while it helps
+        for _ in range(IMPROVE_PASSES):
+            gained = False
+            for i in heavy:
+                trial = best_set.copy()
+                trial[i] = not trial[i]
+                if (v := value(trial)) > best * (1 + 1e-12):
+                    best_set, best, gained = trial, v, True
+            if not gained:
+                break
+    return max(best, float(p @ dd))
