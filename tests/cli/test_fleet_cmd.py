@@ -174,3 +174,17 @@ def test_simulate_fleet_mode_refuses_planners_it_does_not_fly(
         code, _, err = run_cli([*base, *extra], capsys)
         assert code == 2 and word in err and "Traceback" not in err, (extra, err)
         assert not (tmp_path / "s").exists()
+
+
+def test_demo_refuses_fleet_options_with_another_planner_before_the_town(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    def no_town(*a: object, **k: object) -> None:
+        raise AssertionError("the town was made before the options were checked")
+
+    monkeypatch.setattr("lmpath.demo.make_town", no_town)
+    out = tmp_path / "x"
+    code, _, err = run_cli([*DEMO, "--uavs", "2", "--planner", "coverage-tsp", "--out", str(out)],
+                           capsys)  # fmt: skip
+    assert code == 2 and "the coverage-tsp planner" in err and "--uavs 2" in err, err
+    assert not out.exists()

@@ -98,6 +98,9 @@ def demo_cmd(
         params = params.replace("planner", restarts=DEMO_RESTARTS)
     params = apply_planner_options(params, planner_values)
     params = apply_export_options(params, export_formats, drone)
+    from lmpath.params_search import check_fleet_planner
+
+    check_fleet_planner(params.planner.name, params.fleet)  # before the town is made
     # --seed seeds both the synthetic town and the planner: same seed, same scene, same mission.
     town = make_town(params.planner.seed, layout=layout, size_m=_parse_size(size_text))
     with _scene_folder(out_dir) as scene_dir:
