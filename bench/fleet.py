@@ -385,7 +385,7 @@ def main() -> None:
     ap.add_argument("--launches", action="store_true",
                     help="only the two-launch rows: 2 drones from the home vs home + far point")  # fmt: skip
     ap.add_argument("--bound", action="store_true",
-                    help="only N J(N) / J(1) for N = 2..4 against its lower bound N LB / J(1)")  # fmt: skip
+                    help="only N J(N) / J(1), N = 2..4, against the bounds N LBr / J(1), N LB / J(1)")  # fmt: skip
     args = ap.parse_args()
     if args.summary_of:
         print("\n".join(summary(json.loads(Path(args.summary_of).read_text()))))
