@@ -111,7 +111,7 @@ def shortest_from(times: np.ndarray, sources: np.ndarray) -> np.ndarray:
 def direct_bound(
     times: np.ndarray, weights: np.ndarray, starts: Sequence[int] | np.ndarray
 ) -> float:
-    """LB_direct = sum_i w_i min_L t[L, i]: every cell flown to straight from its nearest launch."""
+    """LB_direct = sum_i w_i d_i: every cell flown to by the fastest path from a launch (fact 1)."""
     _, w, _, cells, d = _cells(times, weights, starts)
     return float(w[cells] @ d)
 
@@ -175,7 +175,7 @@ def rank_bound(
     *,
     swap_s: float | None = None,
 ) -> float:
-    """LB_rank: no plan of ``len(starts)`` drones has a lower sum_i w_i T_i (module docstring).
+    """No plan of ``len(starts)`` drones has a lower sum_i w_i T_i (facts 1-3 of the module).
 
     Parameters
     ----------
