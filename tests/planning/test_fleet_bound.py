@@ -150,3 +150,20 @@ def test_heavy_cells_far_apart_need_a_long_leg_each() -> None:
     opt = exact_multi_latency(t, w, [0]).objective
     assert direct_bound(t, w, [0]) < 0.55 * opt
     assert 0.85 * opt < rank_bound(t, w, [0]) <= opt
+
+
+def test_positions_and_predecessors_only_raise_the_bound(monkeypatch: pytest.MonkeyPatch) -> None:
+    rows = []
+    for launch in ((-10.0, 10.0), (15.0, -10.0)):
+        t = _grid(launch)
+        for seed in range(3):
+            w = np.r_[0, np.random.default_rng(seed).dirichlet(np.full(11, 0.5))]
+            for n in (1, 2, 3):
+                with_pos = rank_bound(t, w, [0] * n)
+                with monkeypatch.context() as mp:
+                    mp.setattr("lmpath.planning.fleet_bound.POSITION_WORK", 0)
+                    without = rank_bound(t, w, [0] * n)
+                opt = exact_multi_latency(t, w, [0] * n).objective
+                assert without <= with_pos <= opt * (1 + 1e-12)
+                rows.append(with_pos > without * (1 + 1e-9))
+    assert sum(rows) >= len(rows) // 2  # it binds on most of them (16 of 18 when written)

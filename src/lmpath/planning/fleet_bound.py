@@ -45,6 +45,15 @@ plan, whatever the planner:
    Above ``CLOSURE_MAX`` nodes D is not computed and a^S_c is the a_c of fact 2 (smaller, so
    still valid).
 
+4. *Positions and predecessors*: in a subset S (fact 3), give each cell the position j of its
+   first look among its drone's first looks in S: at most N cells share a position, and a cell
+   at position j >= 2 comes after its predecessor k in S, itself at >= max(d_k, s^S_{j-1}),
+   by >= D(k, c). So T_c >= max(d_c, s^S_j, min_{k in S, k != c} max(d_k, s^S_{j-1}) + D(k, c))
+   with s^S_j = tau_S + A^S_{j-1}, and J is at least the assignment of the cells of S to N slots
+   per position at these costs (the positions beyond ceil(|S| / N) are never cheaper), plus
+   sum_{i not in S} w_i d_i. Each cost is at least fact 3's, so this only raises the bound;
+   :func:`rank_bound` applies it to the best subset of fact 3 (within ``POSITION_WORK``).
+
 What it covers: N drones from one or several launches (``starts``; one launch node per drone),
 all flying at once, P = 1, with or without battery sorties (``swap_s`` given: one sortie after
 another with a swap between them; the battery itself is not used, so the bound holds for every
@@ -75,6 +84,7 @@ ASSIGN_MAX = 3000  # cells: above, the weaker sorted bound (an m x m assignment 
 CLOSURE_MAX = 1000  # nodes: up to this, shortest paths between all of them (fact 3)
 IMPROVE_MAX = 300  # cells: up to this, the best subset is improved one cell at a time
 IMPROVE_PASSES = 2
+POSITION_WORK = 50_000_000  # positions x cells^2 of fact 4, above which it is skipped
 THRESHOLDS_MAX = 200  # distance thresholds tried (quantiles of d above that)
 THRESHOLDS_LARGE = 16  # the same above 500 cells (each threshold is one assignment)
 
@@ -241,4 +251,30 @@ def rank_bound(
                     best_set, best, gained = trial, v, True
             if not gained:
                 break
+    if closure is not None and best_set.sum() > 1:  # fact 4 on the best subset
+        S = best_set
+        v = _by_position(p[S], dd[S], sp[np.ix_(S, S)], n)
+        if v is not None:
+            best = max(best, float(p[~S] @ dd[~S]) + v)
     return max(best, float(p @ dd))
+
+
+def _by_position(p: np.ndarray, d: np.ndarray, dist: np.ndarray, n: int) -> float | None:
+    """Fact 4 on one subset: cells to (drone, position) slots, the predecessor priced in.
+
+    ``dist``: (k, k) shortest paths between the subset's cells, inf on the diagonal. None when
+    the (positions x cells x cells) work would exceed ``POSITION_WORK``.
+    """
+    m = len(p)
+    positions = -(-m // n)
+    if positions * m * m > POSITION_WORK:
+        return None
+    base = float(d.min()) + np.r_[0.0, np.cumsum(np.sort(dist.min(axis=0)))][:positions]
+    cost = np.empty((m, positions))
+    cost[:, 0] = d
+    for j in range(1, positions):  # position j + 1: after a look at position j, at >= base[j - 1]
+        pred = (np.maximum(d, base[j - 1])[:, None] + dist).min(axis=0)
+        cost[:, j] = np.maximum(np.maximum(d, base[j]), pred)
+    full = p[:, None] * np.repeat(cost, n, axis=1)[:, :m]
+    rows, cols = linear_sum_assignment(full)
+    return float(full[rows, cols].sum())
