@@ -253,9 +253,9 @@ def rank_bound(
                 break
     if closure is not None and best_set.sum() > 1:  # fact 4 on the best subset
         S = best_set
-        v = _by_position(p[S], dd[S], sp[np.ix_(S, S)], n)
-        if v is not None:
-            best = max(best, float(p[~S] @ dd[~S]) + v)
+        pos_v = _by_position(p[S], dd[S], sp[np.ix_(S, S)], n)
+        if pos_v is not None:
+            best = max(best, float(p[~S] @ dd[~S]) + pos_v)
     return max(best, float(p @ dd))
 
 
