@@ -58,6 +58,7 @@ from lmpath.pipeline import run_plan
 from lmpath.planning.fleet_baseline import split_coverage
 from lmpath.planning.fleet_plan import FleetPlan, _evaluate, plan_fleet
 from lmpath.planning.fleet_route import routes_from_plan
+from lmpath.planning.footprint_looks import ground_targets, problem_look_model
 from lmpath.planning.sorties import split_tour
 from lmpath.simulation.fleet_sim import simulate_fleet
 from lmpath.simulation.scenarios import town_scenario, write_scenario
@@ -68,6 +69,7 @@ from lmpath.waypoints.lattice import lattice_angle
 CELLS = 120
 PRIOR_TARGETS = 3000
 PS = (1.0, 0.8, 0.6)
+SIMG_SEEDS = 4  # detection draws of the prior-target check (3000 targets each)
 
 
 def _altitude(area_m2: float, camera: str) -> float:
@@ -104,7 +106,13 @@ def _scenes(args: argparse.Namespace, work: Path) -> list[dict[str, Any]]:
 
 
 def _sim(
-    problem: Any, outcome: Any, fp: FleetPlan, targets: np.ndarray, p: float, cycles: int = 1
+    problem: Any,
+    outcome: Any,
+    fp: FleetPlan,
+    targets: np.ndarray,
+    p: float,
+    cycles: int = 1,
+    rng: int = 0,
 ) -> Any:
     """The plan flown once, or ``cycles`` times, again every (last landing + swap_s)."""
     fr = routes_from_plan(problem, fp, "x")
@@ -117,7 +125,7 @@ def _sim(
         footprint_m=(f.side_m, f.front_m),
         dwell_s=outcome.params.planner.dwell_s,
         p_detect=p,
-        rng=0,
+        rng=rng,
         line_angle_rad=lattice_angle(outcome.area.area),
     )
 
@@ -152,10 +160,14 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
     rng = np.random.default_rng(0)
     pick = rng.choice(problem.m, PRIOR_TARGETS, p=w[1:] / w[1:].sum())
     prior_targets = problem.waypoints.xy[pick]
+    # the same prior spread uniformly over each photo's ground (the footprint model's world)
+    ground_tg = ground_targets(problem.waypoints.ground, w[1:], PRIOR_TARGETS, rng=0)
+    lm = problem_look_model(problem)
+    ps = tuple(float(x) for x in args.ps.split(","))
     for s in (None, battery):
         unaware: dict[int, FleetPlan] = {}
-        for n in (1, 2, 3, 4):
-            for p in PS if n <= 2 else (1.0,):
+        for n in (int(x) for x in args.uavs.split(",")):
+            for p in [x for x in PS if x in ps] if n <= 2 else (1.0,):
                 base = split_coverage(t, w, cycle, n, battery_s=s, swap_s=args.swap_s, p_detect=p)
                 cands = [list(map(list, base.sorties))]
                 if p < 1:  # the P-aware plan starts from the P-unaware one
@@ -163,8 +175,12 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
                 t0 = time.perf_counter()
                 fp = plan_fleet(t, w, [0] * n, battery_s=s, swap_s=args.swap_s, p_detect=p,
                                 time_limit_s=args.time_limit, seed=0, restarts=2,
-                                candidates=cands)  # fmt: skip
+                                candidates=cands, looks=lm if p < 1 else None)  # fmt: skip
                 secs = time.perf_counter() - t0
+                # before: the same P-aware planner under the one-cell look model
+                cell = fp if p >= 1 else plan_fleet(
+                    t, w, [0] * n, battery_s=s, swap_s=args.swap_s, p_detect=p,
+                    time_limit_s=args.time_limit, seed=0, restarts=2, candidates=cands)  # fmt: skip
                 if p == 1.0:
                     unaware[n] = fp
                     if s is None:
@@ -175,14 +191,14 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
                     return _value(t, w, x, obj, args.swap_s, pd)
 
                 cyc = 1 if p >= 1 else int(np.ceil(np.log(1e-4) / np.log(1 - p)))
-                plans = (("lmpath", fp), ("unaware", un), ("split-cov", base))
+                plans = (("lmpath", fp), ("unaware", un), ("split-cov", base), ("cell", cell))
                 sims = {k: _sim(problem, outcome, x, targets, p) for k, x in plans}
                 sims_c = {k: _sim(problem, outcome, x, targets, p, cyc) for k, x in plans}
                 horizon = max(r.mission_s for r in sims.values())
                 row = {
                     "scene": sc["name"], "m": problem.m, "targets": len(targets), "uavs": n,
                     "battery_s": None if s is None else round(s, 1), "p_detect": p,
-                    "J_lmpath": fp.expected_time_s, "J_unaware": jj(un, "cyclic"),
+                    "J_lmpath": jj(fp, "cyclic"), "J_unaware": jj(un, "cyclic"),
                     "J_split_cov": base.expected_time_s,
                     "Jh_lmpath": jj(fp, "horizon"), "Jh_unaware": jj(un, "horizon"),
                     "sorties": fp.n_missions, "plan_s": round(secs, 2), "source": fp.source,
@@ -199,12 +215,24 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
                     tt = np.where(np.isfinite(r.times_s), r.times_s, r.mission_s)
                     row[f"simc_{k}"] = float(tt.mean())
                 if p < 1:  # does the simulator agree with J_inf? targets drawn from the prior
-                    for k, x in plans[:2]:
-                        r = _sim(problem, outcome, x, prior_targets, p, cyc)
-                        tt = np.where(np.isfinite(r.times_s), r.times_s, r.mission_s)
-                        row[f"simp_{k}"] = float(tt.mean())
+                    for k, x in plans[:2] + plans[3:]:
+                        for key, tg in (("simp", prior_targets), ("simg", ground_tg)):
+                            # simg: SIMG_SEEDS detection draws (common to the plans), their mean
+                            # and its standard error
+                            tts = [
+                                np.where(np.isfinite(r.times_s), r.times_s, r.mission_s)
+                                for r in (_sim(problem, outcome, x, tg, p, cyc, rng=g)
+                                          for g in range(SIMG_SEEDS if key == "simg" else 1))
+                            ]  # fmt: skip
+                            allt = np.concatenate(tts)
+                            row[f"{key}_{k}"] = float(allt.mean())
+                            row[f"{key}_se_{k}"] = float(allt.std() / np.sqrt(len(allt)))
+                        row[f"Jfp_{k}"] = _value(t, w, x, "cyclic", args.swap_s, p, lm)
+                        row[f"Jcell_{k}"] = _value(t, w, x, "cyclic", args.swap_s, p)
                 rows.append(row)
                 print(_line(row), flush=True)
+                if p < 1:
+                    print(_p_line(row), flush=True)
     return rows
 
 
@@ -275,11 +303,18 @@ def _bound_rows(
 
 
 def _value(
-    t: np.ndarray, w: np.ndarray, x: FleetPlan, objective: str, swap_s: float, p_detect: float
+    t: np.ndarray,
+    w: np.ndarray,
+    x: FleetPlan,
+    objective: str,
+    swap_s: float,
+    p_detect: float,
+    looks: Any = None,
 ) -> float:
-    """The plan's objective, flown with detection ``p_detect`` within its own battery."""
+    """The plan's objective, flown with detection ``p_detect`` within its own battery (under the
+    one-cell look model, or the footprint model ``looks``)."""
     return _evaluate(t, w, np.array(x.starts), [list(d) for d in x.sorties], p_detect,
-                     x.battery_s, swap_s, objective)  # fmt: skip
+                     x.battery_s, swap_s, objective, looks)  # fmt: skip
 
 
 def _split_ref(
@@ -308,6 +343,83 @@ def _line(r: dict[str, Any]) -> str:
         + ("-" if r["sortie_split_ref"] is None else f"{r['J_lmpath'] / r['sortie_split_ref']:.3f}")
         + f" | {r['max_sortie_s']:.0f} |"
     )
+
+
+def _p_line(r: dict[str, Any]) -> str:
+    """The P < 1 row: footprint-model plan vs one-cell-model plan vs unaware, both models."""
+    return (
+        f"|   P-rows {r['scene']} N={r['uavs']} bat={'-' if r['battery_s'] is None else 'yes'} "
+        f"P={r['p_detect']} | Jfp lmpath/cell/unaware {r['Jfp_lmpath']:.1f}/{r['Jfp_cell']:.1f}/"
+        f"{r['Jfp_unaware']:.1f} | Jcell {r['Jcell_lmpath']:.1f}/{r['Jcell_cell']:.1f}/"
+        f"{r['Jcell_unaware']:.1f} | sim lit {r['sim_lmpath']:.1f}/{r['sim_cell']:.1f}/"
+        f"{r['sim_unaware']:.1f} | sim cont {r['simc_lmpath']:.1f}/{r['simc_cell']:.1f}/"
+        f"{r['simc_unaware']:.1f} | simg {r['simg_lmpath']:.1f}/{r['simg_cell']:.1f}/"
+        f"{r['simg_unaware']:.1f} | simg/Jfp {r['simg_lmpath'] / r['Jfp_lmpath']:.3f} "
+        f"simg/Jcell {r['simg_lmpath'] / r['Jcell_lmpath']:.3f} "
+        f"(simg-Jfp)/se {(r['simg_lmpath'] - r['Jfp_lmpath']) / r['simg_se_lmpath']:+.1f} |"
+    )
+
+
+P_COLUMNS = (("sim", "lmpath"), ("sim", "cell"), ("simc", "lmpath"), ("simc", "cell"),
+             ("simg", "lmpath"))  # fmt: skip
+
+
+def p_summary(rows: list[dict[str, Any]]) -> list[str]:
+    """P < 1: losses > 1 % of the P-aware plans (footprint model = after, one-cell = before)."""
+    out: list[str] = []
+    for p in sorted(
+        {r["p_detect"] for r in rows if r["p_detect"] < 1 and "Jfp_lmpath" in r}, reverse=True
+    ):
+        rs = [r for r in rows if r["p_detect"] == p and "Jfp_lmpath" in r]
+        out += [
+            f"P = {p}: {len(rs)} cases (scene x N x battery). Loss > 1 % = aware / unaware > 1.01;"
+            " win >= 5 % = <= 0.95; after = footprint model, before = one-cell model, same run.",
+            "| measure | after: losses > 1 % | before: losses > 1 % | after: wins >= 5 % (scenes) "
+            "| before: wins >= 5 % (scenes) | worst after | worst before |",
+            "|---|---:|---:|---|---|---:|---:|",
+        ]
+        for key, label in (("sim", "sim literal, real targets"), ("simc", "sim continued, real "
+                           "targets"), ("simg", "sim continued, 3000 prior targets in the ground"),
+                           ("simp", "sim continued, 3000 prior targets at photo points"),
+                           ("Jfp", "J_inf footprint model"), ("Jcell", "J_inf one-cell model")):  # fmt: skip
+            cells = []
+            for k in ("lmpath", "cell"):
+                ratio = [r[f"{key}_{k}"] / r[f"{key}_unaware"] for r in rs]
+                loss = sum(x > 1.01 for x in ratio)
+                win = [r["scene"] for r, x in zip(rs, ratio, strict=True) if x <= 0.95]
+                cells.append((loss, f"{len(win)} ({len(set(win))})", max(ratio)))
+            out.append(
+                f"| {label} | {cells[0][0]} | {cells[1][0]} | {cells[0][1]} | {cells[1][1]} | "
+                f"{100 * (cells[0][2] - 1):+.1f}% | {100 * (cells[1][2] - 1):+.1f}% |"
+            )
+        agree = [r["simg_lmpath"] / r["Jfp_lmpath"] for r in rs]
+        agree_c = [r["simg_cell"] / r["Jcell_cell"] for r in rs]
+        z = [(r["simg_lmpath"] - r["Jfp_lmpath"]) / r["simg_se_lmpath"] for r in rs]
+        zc = [(r["simg_cell"] - r["Jcell_cell"]) / r["simg_se_cell"] for r in rs]
+        out.append(
+            f"simg / J_inf ({PRIOR_TARGETS} prior targets in the ground x {SIMG_SEEDS} detection "
+            f"draws): footprint model on its plan {min(agree):.3f}-{max(agree):.3f} (z = (sim - J) "
+            f"/ se {min(z):+.1f} to {max(z):+.1f}, |z| > 3 in {sum(abs(x) > 3 for x in z)} of "
+            f"{len(z)}); one-cell model on its plan {min(agree_c):.3f}-{max(agree_c):.3f} (z "
+            f"{min(zc):+.1f} to {max(zc):+.1f}, |z| > 3 in {sum(abs(x) > 3 for x in zc)})"
+        )
+        out.append("| scene | targets | sim literal aware/unaware - 1, after (N = 1, 2; no battery, "
+                   "battery) | same, before | sim continued, after | same, before | simg after |"
+                   " simg / Jfp (after) |")  # fmt: skip
+        out.append("|---|---:|---|---|---|---|---|---|")
+        for name in dict.fromkeys(r["scene"] for r in rs):
+            cs = [r for r in rs if r["scene"] == name]
+            out.append(
+                f"| {name} | {cs[0]['targets']} | "
+                + " | ".join(
+                    ", ".join(_pct(r[f"{key}_{k}"], r[f"{key}_unaware"]) for r in cs)
+                    for key, k in P_COLUMNS
+                )
+                + " | "
+                + ", ".join(f"{r['simg_lmpath'] / r['Jfp_lmpath']:.3f}" for r in cs)
+                + " |"
+            )
+    return out
 
 
 def _pct(a: float, b: float) -> str:
@@ -369,14 +481,19 @@ def main() -> None:
     ap.add_argument("--time-limit", type=float, default=2.0)
     ap.add_argument("--swap-s", type=float, default=120.0)
     ap.add_argument("--json", default=None)
+    ap.add_argument("--uavs", default="1,2,3,4", help="drone counts (comma-separated)")
+    ap.add_argument("--ps", default="1,0.8,0.6", help="detection probabilities (1 is always run)")
     ap.add_argument("--summary-of", default=None, help="print the summary of a --json run only")
     ap.add_argument("--launches", action="store_true",
                     help="only the two-launch rows: 2 drones from the home vs home + far point")  # fmt: skip
     ap.add_argument("--bound", action="store_true",
                     help="only N J(N) / J(1) for N = 2..4 against its lower bound N LB / J(1)")  # fmt: skip
     args = ap.parse_args()
+    if "1" not in args.ps.split(","):  # the P-unaware plan is the P = 1 one
+        args.ps = "1," + args.ps
     if args.summary_of:
-        print("\n".join(summary(json.loads(Path(args.summary_of).read_text()))))
+        rows_of = json.loads(Path(args.summary_of).read_text())
+        print("\n".join(summary(rows_of) + p_summary(rows_of)))
         return
     if args.scenes == "none":
         args.scenes = ""
@@ -415,8 +532,10 @@ def main() -> None:
                 print(f"| {sc['name']} | failed: {type(exc).__name__}: {exc} |", flush=True)
     if args.json:
         Path(args.json).write_text(json.dumps(rows, indent=1))
-    if rows:
+    if rows and args.uavs == "1,2,3,4" and args.ps == "1,0.8,0.6":
         print("\n".join(summary(rows)))
+    if rows:
+        print("\n".join(p_summary(rows)))
 
 
 if __name__ == "__main__":

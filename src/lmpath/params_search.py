@@ -104,6 +104,9 @@ class FleetParams:
     swap_s: float = 120.0  # time on the ground to swap a battery
     p_detect: float = 1.0  # probability that one photo of the target's cell finds it
     max_looks: int = 3  # looks per cell the planner may take when p_detect < 1
+    # P < 1 look model: "footprint" (a photo sees every piece of ground its footprint covers,
+    # as the simulator counts it) or "cell" (one look at its own cell only)
+    detection_model: str = "footprint"
     # launch points [[lat, lon], ...], one drone each (--launch repeated); () = the plan's home
     launches: tuple[tuple[float, float], ...] = ()
 
@@ -124,6 +127,11 @@ class FleetParams:
         )
         _check(self.swap_s >= 0, "fleet", f"swap_s must be >= 0, got {self.swap_s}")
         _check(0 < self.p_detect <= 1, "fleet", f"p_detect must be in (0, 1], got {self.p_detect}")
+        _check(
+            self.detection_model in ("footprint", "cell"),
+            "fleet",
+            f"detection_model must be 'footprint' or 'cell', got {self.detection_model!r}",
+        )
         _check(
             1 <= self.max_looks <= 10,
             "fleet",

@@ -34,6 +34,7 @@ from lmpath.planning.detection import (
     prune_looks,
 )
 from lmpath.planning.fleet import _check, solve_multi_latency
+from lmpath.planning.footprint_looks import LookModel
 from lmpath.planning.sorties import solve_sorties, sortie_times
 
 
@@ -94,11 +95,14 @@ def _evaluate(
     battery_s: float | None,
     swap_s: float,
     objective: str = "cyclic",
+    looks: LookModel | None = None,
 ) -> float:
     """The objective of a plan in original node indices; inf when a sortie breaks the battery.
 
     ``"cyclic"``: J_inf, the plan flown again every C = (last landing) + ``swap_s``;
-    ``"horizon"``: J = E[min(T, last look)] (:mod:`lmpath.planning.detection`).
+    ``"horizon"``: J = E[min(T, last look)] (:mod:`lmpath.planning.detection`). With ``looks``
+    (and P < 1) each photo looks at every piece of ground its footprint covers
+    (:mod:`lmpath.planning.footprint_looks`), else at its own cell only.
     """
     cells, when = [], []
     end = 0.0
@@ -117,6 +121,9 @@ def _evaluate(
     if not cells:
         return 0.0 if objective == "horizon" or not (p > 0).any() else float("inf")
     c, w = np.concatenate(cells), np.concatenate(when)
+    if looks is not None and p_detect < 1:
+        p = looks.weights(p)
+        c, w = looks.looks(c, w)
     if objective == "cyclic":
         return expected_time_cyclic(c, w, p, p_detect, end + swap_s)
     return expected_time_looks(c, w, p, p_detect)
@@ -162,6 +169,7 @@ def plan_fleet(
     restarts: int = 10,
     candidates: Sequence[Sequence[Sequence[np.ndarray]]] = (),
     objective: Literal["cyclic", "horizon"] = "cyclic",
+    looks: LookModel | None = None,
 ) -> FleetPlan:
     """Plan N drones (``starts``), optionally in sorties of ``battery_s``, for detection P.
 
@@ -174,7 +182,10 @@ def plan_fleet(
     "candidate"``); one that breaks the battery is ignored. With ``objective="cyclic"`` and
     P < 1 the best of them is then improved by inserting and removing repeat looks
     (:func:`~lmpath.planning.detection.improve_looks`) on the rest of the time limit, each
-    change kept only when it lowers J_inf.
+    change kept only when it lowers J_inf. ``looks`` (a
+    :class:`~lmpath.planning.footprint_looks.LookModel` on the same nodes): with P < 1 every plan
+    is priced, pruned and improved under the footprint model (a photo sees every piece of ground
+    its footprint covers); None: the one-cell model. With P = 1 it is not used.
     """
     if objective not in ("cyclic", "horizon"):
         raise ConfigError(f"objective must be 'cyclic' or 'horizon', got {objective!r}")
@@ -183,9 +194,11 @@ def plan_fleet(
     p = p.copy()
     p[st] = 0.0
     pd = check_p_detect(p_detect)
+    if looks is not None and looks.n_nodes != len(t):
+        raise ConfigError(f"the look model has {looks.n_nodes} nodes, the time matrix {len(t)}")
 
     def cost(routes: list[list[np.ndarray]]) -> float:
-        return _evaluate(t, p, st, routes, pd, battery_s, swap_s, objective)
+        return _evaluate(t, p, st, routes, pd, battery_s, swap_s, objective, looks)
 
     share = time_limit_s if pd >= 1 else time_limit_s / 4
     # one look per cell: weights p P, the miss sum p (1 - P) charged at the end (scaling all

@@ -20,6 +20,7 @@ import numpy as np
 from lmpath.errors import ConfigError
 from lmpath.params import FleetParams, PlannerParams
 from lmpath.planning.fleet_plan import FleetPlan, plan_fleet
+from lmpath.planning.footprint_looks import LookModel, problem_look_model
 from lmpath.planning.problem import PlanningProblem
 from lmpath.progress import ProgressFactory, get_progress
 from lmpath.types import Route
@@ -120,7 +121,8 @@ def plan_fleet_routes(
     bar = get_progress(progress)(None, "planning (fleet)")
     try:
         cand = _split_coverage_candidate(problem, planner, fleet, starts)
-        if started is not None:  # the coverage tour's seconds come out of the search's share
+        looks = _look_model(problem, fleet)
+        if started is not None:  # the coverage tour's (and look model's) seconds come out of it
             left = limit - (time.perf_counter() - started)
             planner = dataclasses.replace(planner, time_limit_s=max(left, 0.2 * limit))
         fp = plan_fleet(
@@ -135,10 +137,18 @@ def plan_fleet_routes(
             seed=planner.seed,
             restarts=planner.restarts,
             candidates=[list(map(list, cand.sorties))],
+            looks=looks,
         )
     finally:
         bar.close()
     return routes_from_plan(problem, fp, f"fleet:{planner.name}")
+
+
+def _look_model(problem: PlanningProblem, fleet: FleetParams) -> LookModel | None:
+    """The footprint look model for P < 1 (``[fleet] detection_model``), else None."""
+    if fleet.p_detect >= 1 or fleet.detection_model != "footprint":
+        return None
+    return problem_look_model(problem)
 
 
 def _split_coverage_candidate(
