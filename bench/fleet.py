@@ -70,6 +70,7 @@ CELLS = 120
 PRIOR_TARGETS = 3000
 PS = (1.0, 0.8, 0.6)
 SIMG_SEEDS = 4  # detection draws of the prior-target check (3000 targets each)
+TARGET_SEED = 20261215  # prior targets; must not be a detection seed (0..SIMG_SEEDS - 1)
 
 
 def _altitude(area_m2: float, camera: str) -> float:
@@ -157,11 +158,13 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
     rows = []
     unlimited: dict[int, FleetPlan] = {}
     # targets at cell centres drawn from the prior (seeded): the model's own world
-    rng = np.random.default_rng(0)
+    # (their own seed: drawn with seed 0, the stream the detection draws of rng=0 also use, a
+    # target's cell and its looks-needed were one and the same uniform, i.e. correlated)
+    rng = np.random.default_rng(TARGET_SEED)
     pick = rng.choice(problem.m, PRIOR_TARGETS, p=w[1:] / w[1:].sum())
     prior_targets = problem.waypoints.xy[pick]
     # the same prior spread uniformly over each photo's ground (the footprint model's world)
-    ground_tg = ground_targets(problem.waypoints.ground, w[1:], PRIOR_TARGETS, rng=0)
+    ground_tg = ground_targets(problem.waypoints.ground, w[1:], PRIOR_TARGETS, rng=TARGET_SEED)
     lm = problem_look_model(problem)
     ps = tuple(float(x) for x in args.ps.split(","))
     for s in (None, battery):
@@ -191,7 +194,13 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
                     return _value(t, w, x, obj, args.swap_s, pd)
 
                 cyc = 1 if p >= 1 else int(np.ceil(np.log(1e-4) / np.log(1 - p)))
-                plans = (("lmpath", fp), ("unaware", un), ("split-cov", base), ("cell", cell))
+                # repeat looks only after the unaware plan's photos (footprint model)
+                after = fp if p >= 1 else plan_fleet(
+                    t, w, [0] * n, battery_s=s, swap_s=args.swap_s, p_detect=p,
+                    time_limit_s=args.time_limit, seed=0, restarts=2, looks=lm,
+                    repeats="after", base=[list(d) for d in un.sorties])  # fmt: skip
+                plans = (("lmpath", fp), ("unaware", un), ("split-cov", base), ("cell", cell),
+                         ("after", after))  # fmt: skip
                 sims = {k: _sim(problem, outcome, x, targets, p) for k, x in plans}
                 sims_c = {k: _sim(problem, outcome, x, targets, p, cyc) for k, x in plans}
                 horizon = max(r.mission_s for r in sims.values())
@@ -215,7 +224,7 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
                     tt = np.where(np.isfinite(r.times_s), r.times_s, r.mission_s)
                     row[f"simc_{k}"] = float(tt.mean())
                 if p < 1:  # does the simulator agree with J_inf? targets drawn from the prior
-                    for k, x in plans[:2] + plans[3:]:
+                    for k, x in plans[:2] + plans[3:]:  # all but split-cov
                         for key, tg in (("simp", prior_targets), ("simg", ground_tg)):
                             # simg: SIMG_SEEDS detection draws (common to the plans), their mean
                             # and its standard error
@@ -229,6 +238,7 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
                             row[f"{key}_se_{k}"] = float(allt.std() / np.sqrt(len(allt)))
                         row[f"Jfp_{k}"] = _value(t, w, x, "cyclic", args.swap_s, p, lm)
                         row[f"Jcell_{k}"] = _value(t, w, x, "cyclic", args.swap_s, p)
+                        row[f"Jhfp_{k}"] = _value(t, w, x, "horizon", args.swap_s, p, lm)
                 rows.append(row)
                 print(_line(row), flush=True)
                 if p < 1:
@@ -345,75 +355,78 @@ def _line(r: dict[str, Any]) -> str:
     )
 
 
+#: the P-aware plans of the P rows: (row key, label)
+AWARE = (("lmpath", "footprint, anywhere"), ("cell", "one-cell (before)"),
+         ("after", "footprint, after"))  # fmt: skip
+
+
 def _p_line(r: dict[str, Any]) -> str:
-    """The P < 1 row: footprint-model plan vs one-cell-model plan vs unaware, both models."""
+    """The P < 1 row: the three P-aware plans and the unaware one under every measure."""
+    ks = [k for k, _ in AWARE] + ["unaware"]
+
+    def vals(key: str) -> str:
+        return "/".join(f"{r[f'{key}_{k}']:.1f}" for k in ks)
+
     return (
         f"|   P-rows {r['scene']} N={r['uavs']} bat={'-' if r['battery_s'] is None else 'yes'} "
-        f"P={r['p_detect']} | Jfp lmpath/cell/unaware {r['Jfp_lmpath']:.1f}/{r['Jfp_cell']:.1f}/"
-        f"{r['Jfp_unaware']:.1f} | Jcell {r['Jcell_lmpath']:.1f}/{r['Jcell_cell']:.1f}/"
-        f"{r['Jcell_unaware']:.1f} | sim lit {r['sim_lmpath']:.1f}/{r['sim_cell']:.1f}/"
-        f"{r['sim_unaware']:.1f} | sim cont {r['simc_lmpath']:.1f}/{r['simc_cell']:.1f}/"
-        f"{r['simc_unaware']:.1f} | simg {r['simg_lmpath']:.1f}/{r['simg_cell']:.1f}/"
-        f"{r['simg_unaware']:.1f} | simg/Jfp {r['simg_lmpath'] / r['Jfp_lmpath']:.3f} "
-        f"simg/Jcell {r['simg_lmpath'] / r['Jcell_lmpath']:.3f} "
+        f"P={r['p_detect']} | {'/'.join(ks)} | Jfp {vals('Jfp')} | Jcell {vals('Jcell')} | "
+        f"sim lit {vals('sim')} | sim cont {vals('simc')} | simg {vals('simg')} | simg/Jfp "
+        f"{r['simg_lmpath'] / r['Jfp_lmpath']:.3f} simg/Jcell {r['simg_lmpath'] / r['Jcell_lmpath']:.3f} "
         f"(simg-Jfp)/se {(r['simg_lmpath'] - r['Jfp_lmpath']) / r['simg_se_lmpath']:+.1f} |"
     )
 
 
-P_COLUMNS = (("sim", "lmpath"), ("sim", "cell"), ("simc", "lmpath"), ("simc", "cell"),
-             ("simg", "lmpath"))  # fmt: skip
+MEASURES = (("sim", "sim literal, real targets"), ("simc", "sim continued, real targets"),
+            ("simg", f"sim continued, {PRIOR_TARGETS} prior targets in the ground"),
+            ("simp", f"sim continued, {PRIOR_TARGETS} prior targets at photo points"),
+            ("Jfp", "J_inf footprint model"), ("Jcell", "J_inf one-cell model"),
+            ("Jhfp", "J = E[min(T, own end)] footprint model"))  # fmt: skip
 
 
 def p_summary(rows: list[dict[str, Any]]) -> list[str]:
-    """P < 1: losses > 1 % of the P-aware plans (footprint model = after, one-cell = before)."""
+    """P < 1: losses > 1 % and wins >= 5 % of each P-aware plan against the unaware one."""
     out: list[str] = []
     for p in sorted(
-        {r["p_detect"] for r in rows if r["p_detect"] < 1 and "Jfp_lmpath" in r}, reverse=True
+        {r["p_detect"] for r in rows if r["p_detect"] < 1 and "Jfp_after" in r}, reverse=True
     ):
-        rs = [r for r in rows if r["p_detect"] == p and "Jfp_lmpath" in r]
+        rs = [r for r in rows if r["p_detect"] == p and "Jfp_after" in r]
         out += [
-            f"P = {p}: {len(rs)} cases (scene x N x battery). Loss > 1 % = aware / unaware > 1.01;"
-            " win >= 5 % = <= 0.95; after = footprint model, before = one-cell model, same run.",
-            "| measure | after: losses > 1 % | before: losses > 1 % | after: wins >= 5 % (scenes) "
-            "| before: wins >= 5 % (scenes) | worst after | worst before |",
-            "|---|---:|---:|---|---|---:|---:|",
+            f"P = {p}: {len(rs)} cases (scene x N x battery), one run. Loss = aware / unaware > "
+            "1.01, win = <= 0.95; cells: losses, wins (scenes with a win), worst ratio - 1.",
+            "| measure | " + " | ".join(lab for _, lab in AWARE) + " |",
+            "|---|" + "---|" * len(AWARE),
         ]
-        for key, label in (("sim", "sim literal, real targets"), ("simc", "sim continued, real "
-                           "targets"), ("simg", "sim continued, 3000 prior targets in the ground"),
-                           ("simp", "sim continued, 3000 prior targets at photo points"),
-                           ("Jfp", "J_inf footprint model"), ("Jcell", "J_inf one-cell model")):  # fmt: skip
+        for key, label in MEASURES:
             cells = []
-            for k in ("lmpath", "cell"):
+            for k, _ in AWARE:
                 ratio = [r[f"{key}_{k}"] / r[f"{key}_unaware"] for r in rs]
                 loss = sum(x > 1.01 for x in ratio)
                 win = [r["scene"] for r, x in zip(rs, ratio, strict=True) if x <= 0.95]
-                cells.append((loss, f"{len(win)} ({len(set(win))})", max(ratio)))
+                cells.append(
+                    f"{loss}, {len(win)} ({len(set(win))}), {100 * (max(ratio) - 1):+.1f}%"
+                )
+            out.append(f"| {label} | " + " | ".join(cells) + " |")
+        for k, model, lab in (("lmpath", "Jfp", "footprint"), ("cell", "Jcell", "one-cell")):
+            agree = [r[f"simg_{k}"] / r[f"{model}_{k}"] for r in rs]
+            z = [(r[f"simg_{k}"] - r[f"{model}_{k}"]) / r[f"simg_se_{k}"] for r in rs]
             out.append(
-                f"| {label} | {cells[0][0]} | {cells[1][0]} | {cells[0][1]} | {cells[1][1]} | "
-                f"{100 * (cells[0][2] - 1):+.1f}% | {100 * (cells[1][2] - 1):+.1f}% |"
+                f"simg / J_inf, {lab} model on its own plan ({PRIOR_TARGETS} prior targets in "
+                f"the ground x {SIMG_SEEDS} detection draws): {min(agree):.3f}-{max(agree):.3f}; "
+                f"z = (sim - J) / se {min(z):+.1f} to {max(z):+.1f}, |z| > 3 in "
+                f"{sum(abs(x) > 3 for x in z)} of {len(z)}"
             )
-        agree = [r["simg_lmpath"] / r["Jfp_lmpath"] for r in rs]
-        agree_c = [r["simg_cell"] / r["Jcell_cell"] for r in rs]
-        z = [(r["simg_lmpath"] - r["Jfp_lmpath"]) / r["simg_se_lmpath"] for r in rs]
-        zc = [(r["simg_cell"] - r["Jcell_cell"]) / r["simg_se_cell"] for r in rs]
-        out.append(
-            f"simg / J_inf ({PRIOR_TARGETS} prior targets in the ground x {SIMG_SEEDS} detection "
-            f"draws): footprint model on its plan {min(agree):.3f}-{max(agree):.3f} (z = (sim - J) "
-            f"/ se {min(z):+.1f} to {max(z):+.1f}, |z| > 3 in {sum(abs(x) > 3 for x in z)} of "
-            f"{len(z)}); one-cell model on its plan {min(agree_c):.3f}-{max(agree_c):.3f} (z "
-            f"{min(zc):+.1f} to {max(zc):+.1f}, |z| > 3 in {sum(abs(x) > 3 for x in zc)})"
-        )
-        out.append("| scene | targets | sim literal aware/unaware - 1, after (N = 1, 2; no battery, "
-                   "battery) | same, before | sim continued, after | same, before | simg after |"
-                   " simg / Jfp (after) |")  # fmt: skip
-        out.append("|---|---:|---|---|---|---|---|---|")
+        cols = [(key, k) for key in ("sim", "simc") for k, _ in AWARE]
+        out.append("| scene | targets | " + " | ".join(
+            f"{'sim literal' if key == 'sim' else 'sim continued'} {dict(AWARE)[k]}"
+            for key, k in cols) + " | simg / Jfp |")  # fmt: skip
+        out.append("|---|---:|" + "---|" * (len(cols) + 1))
         for name in dict.fromkeys(r["scene"] for r in rs):
             cs = [r for r in rs if r["scene"] == name]
             out.append(
                 f"| {name} | {cs[0]['targets']} | "
                 + " | ".join(
                     ", ".join(_pct(r[f"{key}_{k}"], r[f"{key}_unaware"]) for r in cs)
-                    for key, k in P_COLUMNS
+                    for key, k in cols
                 )
                 + " | "
                 + ", ".join(f"{r['simg_lmpath'] / r['Jfp_lmpath']:.3f}" for r in cs)

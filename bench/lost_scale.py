@@ -136,6 +136,12 @@ def child(folder: Path, side_m: float, uavs: int, battery_s: float, limit: float
     params = params.replace("survey", altitude_m=round(SPACING_M / unit, 3))
     params = params.replace("subject", name="hiker", terrain="flat", eco="temperate", ipp=ipp)
     params = params.replace("fleet", uavs=uavs, battery_s=battery_s)
+    if "LMPATH_SCALE_P_DETECT" in os.environ:  # --p-detect / --detection-model of the parent
+        params = params.replace(
+            "fleet",
+            p_detect=float(os.environ["LMPATH_SCALE_P_DETECT"]),
+            detection_model=os.environ["LMPATH_SCALE_DETECTION_MODEL"],
+        )
     rec: dict[str, Any] = {"altitude_m": params.survey.altitude_m}
     base = _rss_bytes()
     t0 = time.perf_counter()
@@ -191,10 +197,15 @@ def main() -> None:
     ap.add_argument("--time-limit", type=float, default=30.0)
     ap.add_argument("--max-gb", type=float, default=8.0, help="address-space cap of a child")
     ap.add_argument("--json", default=None)
+    ap.add_argument("--p-detect", type=float, default=1.0, help="plan for this P (issue 14)")
+    ap.add_argument("--detection-model", default="footprint", help="footprint or cell (P < 1)")
     a = ap.parse_args()
+    os.environ["LMPATH_SCALE_P_DETECT"] = str(a.p_detect)
+    os.environ["LMPATH_SCALE_DETECTION_MODEL"] = a.detection_model
     print(f"# {platform.node()}, {os.cpu_count()} cores, {time.strftime('%Y-%m-%d %H:%M')} UTC, "
           f"load {os.getloadavg()[0]:.1f}")  # fmt: skip
-    print(f"# --battery-s {a.battery_s:g}, --time-limit {a.time_limit:g}, hiker flat temperate")
+    print(f"# --battery-s {a.battery_s:g}, --time-limit {a.time_limit:g}, hiker flat temperate, "
+          f"--p-detect {a.p_detect:g} ({a.detection_model})")  # fmt: skip
     print(f"{'cells':>6} {'uavs':>4} {'m':>6} {'prior s':>7} {'waypts s':>8} {'route s':>7} "
           f"{'over':>5} {'setup':>5} {'tsp':>5} {'split':>5} {'fleet':>5} {'total':>6} "
           f"{'GiB':>5} {'sorties':>10} {'J fleet/J split':>15} {'src':>9}")  # fmt: skip

@@ -107,6 +107,9 @@ class FleetParams:
     # P < 1 look model: "footprint" (a photo sees every piece of ground its footprint covers,
     # as the simulator counts it) or "cell" (one look at its own cell only)
     detection_model: str = "footprint"
+    # P < 1 repeat looks: "anywhere" in the routes, or "after" each drone's last photo of the
+    # P-unaware plan (no photo of that plan delayed: flown once it never finds a target later)
+    repeat_looks: str = "anywhere"
     # launch points [[lat, lon], ...], one drone each (--launch repeated); () = the plan's home
     launches: tuple[tuple[float, float], ...] = ()
 
@@ -131,6 +134,11 @@ class FleetParams:
             self.detection_model in ("footprint", "cell"),
             "fleet",
             f"detection_model must be 'footprint' or 'cell', got {self.detection_model!r}",
+        )
+        _check(
+            self.repeat_looks in ("anywhere", "after"),
+            "fleet",
+            f"repeat_looks must be 'anywhere' or 'after', got {self.repeat_looks!r}",
         )
         _check(
             1 <= self.max_looks <= 10,

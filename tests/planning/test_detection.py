@@ -85,3 +85,35 @@ def test_prune_drops_only_looks_that_do_not_pay() -> None:
     assert routes[0][0].tolist() == [1, 3, 4, 2]
     assert val == pytest.approx(19.65)
     assert cost([[np.array([1, 3, 2])]]) > val
+
+
+def test_append_looks_keeps_every_base_photo_in_place() -> None:
+    from lmpath.planning.detection import append_looks, expected_time_cyclic
+
+    rng = np.random.default_rng(4)
+    xy = rng.uniform(0, 100, (9, 2))
+    t = np.hypot(*(xy[:, None] - xy[None]).transpose(2, 0, 1)) / 5.0
+    p = np.r_[0.0, rng.dirichlet(np.ones(8))]
+    base = [[np.array([3, 1, 4]), np.array([5, 2])], [np.array([6, 8, 7])]]
+
+    def cost(routes: list[list[np.ndarray]]) -> float:
+        cells, when, end = [], [], 0.0
+        for d in routes:
+            clock = 0.0
+            for o in d:
+                legs = t[np.r_[0, o], np.r_[o, 0]]
+                if len(o) > 1 and (o[1:] == o[:-1]).any():
+                    return float("inf")
+                cells.append(o)
+                when.append(clock + np.cumsum(legs)[:-1])
+                clock += float(legs.sum()) + 10.0
+            end = max(end, clock)
+        return expected_time_cyclic(np.concatenate(cells), np.concatenate(when), p, 0.7, end)
+
+    out, val = append_looks(base, cost, p, deadline=float("inf"))
+    assert val < cost(base)  # repeat looks pay here (a short plan, P = 0.7)
+    assert val == pytest.approx(cost(out))
+    for d0, d1 in zip(base, out, strict=True):
+        assert [o.tolist() for o in d1[:-1]] == [o.tolist() for o in d0[:-1]]  # earlier sorties
+        assert d1[-1][: len(d0[-1])].tolist() == d0[-1].tolist()  # the base photos come first
+    assert sum(len(o) for d in out for o in d) > sum(len(o) for d in base for o in d)

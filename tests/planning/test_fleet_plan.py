@@ -3,9 +3,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from lmpath.errors import ConfigError
 from lmpath.planning.detection import expected_time_cyclic, expected_time_looks
 from lmpath.planning.fleet_exact import exact_multi_latency
-from lmpath.planning.fleet_plan import plan_fleet
+from lmpath.planning.fleet_plan import _evaluate, plan_fleet
 
 
 def _points(seed: int, n: int, shape: float = 0.7) -> tuple[np.ndarray, np.ndarray]:
@@ -112,3 +113,33 @@ def test_j_inf_matches_a_monte_carlo_of_the_repeated_plan() -> None:
     mc, se = found.mean(), found.std() / np.sqrt(n)
     assert expected_time_cyclic(cells, tau, p, pd, cycle) == pytest.approx(mc, abs=4 * se)
     assert np.isinf(expected_time_cyclic(cells[:2], tau[:2], p, pd, cycle))  # cell 2 never seen
+
+
+def test_repeats_after_never_finds_a_target_later_than_the_unaware_plan() -> None:
+    """Flown once, common random numbers: no target is found later than by the P = 1 plan."""
+    from lmpath.planning.footprint_looks import ground_targets, look_model
+    from lmpath.simulation.fleet_sim import simulate_fleet
+    from tests.planning.test_footprint_looks import SPEED, _lattice, _route
+
+    nodes, g, p, t = _lattice(moved=True)
+    lm = look_model(nodes, g, 0.0, (10.0, 10.0))
+    un = plan_fleet(t, p, [0], time_limit_s=0.5, seed=0, restarts=1)
+    aw = plan_fleet(t, p, [0], p_detect=0.6, time_limit_s=1.0, seed=0, restarts=1, looks=lm,
+                    repeats="after", base=[list(d) for d in un.sorties])  # fmt: skip
+    o_un, o_aw = np.concatenate(un.sorties[0]), np.concatenate(aw.sorties[0])
+    assert len(o_aw) > len(o_un) and o_aw[: len(o_un)].tolist() == o_un.tolist()
+    assert aw.expected_time_s < _evaluate(
+        t, p, np.array([0]), [list(un.sorties[0])], 0.6, None, 120.0, "cyclic", lm
+    )
+    tg = ground_targets(g[1:], p[1:], 5000, rng=50)
+    kw = {"speed_m_s": SPEED, "footprint_m": (10.0, 10.0), "p_detect": 0.6, "rng": 3}
+    a = simulate_fleet([(_route(nodes, o_aw), 0.0)], tg, **kw).times_s  # type: ignore[arg-type]
+    b = simulate_fleet([(_route(nodes, o_un), 0.0)], tg, **kw).times_s  # type: ignore[arg-type]
+    assert (a <= b).all()  # inf (never found) only where the unaware plan misses too
+    assert np.isfinite(a).sum() > np.isfinite(b).sum()  # and the tail finds more of them
+
+
+def test_repeats_must_be_known() -> None:
+    t = np.array([[0, 1], [1, 0]], float)
+    with pytest.raises(ConfigError, match="repeats"):
+        plan_fleet(t, np.array([0, 1.0]), [0], p_detect=0.5, repeats="later")  # type: ignore[arg-type]

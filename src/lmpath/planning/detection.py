@@ -280,3 +280,75 @@ def improve_looks(
                             best, best_cost, improved = trial, val, True
                     q -= 1
     return best, best_cost
+
+
+def append_looks(
+    routes: list[list[np.ndarray]],
+    cost: Callable[[list[list[np.ndarray]]], float],
+    p: np.ndarray,
+    *,
+    deadline: float,
+    cells: int = 30,
+) -> tuple[list[list[np.ndarray]], float]:
+    """Repeat looks only *after* the photos of ``routes``: each drone's last sortie gets a tail.
+
+    Every photo of ``routes`` keeps its place and time; the candidate cells (the ``cells`` most
+    likely) are inserted only into the tail of each drone's last sortie (after its last photo,
+    before the flight home), and only tail looks are removed again, each change kept when
+    ``cost`` falls (inf: the battery breaks). So for every target and every draw of the looks it
+    needs, the result finds it no later than ``routes`` would within the first pass over the
+    plan: the plan flown once can only gain on ``routes`` (only the next cycle starts later).
+    Stops at ``deadline`` (:func:`time.perf_counter`).
+
+    Examples
+    --------
+    >>> p = np.array([0.0, 0.9, 0.1])
+    >>> t = np.array([[0, 1, 1], [1, 0, 1], [1, 1, 0]], float)
+    >>> def cost(r):  # J_inf of one drone, no swap, the cycle = its flight
+    ...     o = np.concatenate(r[0])
+    ...     legs = t[np.r_[0, o], np.r_[o, 0]]
+    ...     return expected_time_cyclic(o, np.cumsum(legs)[:-1], p, 0.5, legs.sum())
+    >>> out, val = append_looks([[np.array([1, 2])]], cost, p, deadline=float("inf"))
+    >>> out[0][0].tolist(), round(val, 3), round(cost([[np.array([1, 2])]]), 3)
+    ([1, 2, 1], 3.3, 4.1)
+    """
+    import time
+
+    best = [list(d) for d in routes]
+    keep = [len(d[-1]) if d else 0 for d in best]  # the base photos of each last sortie
+    best_cost = cost(best)
+    cand = np.argsort(-np.asarray(p), kind="stable")[:cells]
+    cand = cand[np.asarray(p)[cand] > 0]
+    improved = True
+    while improved and time.perf_counter() < deadline:
+        improved = False
+        for c in cand:
+            if time.perf_counter() >= deadline:
+                break
+            top: tuple[float, int, int] = (best_cost, -1, -1)
+            for k, d in enumerate(best):
+                if not d:
+                    continue
+                o = d[-1]
+                for q in range(keep[k], len(o) + 1):
+                    if (q > 0 and o[q - 1] == c) or (q < len(o) and o[q] == c):
+                        continue
+                    trial = [list(x) for x in best]
+                    trial[k][-1] = np.insert(o, q, c)
+                    val = cost(trial)
+                    if val < top[0] - 1e-12 * max(1.0, abs(top[0])):
+                        top = (val, k, q)
+            if top[1] >= 0:
+                _, k, q = top
+                best[k][-1] = np.insert(best[k][-1], q, c)
+                best_cost, improved = top[0], True
+        for k, d in enumerate(best):
+            if not d:
+                continue
+            for q in range(len(d[-1]) - 1, keep[k] - 1, -1):
+                trial = [list(x) for x in best]
+                trial[k][-1] = np.delete(best[k][-1], q)
+                val = cost(trial)
+                if val < best_cost - 1e-12 * max(1.0, abs(best_cost)):
+                    best, best_cost, improved = trial, val, True
+    return best, best_cost

@@ -18,7 +18,7 @@ Examples
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -26,6 +26,7 @@ import numpy as np
 
 from lmpath.errors import ConfigError
 from lmpath.planning.detection import (
+    append_looks,
     check_p_detect,
     expand_looks,
     expected_time_cyclic,
@@ -170,6 +171,8 @@ def plan_fleet(
     candidates: Sequence[Sequence[Sequence[np.ndarray]]] = (),
     objective: Literal["cyclic", "horizon"] = "cyclic",
     looks: LookModel | None = None,
+    repeats: Literal["anywhere", "after"] = "anywhere",
+    base: Sequence[Sequence[np.ndarray]] | None = None,
 ) -> FleetPlan:
     """Plan N drones (``starts``), optionally in sorties of ``battery_s``, for detection P.
 
@@ -186,9 +189,17 @@ def plan_fleet(
     :class:`~lmpath.planning.footprint_looks.LookModel` on the same nodes): with P < 1 every plan
     is priced, pruned and improved under the footprint model (a photo sees every piece of ground
     its footprint covers); None: the one-cell model. With P = 1 it is not used.
+
+    ``repeats="after"`` (P < 1): the plan is the P-unaware plan (``base``, ``[drone][sortie] ->
+    nodes``; default the best by sum p_i t_i of the P = 1 search, on half the time limit, and
+    the candidates) with repeat looks added only after each drone's last photo
+    (:func:`~lmpath.planning.detection.append_looks`): no photo of the P-unaware plan is moved
+    or delayed, so flown once it finds every target no later than that plan does.
     """
     if objective not in ("cyclic", "horizon"):
         raise ConfigError(f"objective must be 'cyclic' or 'horizon', got {objective!r}")
+    if repeats not in ("anywhere", "after"):
+        raise ConfigError(f"repeats must be 'anywhere' or 'after', got {repeats!r}")
     t_start = time.perf_counter()
     t, p, st = _check(times, weights, starts)
     p = p.copy()
@@ -200,6 +211,12 @@ def plan_fleet(
     def cost(routes: list[list[np.ndarray]]) -> float:
         return _evaluate(t, p, st, routes, pd, battery_s, swap_s, objective, looks)
 
+    if pd < 1 and repeats == "after":
+        return _plan_after(
+            t, p, st, cost, base, candidates, battery_s=battery_s, swap_s=swap_s, p_detect=pd,
+            time_limit_s=time_limit_s, seed=seed, restarts=restarts, objective=objective,
+            t_start=t_start,
+        )  # fmt: skip
     share = time_limit_s if pd >= 1 else time_limit_s / 4
     # one look per cell: weights p P, the miss sum p (1 - P) charged at the end (scaling all
     # weights by P does not change the P = 1 problem)
@@ -234,6 +251,50 @@ def plan_fleet(
     best = [[o for o in d if len(o)] for d in best]
     return timed_plan(
         t, st, best, float(best_cost), p_detect=pd, battery_s=battery_s, swap_s=swap_s,
+        source=source, objective=objective,
+    )  # fmt: skip
+
+
+def _plan_after(
+    t: np.ndarray,
+    p: np.ndarray,
+    st: np.ndarray,
+    cost: Callable[[list[list[np.ndarray]]], float],
+    base: Sequence[Sequence[np.ndarray]] | None,
+    candidates: Sequence[Sequence[Sequence[np.ndarray]]],
+    *,
+    battery_s: float | None,
+    swap_s: float,
+    p_detect: float,
+    time_limit_s: float,
+    seed: int,
+    restarts: int,
+    objective: str,
+    t_start: float,
+) -> FleetPlan:
+    """``repeats="after"`` of :func:`plan_fleet`: the P-unaware plan, repeat looks appended."""
+    source = "candidate"
+    if base is None:
+
+        def cost1(routes: list[list[np.ndarray]]) -> float:  # sum p_i t_i
+            return _evaluate(t, p, st, routes, 1.0, battery_s, swap_s, objective)
+
+        source = "search"
+        plan = _solve(t, p, st, battery_s, swap_s, time_limit_s / 2, seed, restarts)
+        best_cost = cost1(plan)
+        for cand in candidates:
+            c = [[np.asarray(o, dtype=np.int64) for o in d] for d in cand]
+            if len(c) == len(st) and (val := cost1(c)) < best_cost:
+                plan, best_cost, source = c, val, "candidate"
+    else:
+        plan = [[np.asarray(o, dtype=np.int64) for o in d] for d in base]
+        if len(plan) != len(st):
+            raise ConfigError(f"base plan has {len(plan)} drones, starts {len(st)}")
+    deadline = max(t_start + time_limit_s, time.perf_counter())
+    plan = [[o for o in d if len(o)] for d in plan]
+    best, val = append_looks(plan, cost, p, deadline=deadline)
+    return timed_plan(
+        t, st, best, float(val), p_detect=p_detect, battery_s=battery_s, swap_s=swap_s,
         source=source, objective=objective,
     )  # fmt: skip
 

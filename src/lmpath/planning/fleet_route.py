@@ -138,6 +138,7 @@ def plan_fleet_routes(
             restarts=planner.restarts,
             candidates=[list(map(list, cand.sorties))],
             looks=looks,
+            repeats="after" if fleet.repeat_looks == "after" else "anywhere",
         )
     finally:
         bar.close()

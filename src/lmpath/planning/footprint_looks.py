@@ -223,20 +223,19 @@ def problem_look_model(problem: object) -> LookModel:
     """The :class:`LookModel` of a :class:`~lmpath.planning.problem.PlanningProblem`.
 
     Photo node k (1..m) is waypoint k - 1 (its ``ground``); the launch nodes (0 and any after m)
-    have no ground and no mass (their one piece is never looked at). Without grounds (a problem built from bare points) every cell is one piece.
+    have no ground and no mass (their one piece is never looked at). Without grounds (a problem
+    built from bare points) every cell is one piece seen by its own photo: the one-cell model.
     """
     from lmpath.waypoints.lattice import lattice_angle
 
     wp = problem.waypoints  # type: ignore[attr-defined]
     xy = problem.nodes_xy  # type: ignore[attr-defined]
     n, m = len(xy), len(wp)
+    if len(wp.ground) != m:  # no grounds known: the one-cell model
+        ar = np.arange(n, dtype=np.int64)
+        return LookModel(ar, np.ones(n), np.arange(n + 1, dtype=np.int64), ar)
     ground = np.full(n, None, dtype=object)
-    if len(wp.ground) == m:
-        ground[1 : m + 1] = wp.ground
-    else:
-        from shapely.geometry import Point
-
-        ground[1 : m + 1] = [Point(x, y).buffer(1e-3) for x, y in wp.xy]
+    ground[1 : m + 1] = wp.ground
     return look_model(xy, ground, lattice_angle(problem.area.area), problem.footprint_m)  # type: ignore[attr-defined]
 
 
