@@ -44,3 +44,31 @@ def test_search_gets_what_the_coverage_tour_left_of_the_limit(
     assert sorted(np.concatenate([m.route.order for m in out.missions]).tolist()) == list(
         range(problem.m)
     )
+
+
+@pytest.mark.parametrize(
+    ("model", "repeats", "p_detect"),
+    [("footprint", "anywhere", 0.8), ("cell", "after", 0.8), ("footprint", "anywhere", 1.0)],
+)
+def test_detection_settings_reach_the_planner(
+    monkeypatch: pytest.MonkeyPatch, model: str, repeats: str, p_detect: float
+) -> None:
+    from lmpath.planning.footprint_looks import LookModel
+
+    problem = problem_for(make_area(box(0, 0, 200, 200), (), (5.0, 5.0)))
+    real_plan = fr.plan_fleet
+    seen: dict[str, Any] = {}
+
+    def spy(*a: Any, **k: Any) -> Any:
+        seen.update(k)
+        return real_plan(*a, **k)
+
+    monkeypatch.setattr(fr, "plan_fleet", spy)
+    fleet = FleetParams(uavs=2, p_detect=p_detect, detection_model=model, repeat_looks=repeats)
+    fr.plan_fleet_routes(problem, PlannerParams(time_limit_s=1.0, restarts=1), fleet)
+    if model == "footprint" and p_detect < 1:
+        assert isinstance(seen["looks"], LookModel)
+        assert seen["looks"].n_nodes == problem.m + 1
+    else:
+        assert seen["looks"] is None
+    assert seen["repeats"] == repeats

@@ -49,6 +49,25 @@ removal lowers the exact J is dropped (:func:`prune_looks`). Under J_inf the pla
 (and any given candidate) is priced too, the best kept, and then improved by inserting and
 removing repeat looks one at a time, each change kept only when it lowers J_inf
 (:func:`improve_looks`), so the result is never worse under J_inf than the P-unaware plan.
+
+Which ground a look sees (``[fleet] detection_model``)
+-------------------------------------------------------
+The formulas above are written for *cells*: a photo at node k is one look at cell k. That is
+the ``"cell"`` model. The default ``"footprint"`` model (:mod:`lmpath.planning.footprint_looks`)
+counts what the simulator and a camera see: a photo is a look at every *piece* of ground its
+footprint covers, a piece being a part of one cell covered by one fixed set of photos (the cells
+split exactly by the overlapping footprint rectangles; mass uniform within a cell). J and J_inf
+are the formulas above with the pieces s (mass w_s, sum over a cell's pieces = p_i) in place of
+the cells and K_s the photos covering s per cycle; where no footprint overlaps another cell, a
+piece is a cell and the two models agree exactly. It applies only for P < 1.
+
+Repeat looks after the P-unaware plan (``[fleet] repeat_looks = "after"``)
+---------------------------------------------------------------------------
+By default repeat looks go anywhere (above). With ``"after"`` the plan is the P-unaware plan
+with repeat looks added only after each drone's last photo (:func:`append_looks`), each kept
+when J_inf falls: no photo of the P-unaware plan is moved or delayed, so flown once, for every
+target and every draw of the looks it needs, it finds the target no later than the P-unaware
+plan (the repeat looks can only find earlier what that plan misses). It gains less in J_inf.
 """
 
 from __future__ import annotations
