@@ -107,9 +107,9 @@ class FleetParams:
     # P < 1 look model: "footprint" (a photo sees every piece of ground its footprint covers,
     # as the simulator counts it) or "cell" (one look at its own cell only)
     detection_model: str = "footprint"
-    # P < 1 repeat looks: "anywhere" in the routes, or "after" each drone's last photo of the
-    # P-unaware plan (no photo of that plan delayed: flown once it never finds a target later)
-    repeat_looks: str = "anywhere"
+    # P < 1 repeat looks: "after" each drone's last photo of the P-unaware plan (no photo of that
+    # plan delayed: flown once it never finds a target later), or "anywhere" in the routes
+    repeat_looks: str = "after"
     # launch points [[lat, lon], ...], one drone each (--launch repeated); () = the plan's home
     launches: tuple[tuple[float, float], ...] = ()
 

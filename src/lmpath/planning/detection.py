@@ -61,9 +61,10 @@ are the formulas above with the pieces s (mass w_s, sum over a cell's pieces = p
 the cells and K_s the photos covering s per cycle; where no footprint overlaps another cell, a
 piece is a cell and the two models agree exactly. It applies only for P < 1.
 
-Repeat looks after the P-unaware plan (``[fleet] repeat_looks = "after"``)
----------------------------------------------------------------------------
-By default repeat looks go anywhere (above). With ``"after"`` the plan is the P-unaware plan
+Repeat looks after the P-unaware plan (``[fleet] repeat_looks = "after"``, the default)
+-----------------------------------------------------------------------------------------
+:func:`plan_fleet <lmpath.planning.fleet_plan.plan_fleet>` puts repeat looks anywhere (above)
+with ``repeats="anywhere"``. With ``"after"`` the plan is the P-unaware plan
 with repeat looks added only after each drone's last photo (:func:`append_looks`), each kept
 when J_inf falls: no photo of the P-unaware plan is moved or delayed, so flown once, for every
 target and every draw of the looks it needs, it finds the target no later than the P-unaware
@@ -212,12 +213,16 @@ def prune_looks(
     routes: list[list[np.ndarray]],
     cost: Callable[[list[list[np.ndarray]]], float],
     cell_of: np.ndarray,
+    deadline: float = float("inf"),
 ) -> tuple[list[list[np.ndarray]], float]:
     """Drop repeat looks (nodes whose cell is looked at more than once) while ``cost`` falls.
 
     ``routes[k][j]`` are the nodes of drone k's sortie j; ``cost`` prices a whole plan (inf when
-    infeasible). Visits are tried from the last one back; a pass repeats until nothing drops.
+    infeasible). Visits are tried from the last one back; a pass repeats until nothing drops or
+    ``deadline`` (:func:`time.perf_counter`) passes.
     """
+    import time
+
     best = cost(routes)
     changed = True
     while changed:
@@ -228,6 +233,8 @@ def prune_looks(
         seen = np.bincount(cell_of[np.concatenate([s for d in routes for s in d] or [np.empty(0, int)])],
                            minlength=int(cell_of.max()) + 1)  # fmt: skip
         for k, j, q in reversed(flat):
+            if time.perf_counter() >= deadline:
+                return routes, best
             if q >= len(routes[k][j]):
                 continue
             c = int(cell_of[routes[k][j][q]])
@@ -276,6 +283,8 @@ def improve_looks(
                     for q in range(len(o) + 1):
                         if (q > 0 and o[q - 1] == c) or (q < len(o) and o[q] == c):
                             continue
+                        if q % 64 == 0 and time.perf_counter() >= deadline:
+                            break  # a long route: the deadline is checked within it too
                         trial = [list(x) for x in best]
                         trial[k][j] = np.insert(o, q, c)
                         val = cost(trial)
@@ -288,7 +297,7 @@ def improve_looks(
         for k in range(len(best)):
             for j in range(len(best[k])):
                 q = len(best[k][j]) - 1
-                while q >= 0:
+                while q >= 0 and time.perf_counter() < deadline:
                     o = best[k][j]
                     looks = sum(int((s == o[q]).sum()) for d in best for s in d)
                     if looks > 1:
@@ -352,6 +361,8 @@ def append_looks(
                 for q in range(keep[k], len(o) + 1):
                     if (q > 0 and o[q - 1] == c) or (q < len(o) and o[q] == c):
                         continue
+                    if q % 64 == 0 and time.perf_counter() >= deadline:
+                        break
                     trial = [list(x) for x in best]
                     trial[k][-1] = np.insert(o, q, c)
                     val = cost(trial)

@@ -191,7 +191,7 @@ def plan_fleet(
     its footprint covers); None: the one-cell model. With P = 1 it is not used.
 
     ``repeats="after"`` (P < 1): the plan is the P-unaware plan (``base``, ``[drone][sortie] ->
-    nodes``; default the best by sum p_i t_i of the P = 1 search, on half the time limit, and
+    nodes``; default the best by sum p_i t_i of the P = 1 search, on 3/4 of the time limit, and
     the candidates) with repeat looks added only after each drone's last photo
     (:func:`~lmpath.planning.detection.append_looks`): no photo of the P-unaware plan is moved
     or delayed, so flown once it finds every target no later than that plan does.
@@ -235,7 +235,7 @@ def plan_fleet(
         def cost_x(routes: list[list[np.ndarray]]) -> float:
             return cost([[cell_of[o] for o in d] for d in routes])
 
-        pruned, val = prune_looks(raw, cost_x, cell_of)
+        pruned, val = prune_looks(raw, cost_x, cell_of, deadline=t_start + time_limit_s)
         if val < best_cost:
             best, best_cost = [[cell_of[o] for o in d] for d in pruned], val
     source = "search"
@@ -280,7 +280,7 @@ def _plan_after(
             return _evaluate(t, p, st, routes, 1.0, battery_s, swap_s, objective)
 
         source = "search"
-        plan = _solve(t, p, st, battery_s, swap_s, time_limit_s / 2, seed, restarts)
+        plan = _solve(t, p, st, battery_s, swap_s, 0.75 * time_limit_s, seed, restarts)
         best_cost = cost1(plan)
         for cand in candidates:
             c = [[np.asarray(o, dtype=np.int64) for o in d] for d in cand]
