@@ -141,6 +141,7 @@ def child(folder: Path, side_m: float, uavs: int, battery_s: float, limit: float
             "fleet",
             p_detect=float(os.environ["LMPATH_SCALE_P_DETECT"]),
             detection_model=os.environ["LMPATH_SCALE_DETECTION_MODEL"],
+            repeat_looks=os.environ["LMPATH_SCALE_REPEAT_LOOKS"],
         )
     rec: dict[str, Any] = {"altitude_m": params.survey.altitude_m}
     base = _rss_bytes()
@@ -199,13 +200,15 @@ def main() -> None:
     ap.add_argument("--json", default=None)
     ap.add_argument("--p-detect", type=float, default=1.0, help="plan for this P (issue 14)")
     ap.add_argument("--detection-model", default="footprint", help="footprint or cell (P < 1)")
+    ap.add_argument("--repeat-looks", default="after", help="after or anywhere (P < 1)")
     a = ap.parse_args()
     os.environ["LMPATH_SCALE_P_DETECT"] = str(a.p_detect)
     os.environ["LMPATH_SCALE_DETECTION_MODEL"] = a.detection_model
+    os.environ["LMPATH_SCALE_REPEAT_LOOKS"] = a.repeat_looks
     print(f"# {platform.node()}, {os.cpu_count()} cores, {time.strftime('%Y-%m-%d %H:%M')} UTC, "
           f"load {os.getloadavg()[0]:.1f}")  # fmt: skip
     print(f"# --battery-s {a.battery_s:g}, --time-limit {a.time_limit:g}, hiker flat temperate, "
-          f"--p-detect {a.p_detect:g} ({a.detection_model})")  # fmt: skip
+          f"--p-detect {a.p_detect:g} ({a.detection_model}, repeats {a.repeat_looks})")  # fmt: skip
     print(f"{'cells':>6} {'uavs':>4} {'m':>6} {'prior s':>7} {'waypts s':>8} {'route s':>7} "
           f"{'over':>5} {'setup':>5} {'tsp':>5} {'split':>5} {'fleet':>5} {'total':>6} "
           f"{'GiB':>5} {'sorties':>10} {'J fleet/J split':>15} {'src':>9}")  # fmt: skip

@@ -38,6 +38,11 @@ from lmpath.planning.fleet import _check, solve_multi_latency
 from lmpath.planning.footprint_looks import LookModel
 from lmpath.planning.sorties import solve_sorties, sortie_times
 
+#: Above this many nodes the search over node copies (further looks, 1.5 x the nodes, a dense
+#: matrix of them) is skipped: at 10,000 nodes building and solving it alone took 31 s of a 30 s
+#: limit; repeat looks then come from ``improve_looks`` / ``append_looks`` only.
+EXPAND_MAX = 2000
+
 
 @dataclass(frozen=True, eq=False)
 class FleetPlan:
@@ -178,7 +183,7 @@ def plan_fleet(
 
     With ``p_detect < 1`` three plans are made, each on a quarter of the time limit: the plan
     for P = 1, the one with every cell looked at once and the miss charged at the end, and the
-    one with further looks (:mod:`lmpath.planning.detection`); the one with the lower objective
+    one with further looks (:mod:`lmpath.planning.detection`; not above ``EXPAND_MAX`` nodes); the one with the lower objective
     is kept, so planning for P never makes the plan worse than planning for P = 1 (same search).
     ``candidates`` (``[drone][sortie] -> nodes``, e.g. the split coverage tour or a P-unaware
     plan) are priced by the same objective and taken instead when cheaper (``source ==
@@ -228,16 +233,11 @@ def plan_fleet(
         plain = _solve(t, p, st, battery_s, swap_s, share, seed, restarts)
         if (val := cost(plain)) < best_cost:
             best, best_cost = plain, val
-        tx, wx, cell_of = expand_looks(t, p, pd, st, max_looks=max_looks, extra=len(t) // 2)
-        miss = float(p.sum()) - float(wx.sum())  # with every further look taken
-        raw = _solve(tx, wx, st, battery_s, swap_s, share, seed, restarts, miss)
-
-        def cost_x(routes: list[list[np.ndarray]]) -> float:
-            return cost([[cell_of[o] for o in d] for d in routes])
-
-        pruned, val = prune_looks(raw, cost_x, cell_of, deadline=t_start + time_limit_s)
-        if val < best_cost:
-            best, best_cost = [[cell_of[o] for o in d] for d in pruned], val
+        if len(t) <= EXPAND_MAX:
+            best, best_cost = _expanded(
+                t, p, st, cost, best, best_cost, pd, max_looks, battery_s, swap_s, share, seed,
+                restarts, t_start + time_limit_s,
+            )  # fmt: skip
     source = "search"
     for cand in candidates:
         c = [[np.asarray(o, dtype=np.int64) for o in d] for d in cand]
@@ -297,6 +297,36 @@ def _plan_after(
         t, st, best, float(val), p_detect=p_detect, battery_s=battery_s, swap_s=swap_s,
         source=source, objective=objective,
     )  # fmt: skip
+
+
+def _expanded(
+    t: np.ndarray,
+    p: np.ndarray,
+    st: np.ndarray,
+    cost: Callable[[list[list[np.ndarray]]], float],
+    best: list[list[np.ndarray]],
+    best_cost: float,
+    pd: float,
+    max_looks: int,
+    battery_s: float | None,
+    swap_s: float,
+    share: float,
+    seed: int,
+    restarts: int,
+    deadline: float,
+) -> tuple[list[list[np.ndarray]], float]:
+    """The search over node copies (further looks), pruned; kept when cheaper than ``best``."""
+    tx, wx, cell_of = expand_looks(t, p, pd, st, max_looks=max_looks, extra=len(t) // 2)
+    miss = float(p.sum()) - float(wx.sum())  # with every further look taken
+    raw = _solve(tx, wx, st, battery_s, swap_s, share, seed, restarts, miss)
+
+    def cost_x(routes: list[list[np.ndarray]]) -> float:
+        return cost([[cell_of[o] for o in d] for d in routes])
+
+    pruned, val = prune_looks(raw, cost_x, cell_of, deadline=deadline)
+    if val < best_cost:
+        return [[cell_of[o] for o in d] for d in pruned], val
+    return best, best_cost
 
 
 def timed_plan(
