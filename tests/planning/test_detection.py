@@ -117,3 +117,17 @@ def test_append_looks_keeps_every_base_photo_in_place() -> None:
         assert [o.tolist() for o in d1[:-1]] == [o.tolist() for o in d0[:-1]]  # earlier sorties
         assert d1[-1][: len(d0[-1])].tolist() == d0[-1].tolist()  # the base photos come first
     assert sum(len(o) for d in out for o in d) > sum(len(o) for d in base for o in d)
+
+
+def test_prune_stops_at_its_deadline() -> None:
+    routes = [[np.array([1, 2, 1, 2, 1])]]
+    calls = []
+
+    def cost(r: list[list[np.ndarray]]) -> float:
+        calls.append(1)
+        return float(sum(len(o) for d in r for o in d))  # every drop pays
+
+    out, val = prune_looks(routes, cost, np.arange(3), deadline=0.0)  # long past
+    assert [o.tolist() for o in out[0]] == [[1, 2, 1, 2, 1]] and val == 5.0 and len(calls) == 1
+    out, val = prune_looks(routes, cost, np.arange(3))
+    assert val < 5.0

@@ -143,3 +143,22 @@ def test_repeats_must_be_known() -> None:
     t = np.array([[0, 1], [1, 0]], float)
     with pytest.raises(ConfigError, match="repeats"):
         plan_fleet(t, np.array([0, 1.0]), [0], p_detect=0.5, repeats="later")  # type: ignore[arg-type]
+
+
+def test_no_node_copy_search_above_expand_max(monkeypatch: pytest.MonkeyPatch) -> None:
+    import lmpath.planning.fleet_plan as fpm
+
+    t, w = _points(1, 8)
+    calls: list[int] = []
+    real = fpm.expand_looks
+
+    def spy(*a: object, **k: object) -> object:
+        calls.append(1)
+        return real(*a, **k)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(fpm, "expand_looks", spy)
+    plan_fleet(t, w, [0], p_detect=0.7, time_limit_s=0.4, restarts=1)
+    assert calls == [1]
+    monkeypatch.setattr(fpm, "EXPAND_MAX", 5)
+    fp = plan_fleet(t, w, [0], p_detect=0.7, time_limit_s=0.4, restarts=1)
+    assert calls == [1] and np.isfinite(fp.expected_time_s)
