@@ -183,3 +183,18 @@ def test_detection_model_setting_is_checked() -> None:
     assert FleetParams().detection_model == "footprint"
     with pytest.raises(ConfigError, match="detection_model"):
         FleetParams(detection_model="pixel")
+
+
+def test_a_turned_lattice_has_the_same_pieces() -> None:
+    """The pair filter works in the lines' frame: turning everything by 30 degrees changes nothing."""
+    from lmpath.waypoints.lattice import _rotate
+
+    nodes, g, _, _ = _lattice(moved=True)
+    a = 0.5236
+    turned = np.array(
+        [None, *(shapely.transform(x, lambda q: _rotate(q, a)) for x in g[1:])], dtype=object
+    )
+    lm0 = look_model(nodes, g, 0.0, (10.0, 10.0))
+    lm1 = look_model(_rotate(nodes, a), turned, a, (10.0, 10.0))
+    assert lm1.n_pieces == lm0.n_pieces
+    assert np.allclose(lm1.coverage().toarray(), lm0.coverage().toarray(), atol=1e-6)

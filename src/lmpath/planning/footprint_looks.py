@@ -55,6 +55,7 @@ import shapely
 from scipy import sparse
 
 from lmpath.waypoints.cover import AREA_EPS_M2, difference, footprints, intersection
+from lmpath.waypoints.lattice import _rotate
 
 __all__ = ["DETECTION_MODELS", "LookModel", "ground_targets", "look_model", "problem_look_model"]
 
@@ -145,6 +146,13 @@ def look_model(
     ci, kj = cells[gi], cells[fj]
     other = ci != kj
     ci, kj = ci[other], kj[other]
+    if len(ci):  # in the lines' frame the footprint is a box: drop pairs that only touch
+        lo, hi = _line_bounds(g[ci], angle)
+        uv = _rotate(xy[kj], -angle)
+        half = np.array([footprint_m[1] / 2, footprint_m[0] / 2])
+        gap = np.minimum(hi, uv + half) - np.maximum(lo, uv - half)
+        near = (gap > 1e-6).all(axis=1)
+        ci, kj = ci[near], kj[near]
     if len(ci):
         area = shapely.area(intersection(g[ci], fps[kj]))
         big = area > AREA_EPS_M2
@@ -174,6 +182,15 @@ def look_model(
     photo, piece = cols[order], rows[order]
     indptr = np.searchsorted(photo, np.arange(n + 1))
     return LookModel(cell, share, indptr.astype(np.int64), piece)
+
+
+def _line_bounds(geoms: np.ndarray, angle: float) -> tuple[np.ndarray, np.ndarray]:
+    """(lo, hi) (n, 2) bounds of ``geoms`` in the frame whose first axis runs along the lines."""
+    if angle == 0.0:
+        b = shapely.bounds(geoms)
+    else:
+        b = shapely.bounds(shapely.transform(geoms, lambda p: _rotate(p, -angle)))
+    return b[:, :2], b[:, 2:]
 
 
 def _split(
