@@ -17,6 +17,12 @@ no other footprint overlaps by more than ``AREA_EPS_M2`` is one piece. The prior
 uniform within a cell (the mass of a piece is p_i x its share of the cell's area): the cell's
 mass is what the lattice knows, and at default settings the footprint and the cell coincide.
 
+Error: the pieces are exact up to the 1e-6 m snapping and the overlaps under ``AREA_EPS_M2``
+(1e-4 m^2) that are ignored; the survival sum_s w_s (1 - P)^(photos covering s) is then exact for
+a prior uniform within each cell, and J_inf agrees with the simulator within Monte-Carlo error
+on targets drawn that way (``tests/planning/test_footprint_looks.py``, ``bench/fleet.py``'s
+``simg``). What remains is the prior's variation inside a cell, which the model does not see.
+
 The objective under this model
 ------------------------------
 A target in piece s (mass w_s, sum over a cell's pieces = p_i) is seen by every photo of the plan
