@@ -34,10 +34,19 @@ labelled targets). One rule sets every scene's altitude (about 120 photo cells, 
 battery (35 % of one drone's coverage tour, at least 1.2x the farthest round trip): the same for
 all methods, not tuned per scene.
 
+P rows (P < 1) also plan the P-aware plan two more ways on the same problem, and print a summary
+of losses and wins against the unaware plan under every measure: ``cell``, the same planner priced
+by the one-cell look model (the code before the footprint model), and ``after``, the unaware plan
+with repeat looks appended after each drone's last photo (``repeats="after"``); ``lmpath`` is
+priced by the footprint model (:mod:`lmpath.planning.footprint_looks`). ``simg`` is the continued
+simulation on 3000 targets drawn from the prior uniformly within each photo's ground (the
+footprint model's world), over ``SIMG_SEEDS`` detection draws; ``Jfp`` / ``Jcell`` are J_inf
+under the footprint / one-cell model. ``--uavs 1,2 --ps 0.8`` runs the P rows only.
+
 Usage::
 
     nice python bench/fleet.py --data ../shared/data [--towns grid:0,suburb:0] [--scenes all]
-        [--time-limit 2] [--json OUT.json]
+        [--time-limit 2] [--uavs 1,2,3,4] [--ps 1,0.8,0.6] [--json OUT.json]
 """
 
 from __future__ import annotations
