@@ -20,8 +20,8 @@ P = 1. ``sim`` is the simulator's mean time to find over the scene's real target
 two ways: *literal* (each plan flown once, a missed target counted at the latest search end of
 the three plans compared, one horizon for all) and *continued* (each plan flown again every
 cycle, as J_inf assumes, until P(miss) < 1e-4). For P < 1 the continued simulation is also run
-on 3000 targets drawn from the prior at the cell centres (``simp``, the model's own world: it
-should agree with J_inf).
+on 3000 targets drawn from the prior at the photo points (``simp``; a point per cell: the
+one-cell model's world where no footprint overlaps another cell).
 
 Sorties: ``ratio lit`` is the issue's literal J / (J unlimited + swap_s x E[swaps before the
 find]); ``ratio split`` (argued) is J / J of the unlimited plan's own routes cut into sorties by
@@ -166,7 +166,7 @@ def run_scene(sc: dict[str, Any], args: argparse.Namespace) -> list[dict[str, An
         return _bound_rows(sc["name"], problem, cycle, args)
     rows = []
     unlimited: dict[int, FleetPlan] = {}
-    # targets at cell centres drawn from the prior (seeded): the model's own world
+    # targets at the photo points drawn from the prior (seeded)
     # (their own seed: drawn with seed 0, the stream the detection draws of rng=0 also use, a
     # target's cell and its looks-needed were one and the same uniform, i.e. correlated)
     rng = np.random.default_rng(TARGET_SEED)
