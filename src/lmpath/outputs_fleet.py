@@ -90,6 +90,8 @@ def fleet_summary(fleet: FleetRoutes, settings: FleetParams, p: np.ndarray) -> d
             "swap_s": settings.swap_s,
             "p_detect": settings.p_detect,
             "max_looks": settings.max_looks,
+            "detection_model": settings.detection_model,  # P < 1: "footprint" or "cell"
+            "repeat_looks": settings.repeat_looks,  # P < 1: "after" or "anywhere"
             "n_photos": int(sum(m.route.path_is_waypoint.sum() for m in fleet.missions)),
             "search_end_s": round(max(ends), 3) if ends else 0.0,
             "objective": "E[T], the plan flown again until found (J_inf)"

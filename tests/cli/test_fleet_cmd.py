@@ -128,3 +128,14 @@ def test_a_bad_second_launch_is_named(tmp_path: Path, capsys: pytest.CaptureFixt
     assert "Traceback" not in err
     code, _, err = run_cli([*args[:-1], "91,8", "--out", str(tmp_path / "x")], capsys)
     assert code == 2 and "--launch #2" in err, err
+
+
+def test_p_detect_reports_its_look_model_and_repeats(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "pd"
+    run_ok([*DEMO, "--p-detect", "0.8", "--out", str(out)], capsys)
+    s = json.loads((out / "summary.json").read_text())["search"]
+    assert s["p_detect"] == 0.8
+    assert (s["detection_model"], s["repeat_looks"]) == ("footprint", "after")
+    assert s["objective"].endswith("(J_inf)")
