@@ -139,3 +139,63 @@ def test_p_detect_reports_its_look_model_and_repeats(
     assert s["p_detect"] == 0.8
     assert (s["detection_model"], s["repeat_looks"]) == ("footprint", "after")
     assert s["objective"].endswith("(J_inf)")
+
+
+@pytest.mark.parametrize(
+    ("extra", "named"),
+    [
+        (["--planner", "coverage-tsp", "--uavs", "2"], "--uavs 2"),
+        (["--planner", "lawnmower", "--battery-s", "600"], "--battery-s 600"),
+        (
+            ["--planner", "threshold", "--launch", "47.0,8.0", "--launch", "47.001,8.001"],
+            "--launch (2 points)",
+        ),
+        (["--planner", "greedy", "--p-detect", "0.8"], "--p-detect 0.8"),
+    ],
+)
+def test_fleet_options_with_another_planner_are_one_line_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], extra: list[str], named: str
+) -> None:
+    from tests.scenes import write_field
+
+    plan, _ = write_field(tmp_path)
+    out = tmp_path / "x"
+    # the prior file does not exist: a late check would report that instead
+    args = ["plan", str(plan), "--target", "car", "--prior", str(tmp_path / "absent.tif")]
+    code, stdout, err = run_cli([*args, *extra, "--out", str(out)], capsys)
+    planner = extra[1]
+    assert code == 2 and "Traceback" not in err, err
+    assert len(err.strip().splitlines()) == 1, err
+    assert named in err and f"the {planner} planner" in err and "--planner min-time" in err, err
+    assert not out.exists() and not stdout
+
+
+def test_simulate_fleet_mode_refuses_planners_it_does_not_fly(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from tests.scenes import write_field
+
+    plan, heat = write_field(tmp_path)
+    base = ["simulate", str(plan), "--prior", str(heat), "--targets", str(tmp_path / "no.geojson"),
+            "--uavs", "2", "--out", str(tmp_path / "s")]  # fmt: skip
+    for extra, word in (
+        (["--planners", "lawnmower,min-time"], "--planners lawnmower"),
+        (["--baseline", "lawnmower"], "--baseline lawnmower"),
+    ):
+        code, _, err = run_cli([*base, *extra], capsys)
+        assert code == 2 and word in err and "Traceback" not in err, (extra, err)
+        assert not (tmp_path / "s").exists()
+
+
+def test_demo_refuses_fleet_options_with_another_planner_before_the_town(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    def no_town(*a: object, **k: object) -> None:
+        raise AssertionError("the town was made before the options were checked")
+
+    monkeypatch.setattr("lmpath.demo.make_town", no_town)
+    out = tmp_path / "x"
+    code, _, err = run_cli([*DEMO, "--uavs", "2", "--planner", "coverage-tsp", "--out", str(out)],
+                           capsys)  # fmt: skip
+    assert code == 2 and "the coverage-tsp planner" in err and "--uavs 2" in err, err
+    assert not out.exists()
