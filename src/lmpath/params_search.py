@@ -104,6 +104,12 @@ class FleetParams:
     swap_s: float = 120.0  # time on the ground to swap a battery
     p_detect: float = 1.0  # probability that one photo of the target's cell finds it
     max_looks: int = 3  # looks per cell the planner may take when p_detect < 1
+    # P < 1 look model: "footprint" (a photo sees every piece of ground its footprint covers,
+    # as the simulator counts it) or "cell" (one look at its own cell only)
+    detection_model: str = "footprint"
+    # P < 1 repeat looks: "after" each drone's last photo of the P-unaware plan (no photo of that
+    # plan delayed: flown once it never finds a target later), or "anywhere" in the routes
+    repeat_looks: str = "after"
     # launch points [[lat, lon], ...], one drone each (--launch repeated); () = the plan's home
     launches: tuple[tuple[float, float], ...] = ()
 
@@ -124,6 +130,16 @@ class FleetParams:
         )
         _check(self.swap_s >= 0, "fleet", f"swap_s must be >= 0, got {self.swap_s}")
         _check(0 < self.p_detect <= 1, "fleet", f"p_detect must be in (0, 1], got {self.p_detect}")
+        _check(
+            self.detection_model in ("footprint", "cell"),
+            "fleet",
+            f"detection_model must be 'footprint' or 'cell', got {self.detection_model!r}",
+        )
+        _check(
+            self.repeat_looks in ("anywhere", "after"),
+            "fleet",
+            f"repeat_looks must be 'anywhere' or 'after', got {self.repeat_looks!r}",
+        )
         _check(
             1 <= self.max_looks <= 10,
             "fleet",

@@ -49,6 +49,26 @@ removal lowers the exact J is dropped (:func:`prune_looks`). Under J_inf the pla
 (and any given candidate) is priced too, the best kept, and then improved by inserting and
 removing repeat looks one at a time, each change kept only when it lowers J_inf
 (:func:`improve_looks`), so the result is never worse under J_inf than the P-unaware plan.
+
+Which ground a look sees (``[fleet] detection_model``)
+-------------------------------------------------------
+The formulas above are written for *cells*: a photo at node k is one look at cell k. That is
+the ``"cell"`` model. The default ``"footprint"`` model (:mod:`lmpath.planning.footprint_looks`)
+counts what the simulator and a camera see: a photo is a look at every *piece* of ground its
+footprint covers, a piece being a part of one cell covered by one fixed set of photos (the cells
+split exactly by the overlapping footprint rectangles; mass uniform within a cell). J and J_inf
+are the formulas above with the pieces s (mass w_s, sum over a cell's pieces = p_i) in place of
+the cells and K_s the photos covering s per cycle; where no footprint overlaps another cell, a
+piece is a cell and the two models agree exactly. It applies only for P < 1.
+
+Repeat looks after the P-unaware plan (``[fleet] repeat_looks = "after"``, the default)
+-----------------------------------------------------------------------------------------
+:func:`plan_fleet <lmpath.planning.fleet_plan.plan_fleet>` puts repeat looks anywhere (above)
+with ``repeats="anywhere"``. With ``"after"`` the plan is the P-unaware plan
+with repeat looks added only after each drone's last photo (:func:`append_looks`), each kept
+when J_inf falls: no photo of the P-unaware plan is moved or delayed, so flown once, for every
+target and every draw of the looks it needs, it finds the target no later than the P-unaware
+plan (the repeat looks can only find earlier what that plan misses). It gains less in J_inf.
 """
 
 from __future__ import annotations
@@ -193,12 +213,16 @@ def prune_looks(
     routes: list[list[np.ndarray]],
     cost: Callable[[list[list[np.ndarray]]], float],
     cell_of: np.ndarray,
+    deadline: float = float("inf"),
 ) -> tuple[list[list[np.ndarray]], float]:
     """Drop repeat looks (nodes whose cell is looked at more than once) while ``cost`` falls.
 
     ``routes[k][j]`` are the nodes of drone k's sortie j; ``cost`` prices a whole plan (inf when
-    infeasible). Visits are tried from the last one back; a pass repeats until nothing drops.
+    infeasible). Visits are tried from the last one back; a pass repeats until nothing drops or
+    ``deadline`` (:func:`time.perf_counter`) passes.
     """
+    import time
+
     best = cost(routes)
     changed = True
     while changed:
@@ -209,6 +233,8 @@ def prune_looks(
         seen = np.bincount(cell_of[np.concatenate([s for d in routes for s in d] or [np.empty(0, int)])],
                            minlength=int(cell_of.max()) + 1)  # fmt: skip
         for k, j, q in reversed(flat):
+            if time.perf_counter() >= deadline:
+                return routes, best
             if q >= len(routes[k][j]):
                 continue
             c = int(cell_of[routes[k][j][q]])
@@ -257,6 +283,8 @@ def improve_looks(
                     for q in range(len(o) + 1):
                         if (q > 0 and o[q - 1] == c) or (q < len(o) and o[q] == c):
                             continue
+                        if q % 64 == 0 and time.perf_counter() >= deadline:
+                            break  # a long route: the deadline is checked within it too
                         trial = [list(x) for x in best]
                         trial[k][j] = np.insert(o, q, c)
                         val = cost(trial)
@@ -269,7 +297,7 @@ def improve_looks(
         for k in range(len(best)):
             for j in range(len(best[k])):
                 q = len(best[k][j]) - 1
-                while q >= 0:
+                while q >= 0 and time.perf_counter() < deadline:
                     o = best[k][j]
                     looks = sum(int((s == o[q]).sum()) for d in best for s in d)
                     if looks > 1:
@@ -279,4 +307,78 @@ def improve_looks(
                         if val < best_cost - 1e-12 * max(1.0, abs(best_cost)):
                             best, best_cost, improved = trial, val, True
                     q -= 1
+    return best, best_cost
+
+
+def append_looks(
+    routes: list[list[np.ndarray]],
+    cost: Callable[[list[list[np.ndarray]]], float],
+    p: np.ndarray,
+    *,
+    deadline: float,
+    cells: int = 30,
+) -> tuple[list[list[np.ndarray]], float]:
+    """Repeat looks only *after* the photos of ``routes``: each drone's last sortie gets a tail.
+
+    Every photo of ``routes`` keeps its place and time; the candidate cells (the ``cells`` most
+    likely) are inserted only into the tail of each drone's last sortie (after its last photo,
+    before the flight home), and only tail looks are removed again, each change kept when
+    ``cost`` falls (inf: the battery breaks). So for every target and every draw of the looks it
+    needs, the result finds it no later than ``routes`` would within the first pass over the
+    plan: the plan flown once can only gain on ``routes`` (only the next cycle starts later).
+    Stops at ``deadline`` (:func:`time.perf_counter`).
+
+    Examples
+    --------
+    >>> p = np.array([0.0, 0.9, 0.1])
+    >>> t = np.array([[0, 1, 1], [1, 0, 1], [1, 1, 0]], float)
+    >>> def cost(r):  # J_inf of one drone, no swap, the cycle = its flight
+    ...     o = np.concatenate(r[0])
+    ...     legs = t[np.r_[0, o], np.r_[o, 0]]
+    ...     return expected_time_cyclic(o, np.cumsum(legs)[:-1], p, 0.5, legs.sum())
+    >>> out, val = append_looks([[np.array([1, 2])]], cost, p, deadline=float("inf"))
+    >>> out[0][0].tolist(), round(val, 3), round(cost([[np.array([1, 2])]]), 3)
+    ([1, 2, 1], 3.3, 4.1)
+    """
+    import time
+
+    best = [list(d) for d in routes]
+    keep = [len(d[-1]) if d else 0 for d in best]  # the base photos of each last sortie
+    best_cost = cost(best)
+    cand = np.argsort(-np.asarray(p), kind="stable")[:cells]
+    cand = cand[np.asarray(p)[cand] > 0]
+    improved = True
+    while improved and time.perf_counter() < deadline:
+        improved = False
+        for c in cand:
+            if time.perf_counter() >= deadline:
+                break
+            top: tuple[float, int, int] = (best_cost, -1, -1)
+            for k, d in enumerate(best):
+                if not d:
+                    continue
+                o = d[-1]
+                for q in range(keep[k], len(o) + 1):
+                    if (q > 0 and o[q - 1] == c) or (q < len(o) and o[q] == c):
+                        continue
+                    if q % 64 == 0 and time.perf_counter() >= deadline:
+                        break
+                    trial = [list(x) for x in best]
+                    trial[k][-1] = np.insert(o, q, c)
+                    val = cost(trial)
+                    if val < top[0] - 1e-12 * max(1.0, abs(top[0])):
+                        top = (val, k, q)
+            if top[1] >= 0:
+                _, k, q = top
+                best[k][-1] = np.insert(best[k][-1], q, c)
+                best_cost, improved = top[0], True
+        for k, d in enumerate(best):
+            if not d:
+                continue
+            for q in range(len(d[-1]) - 1, keep[k] - 1, -1):
+                trial = [list(x) for x in best]
+                trial[k][-1] = np.delete(best[k][-1], q)
+                val = cost(trial)
+                if val < best_cost - 1e-12 * max(1.0, abs(best_cost)):
+                    best, best_cost, improved = trial, val, True
     return best, best_cost

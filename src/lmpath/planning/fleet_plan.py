@@ -18,7 +18,7 @@ Examples
 from __future__ import annotations
 
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -26,6 +26,7 @@ import numpy as np
 
 from lmpath.errors import ConfigError
 from lmpath.planning.detection import (
+    append_looks,
     check_p_detect,
     expand_looks,
     expected_time_cyclic,
@@ -34,7 +35,13 @@ from lmpath.planning.detection import (
     prune_looks,
 )
 from lmpath.planning.fleet import _check, solve_multi_latency
+from lmpath.planning.footprint_looks import LookModel
 from lmpath.planning.sorties import solve_sorties, sortie_times
+
+#: Above this many nodes the search over node copies (further looks, 1.5 x the nodes, a dense
+#: matrix of them) is skipped: at 10,000 nodes building and solving it alone took 31 s of a 30 s
+#: limit; repeat looks then come from ``improve_looks`` / ``append_looks`` only.
+EXPAND_MAX = 2000
 
 
 @dataclass(frozen=True, eq=False)
@@ -94,11 +101,14 @@ def _evaluate(
     battery_s: float | None,
     swap_s: float,
     objective: str = "cyclic",
+    looks: LookModel | None = None,
 ) -> float:
     """The objective of a plan in original node indices; inf when a sortie breaks the battery.
 
     ``"cyclic"``: J_inf, the plan flown again every C = (last landing) + ``swap_s``;
-    ``"horizon"``: J = E[min(T, last look)] (:mod:`lmpath.planning.detection`).
+    ``"horizon"``: J = E[min(T, last look)] (:mod:`lmpath.planning.detection`). With ``looks``
+    (and P < 1) each photo looks at every piece of ground its footprint covers
+    (:mod:`lmpath.planning.footprint_looks`), else at its own cell only.
     """
     cells, when = [], []
     end = 0.0
@@ -117,6 +127,9 @@ def _evaluate(
     if not cells:
         return 0.0 if objective == "horizon" or not (p > 0).any() else float("inf")
     c, w = np.concatenate(cells), np.concatenate(when)
+    if looks is not None and p_detect < 1:
+        p = looks.weights(p)
+        c, w = looks.looks(c, w)
     if objective == "cyclic":
         return expected_time_cyclic(c, w, p, p_detect, end + swap_s)
     return expected_time_looks(c, w, p, p_detect)
@@ -162,31 +175,53 @@ def plan_fleet(
     restarts: int = 10,
     candidates: Sequence[Sequence[Sequence[np.ndarray]]] = (),
     objective: Literal["cyclic", "horizon"] = "cyclic",
+    looks: LookModel | None = None,
+    repeats: Literal["anywhere", "after"] = "anywhere",
+    base: Sequence[Sequence[np.ndarray]] | None = None,
 ) -> FleetPlan:
     """Plan N drones (``starts``), optionally in sorties of ``battery_s``, for detection P.
 
     With ``p_detect < 1`` three plans are made, each on a quarter of the time limit: the plan
     for P = 1, the one with every cell looked at once and the miss charged at the end, and the
-    one with further looks (:mod:`lmpath.planning.detection`); the one with the lower objective
+    one with further looks (:mod:`lmpath.planning.detection`; not above ``EXPAND_MAX`` nodes); the one with the lower objective
     is kept, so planning for P never makes the plan worse than planning for P = 1 (same search).
     ``candidates`` (``[drone][sortie] -> nodes``, e.g. the split coverage tour or a P-unaware
     plan) are priced by the same objective and taken instead when cheaper (``source ==
     "candidate"``); one that breaks the battery is ignored. With ``objective="cyclic"`` and
     P < 1 the best of them is then improved by inserting and removing repeat looks
     (:func:`~lmpath.planning.detection.improve_looks`) on the rest of the time limit, each
-    change kept only when it lowers J_inf.
+    change kept only when it lowers J_inf. ``looks`` (a
+    :class:`~lmpath.planning.footprint_looks.LookModel` on the same nodes): with P < 1 every plan
+    is priced, pruned and improved under the footprint model (a photo sees every piece of ground
+    its footprint covers); None: the one-cell model. With P = 1 it is not used.
+
+    ``repeats="after"`` (P < 1): the plan is the P-unaware plan (``base``, ``[drone][sortie] ->
+    nodes``; default the best by sum p_i t_i of the P = 1 search, on 3/4 of the time limit, and
+    the candidates) with repeat looks added only after each drone's last photo
+    (:func:`~lmpath.planning.detection.append_looks`): no photo of the P-unaware plan is moved
+    or delayed, so flown once it finds every target no later than that plan does.
     """
     if objective not in ("cyclic", "horizon"):
         raise ConfigError(f"objective must be 'cyclic' or 'horizon', got {objective!r}")
+    if repeats not in ("anywhere", "after"):
+        raise ConfigError(f"repeats must be 'anywhere' or 'after', got {repeats!r}")
     t_start = time.perf_counter()
     t, p, st = _check(times, weights, starts)
     p = p.copy()
     p[st] = 0.0
     pd = check_p_detect(p_detect)
+    if looks is not None and looks.n_nodes != len(t):
+        raise ConfigError(f"the look model has {looks.n_nodes} nodes, the time matrix {len(t)}")
 
     def cost(routes: list[list[np.ndarray]]) -> float:
-        return _evaluate(t, p, st, routes, pd, battery_s, swap_s, objective)
+        return _evaluate(t, p, st, routes, pd, battery_s, swap_s, objective, looks)
 
+    if pd < 1 and repeats == "after":
+        return _plan_after(
+            t, p, st, cost, base, candidates, battery_s=battery_s, swap_s=swap_s, p_detect=pd,
+            time_limit_s=time_limit_s, seed=seed, restarts=restarts, objective=objective,
+            t_start=t_start,
+        )  # fmt: skip
     share = time_limit_s if pd >= 1 else time_limit_s / 4
     # one look per cell: weights p P, the miss sum p (1 - P) charged at the end (scaling all
     # weights by P does not change the P = 1 problem)
@@ -198,16 +233,11 @@ def plan_fleet(
         plain = _solve(t, p, st, battery_s, swap_s, share, seed, restarts)
         if (val := cost(plain)) < best_cost:
             best, best_cost = plain, val
-        tx, wx, cell_of = expand_looks(t, p, pd, st, max_looks=max_looks, extra=len(t) // 2)
-        miss = float(p.sum()) - float(wx.sum())  # with every further look taken
-        raw = _solve(tx, wx, st, battery_s, swap_s, share, seed, restarts, miss)
-
-        def cost_x(routes: list[list[np.ndarray]]) -> float:
-            return cost([[cell_of[o] for o in d] for d in routes])
-
-        pruned, val = prune_looks(raw, cost_x, cell_of)
-        if val < best_cost:
-            best, best_cost = [[cell_of[o] for o in d] for d in pruned], val
+        if len(t) <= EXPAND_MAX:
+            best, best_cost = _expanded(
+                t, p, st, cost, best, best_cost, pd, max_looks, battery_s, swap_s, share, seed,
+                restarts, t_start + time_limit_s,
+            )  # fmt: skip
     source = "search"
     for cand in candidates:
         c = [[np.asarray(o, dtype=np.int64) for o in d] for d in cand]
@@ -223,6 +253,80 @@ def plan_fleet(
         t, st, best, float(best_cost), p_detect=pd, battery_s=battery_s, swap_s=swap_s,
         source=source, objective=objective,
     )  # fmt: skip
+
+
+def _plan_after(
+    t: np.ndarray,
+    p: np.ndarray,
+    st: np.ndarray,
+    cost: Callable[[list[list[np.ndarray]]], float],
+    base: Sequence[Sequence[np.ndarray]] | None,
+    candidates: Sequence[Sequence[Sequence[np.ndarray]]],
+    *,
+    battery_s: float | None,
+    swap_s: float,
+    p_detect: float,
+    time_limit_s: float,
+    seed: int,
+    restarts: int,
+    objective: str,
+    t_start: float,
+) -> FleetPlan:
+    """``repeats="after"`` of :func:`plan_fleet`: the P-unaware plan, repeat looks appended."""
+    source = "candidate"
+    if base is None:
+
+        def cost1(routes: list[list[np.ndarray]]) -> float:  # sum p_i t_i
+            return _evaluate(t, p, st, routes, 1.0, battery_s, swap_s, objective)
+
+        source = "search"
+        plan = _solve(t, p, st, battery_s, swap_s, 0.75 * time_limit_s, seed, restarts)
+        best_cost = cost1(plan)
+        for cand in candidates:
+            c = [[np.asarray(o, dtype=np.int64) for o in d] for d in cand]
+            if len(c) == len(st) and (val := cost1(c)) < best_cost:
+                plan, best_cost, source = c, val, "candidate"
+    else:
+        plan = [[np.asarray(o, dtype=np.int64) for o in d] for d in base]
+        if len(plan) != len(st):
+            raise ConfigError(f"base plan has {len(plan)} drones, starts {len(st)}")
+    deadline = max(t_start + time_limit_s, time.perf_counter())
+    plan = [[o for o in d if len(o)] for d in plan]
+    best, val = append_looks(plan, cost, p, deadline=deadline)
+    return timed_plan(
+        t, st, best, float(val), p_detect=p_detect, battery_s=battery_s, swap_s=swap_s,
+        source=source, objective=objective,
+    )  # fmt: skip
+
+
+def _expanded(
+    t: np.ndarray,
+    p: np.ndarray,
+    st: np.ndarray,
+    cost: Callable[[list[list[np.ndarray]]], float],
+    best: list[list[np.ndarray]],
+    best_cost: float,
+    pd: float,
+    max_looks: int,
+    battery_s: float | None,
+    swap_s: float,
+    share: float,
+    seed: int,
+    restarts: int,
+    deadline: float,
+) -> tuple[list[list[np.ndarray]], float]:
+    """The search over node copies (further looks), pruned; kept when cheaper than ``best``."""
+    tx, wx, cell_of = expand_looks(t, p, pd, st, max_looks=max_looks, extra=len(t) // 2)
+    miss = float(p.sum()) - float(wx.sum())  # with every further look taken
+    raw = _solve(tx, wx, st, battery_s, swap_s, share, seed, restarts, miss)
+
+    def cost_x(routes: list[list[np.ndarray]]) -> float:
+        return cost([[cell_of[o] for o in d] for d in routes])
+
+    pruned, val = prune_looks(raw, cost_x, cell_of, deadline=deadline)
+    if val < best_cost:
+        return [[cell_of[o] for o in d] for d in pruned], val
+    return best, best_cost
 
 
 def timed_plan(
