@@ -31,8 +31,10 @@ import time
 from pathlib import Path
 from typing import Any
 
-ORIGIN = (465000.0, 5247000.0)  # EPSG:32632, near Zurich
-CRS = "EPSG:32632"
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from scale import _rss_bytes, square_plan  # the square fence and the memory probe
+
 SPACING_M = 60.0
 TRIGGER_M = 45.0  # photos 45 m apart along the 60 m lines (4:3 footprint)
 
@@ -44,51 +46,8 @@ def side_for(cells: int) -> float:
 
 def make_plan(folder: Path, side_m: float) -> tuple[Path, tuple[float, float]]:
     """Write ``square.plan`` (a ``side_m`` square, launch at its centre); return it and (lat, lon)."""
-    import numpy as np
-
-    from lmpath.geo.frame import LocalFrame
-
-    frame = LocalFrame(CRS)
-    x0, y0 = ORIGIN
-
-    def ll(pts: list[tuple[float, float]]) -> list[list[float]]:
-        out = frame.to_wgs84(np.array([[x0 + x, y0 + y] for x, y in pts]))
-        return [[float(lat), float(lon)] for lon, lat in out]
-
-    s = side_m
-    home = ll([(s / 2 + 7.0, s / 2 + 7.0)])[0]  # off the lattice's own points
-    plan = {
-        "fileType": "Plan",
-        "version": 1,
-        "groundStation": "QGroundControl",
-        "geoFence": {
-            "version": 2,
-            "polygons": [
-                {"inclusion": True, "polygon": ll([(0, 0), (s, 0), (s, s), (0, s)]), "version": 1}
-            ],
-            "circles": [],
-        },
-        "mission": {
-            "version": 2,
-            "firmwareType": 12,
-            "vehicleType": 2,
-            "cruiseSpeed": 15,
-            "hoverSpeed": 5,
-            "globalPlanAltitudeMode": 1,
-            "items": [],
-            "plannedHomePosition": [home[0], home[1], 400.0],
-        },
-        "rallyPoints": {"version": 2, "points": []},
-    }
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / "square.plan"
-    path.write_text(json.dumps(plan))
-    return path, (home[0], home[1])
-
-
-def _rss_bytes() -> int:
-    with open("/proc/self/statm") as f:
-        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+    # off the lattice's own points
+    return square_plan(folder, side_m, (side_m / 2 + 7.0, side_m / 2 + 7.0))
 
 
 def _timed(module: Any, name: str, parts: dict[str, float], out: dict[str, Any]) -> None:
@@ -105,8 +64,13 @@ def _timed(module: Any, name: str, parts: dict[str, float], out: dict[str, Any])
     setattr(module, name, wrapper)
 
 
-def child(folder: Path, side_m: float, uavs: int, battery_s: float, limit: float) -> None:
-    """Run one case in this process and print one JSON line (the parent reads it)."""
+def child(
+    folder: Path, side_m: float, uavs: int, battery_s: float, limit: float, fleet: dict[str, Any]
+) -> None:
+    """Run one case in this process and print one JSON line (the parent reads it).
+
+    ``fleet``: further ``[fleet]`` settings (--p-detect, --detection-model, --repeat-looks).
+    """
     import lmpath.planning.fleet_baseline as fb
     import lmpath.planning.fleet_route as fr
     import lmpath.planning.tsp as tsp
@@ -135,14 +99,7 @@ def child(folder: Path, side_m: float, uavs: int, battery_s: float, limit: float
     unit = footprint(cam, altitude_m=1.0).line_spacing_m
     params = params.replace("survey", altitude_m=round(SPACING_M / unit, 3))
     params = params.replace("subject", name="hiker", terrain="flat", eco="temperate", ipp=ipp)
-    params = params.replace("fleet", uavs=uavs, battery_s=battery_s)
-    if "LMPATH_SCALE_P_DETECT" in os.environ:  # --p-detect / --detection-model of the parent
-        params = params.replace(
-            "fleet",
-            p_detect=float(os.environ["LMPATH_SCALE_P_DETECT"]),
-            detection_model=os.environ["LMPATH_SCALE_DETECTION_MODEL"],
-            repeat_looks=os.environ["LMPATH_SCALE_REPEAT_LOOKS"],
-        )
+    params = params.replace("fleet", uavs=uavs, battery_s=battery_s, **fleet)
     rec: dict[str, Any] = {"altitude_m": params.survey.altitude_m}
     base = _rss_bytes()
     t0 = time.perf_counter()
@@ -172,11 +129,17 @@ def child(folder: Path, side_m: float, uavs: int, battery_s: float, limit: float
 
 
 def run_child(
-    folder: Path, cells: int, uavs: int, battery_s: float, limit: float, max_gb: float
+    folder: Path,
+    cells: int,
+    uavs: int,
+    battery_s: float,
+    limit: float,
+    max_gb: float,
+    fleet: dict[str, Any],
 ) -> dict[str, Any]:
     """One case in a fresh interpreter, its address space capped at ``max_gb``."""
     cmd = [sys.executable, __file__, "--child", str(folder), str(side_for(cells)), str(uavs),
-           str(battery_s), str(limit), str(max_gb)]  # fmt: skip
+           str(battery_s), str(limit), str(max_gb), json.dumps(fleet)]  # fmt: skip
     env = {**os.environ, "PYTHONWARNINGS": "ignore"}
     t0 = time.perf_counter()
     p = subprocess.run(cmd, env=env, capture_output=True, text=True, check=False)
@@ -202,9 +165,11 @@ def main() -> None:
     ap.add_argument("--detection-model", default="footprint", help="footprint or cell (P < 1)")
     ap.add_argument("--repeat-looks", default="after", help="after or anywhere (P < 1)")
     a = ap.parse_args()
-    os.environ["LMPATH_SCALE_P_DETECT"] = str(a.p_detect)
-    os.environ["LMPATH_SCALE_DETECTION_MODEL"] = a.detection_model
-    os.environ["LMPATH_SCALE_REPEAT_LOOKS"] = a.repeat_looks
+    fleet = {
+        "p_detect": a.p_detect,
+        "detection_model": a.detection_model,
+        "repeat_looks": a.repeat_looks,
+    }
     print(f"# {platform.node()}, {os.cpu_count()} cores, {time.strftime('%Y-%m-%d %H:%M')} UTC, "
           f"load {os.getloadavg()[0]:.1f}")  # fmt: skip
     print(f"# --battery-s {a.battery_s:g}, --time-limit {a.time_limit:g}, hiker flat temperate, "
@@ -217,7 +182,7 @@ def main() -> None:
         for cells in a.cells:
             for uavs in a.uavs:
                 rec = run_child(
-                    Path(tmp) / f"c{cells}", cells, uavs, a.battery_s, a.time_limit, a.max_gb
+                    Path(tmp) / f"c{cells}", cells, uavs, a.battery_s, a.time_limit, a.max_gb, fleet
                 )
                 rec.update(cells=cells, uavs=uavs, battery_s=a.battery_s, load=os.getloadavg()[0])
                 rows.append(rec)
@@ -252,9 +217,9 @@ def main() -> None:
 
 if __name__ == "__main__":
     if len(sys.argv) > 1 and sys.argv[1] == "--child":
-        folder, side, uavs, battery, limit, max_gb = sys.argv[2:8]
+        folder, side, uavs, battery, limit, max_gb, fleet = sys.argv[2:9]
         cap = int(float(max_gb) * 2**30)
         resource.setrlimit(resource.RLIMIT_AS, (cap, cap))
-        child(Path(folder), float(side), int(uavs), float(battery), float(limit))
+        child(Path(folder), float(side), int(uavs), float(battery), float(limit), json.loads(fleet))
     else:
         main()

@@ -53,14 +53,14 @@ def case_geometry(case: str) -> tuple[float, float | None]:
     return 1000.0 * float(case) ** 0.5, None
 
 
-def make_case(folder: Path, side_m: float) -> tuple[Path, Path]:
-    """Write ``square.plan`` (a ``side_m`` square fence) and ``uniform.tif`` into ``folder``."""
+def square_plan(
+    folder: Path, side_m: float, home_xy: tuple[float, float]
+) -> tuple[Path, tuple[float, float]]:
+    """Write ``square.plan``: a ``side_m`` square fence at ``ORIGIN``, the launch at ``home_xy``
+    (metres from the square's corner); return its path and the launch's (lat, lon)."""
     import numpy as np
-    from affine import Affine
 
     from lmpath.geo.frame import LocalFrame
-    from lmpath.raster_io import write_geotiff
-    from lmpath.types import GeoRaster
 
     frame = LocalFrame(CRS)
     x0, y0 = ORIGIN
@@ -71,7 +71,7 @@ def make_case(folder: Path, side_m: float) -> tuple[Path, Path]:
 
     s = side_m
     fence = ll([(0, 0), (s, 0), (s, s), (0, s)])
-    home = ll([(5.0, 5.0)])[0]
+    home = ll([home_xy])[0]
     plan = {
         "fileType": "Plan",
         "version": 1,
@@ -96,6 +96,20 @@ def make_case(folder: Path, side_m: float) -> tuple[Path, Path]:
     folder.mkdir(parents=True, exist_ok=True)
     plan_path = folder / "square.plan"
     plan_path.write_text(json.dumps(plan))
+    return plan_path, (home[0], home[1])
+
+
+def make_case(folder: Path, side_m: float) -> tuple[Path, Path]:
+    """Write ``square.plan`` (a ``side_m`` square fence) and ``uniform.tif`` into ``folder``."""
+    import numpy as np
+    from affine import Affine
+
+    from lmpath.raster_io import write_geotiff
+    from lmpath.types import GeoRaster
+
+    plan_path, _ = square_plan(folder, side_m, (5.0, 5.0))
+    x0, y0 = ORIGIN
+    s = side_m
     px = 10.0
     n = int(np.ceil((s + 40) / px))
     data = np.ones((n, n), np.float32)
