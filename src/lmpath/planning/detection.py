@@ -73,6 +73,7 @@ plan (the repeat looks can only find earlier what that plan misses). It gains le
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -221,8 +222,6 @@ def prune_looks(
     infeasible). Visits are tried from the last one back; a pass repeats until nothing drops or
     ``deadline`` (:func:`time.perf_counter`) passes.
     """
-    import time
-
     best = cost(routes)
     changed = True
     while changed:
@@ -249,6 +248,46 @@ def prune_looks(
     return routes, best
 
 
+def _candidates(p: np.ndarray, cells: int) -> np.ndarray:
+    """The ``cells`` most likely cells of positive p, most likely first."""
+    cand = np.argsort(-np.asarray(p), kind="stable")[:cells]
+    return cand[np.asarray(p)[cand] > 0]
+
+
+def _insert_best(
+    best: list[list[np.ndarray]],
+    best_cost: float,
+    c: int,
+    slots: Sequence[tuple[int, int, int]],
+    cost: Callable[[list[list[np.ndarray]]], float],
+    deadline: float,
+) -> tuple[list[list[np.ndarray]], float, bool]:
+    """Insert a look at ``c`` where it lowers ``cost`` most; (plan, cost, whether it moved).
+
+    ``slots``: (drone k, sortie j, first position q0): positions q0..len of that sortie are
+    tried, never next to a look at ``c`` (two looks in a row would be one photo). The deadline
+    is checked within long sorties too. Only a strict improvement is taken.
+    """
+    top: tuple[float, int, int, int] = (best_cost, -1, -1, -1)
+    for k, j, q0 in slots:
+        o = best[k][j]
+        for q in range(q0, len(o) + 1):
+            if (q > 0 and o[q - 1] == c) or (q < len(o) and o[q] == c):
+                continue
+            if q % 64 == 0 and time.perf_counter() >= deadline:
+                break
+            trial = [list(x) for x in best]
+            trial[k][j] = np.insert(o, q, c)
+            val = cost(trial)
+            if val < top[0] - 1e-12 * max(1.0, abs(top[0])):
+                top = (val, k, j, q)
+    if top[1] < 0:
+        return best, best_cost, False
+    _, k, j, q = top
+    best[k][j] = np.insert(best[k][j], q, c)
+    return best, top[0], True
+
+
 def improve_looks(
     routes: list[list[np.ndarray]],
     cost: Callable[[list[list[np.ndarray]]], float],
@@ -265,35 +304,18 @@ def improve_looks(
     are kept, so the result never costs more than ``routes``. Stops at ``deadline``
     (:func:`time.perf_counter`).
     """
-    import time
-
     best = [list(d) for d in routes]
     best_cost = cost(best)
-    cand = np.argsort(-np.asarray(p), kind="stable")[:cells]
-    cand = cand[np.asarray(p)[cand] > 0]
+    cand = _candidates(p, cells)
     improved = True
     while improved and time.perf_counter() < deadline:
         improved = False
         for c in cand:
             if time.perf_counter() >= deadline:
                 break
-            top: tuple[float, int, int, int] = (best_cost, -1, -1, -1)
-            for k, d in enumerate(best):
-                for j, o in enumerate(d):
-                    for q in range(len(o) + 1):
-                        if (q > 0 and o[q - 1] == c) or (q < len(o) and o[q] == c):
-                            continue
-                        if q % 64 == 0 and time.perf_counter() >= deadline:
-                            break  # a long route: the deadline is checked within it too
-                        trial = [list(x) for x in best]
-                        trial[k][j] = np.insert(o, q, c)
-                        val = cost(trial)
-                        if val < top[0] - 1e-12 * max(1.0, abs(top[0])):
-                            top = (val, k, j, q)
-            if top[1] >= 0:
-                _, k, j, q = top
-                best[k][j] = np.insert(best[k][j], q, c)
-                best_cost, improved = top[0], True
+            slots = [(k, j, 0) for k, d in enumerate(best) for j in range(len(d))]
+            best, best_cost, moved = _insert_best(best, best_cost, c, slots, cost, deadline)
+            improved |= moved
         for k in range(len(best)):
             for j in range(len(best[k])):
                 q = len(best[k][j]) - 1
@@ -340,38 +362,20 @@ def append_looks(
     >>> out[0][0].tolist(), round(val, 3), round(cost([[np.array([1, 2])]]), 3)
     ([1, 2, 1], 3.3, 4.1)
     """
-    import time
-
     best = [list(d) for d in routes]
     keep = [len(d[-1]) if d else 0 for d in best]  # the base photos of each last sortie
     best_cost = cost(best)
-    cand = np.argsort(-np.asarray(p), kind="stable")[:cells]
-    cand = cand[np.asarray(p)[cand] > 0]
+    cand = _candidates(p, cells)
+    # the tail of each drone's last sortie: after its base photos
+    slots = [(k, len(d) - 1, keep[k]) for k, d in enumerate(best) if d]
     improved = True
     while improved and time.perf_counter() < deadline:
         improved = False
         for c in cand:
             if time.perf_counter() >= deadline:
                 break
-            top: tuple[float, int, int] = (best_cost, -1, -1)
-            for k, d in enumerate(best):
-                if not d:
-                    continue
-                o = d[-1]
-                for q in range(keep[k], len(o) + 1):
-                    if (q > 0 and o[q - 1] == c) or (q < len(o) and o[q] == c):
-                        continue
-                    if q % 64 == 0 and time.perf_counter() >= deadline:
-                        break
-                    trial = [list(x) for x in best]
-                    trial[k][-1] = np.insert(o, q, c)
-                    val = cost(trial)
-                    if val < top[0] - 1e-12 * max(1.0, abs(top[0])):
-                        top = (val, k, q)
-            if top[1] >= 0:
-                _, k, q = top
-                best[k][-1] = np.insert(best[k][-1], q, c)
-                best_cost, improved = top[0], True
+            best, best_cost, moved = _insert_best(best, best_cost, c, slots, cost, deadline)
+            improved |= moved
         for k, d in enumerate(best):
             if not d:
                 continue
