@@ -60,7 +60,7 @@ from lmpath.subjects.find_context import find_share_context, ring_bands
 from lmpath.subjects.isrid import FIND_SHARES
 from lmpath.types import GeoRaster
 from wilderness import ALTITUDE_M, oracle_prior
-from wilderness_bound import breakdown
+from wilderness_bound import breakdown, print_means, print_row
 
 CONFIGS = ("demo", "map-weights", "map-shares-fence", "map-shares", "img+map-shares",
            "exact-shares", "oracle")  # fmt: skip
@@ -167,15 +167,8 @@ def main() -> None:
                 r = breakdown(outcome, hikers, ipp_ll)
                 r.update(seed=seed, config=name, seconds=sec)
                 rows.append(r)
-                vals = " ".join(
-                    f"{r[c]:>9d}" if isinstance(r[c], int) else f"{r[c]:>9.3f}" for c in cols
-                )
-                print(f"{seed:>4} {name:<17} {vals} {sec:>5.0f}", flush=True)
-    print("\nmean over seeds:")
-    for name in a.configs:
-        sel = [r for r in rows if r["config"] == name]
-        vals = " ".join(f"{np.mean([r[c] for r in sel]):>9.3f}" for c in cols[2:])
-        print(f"  {name:<17} {'':>19} {vals}")
+                print_row(r, cols, 17)
+    print_means(rows, a.configs, cols, 17)
     if a.json:
         Path(a.json).write_text(json.dumps(rows, indent=1))
 

@@ -44,6 +44,7 @@ import json
 import sys
 import tempfile
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -139,6 +140,23 @@ def breakdown(outcome: Any, hikers_lonlat: np.ndarray, ipp_lonlat: np.ndarray) -
     }
 
 
+def print_row(r: dict[str, Any], cols: Sequence[str], width: int) -> None:
+    """One table line: seed, config (``width`` wide), the ``cols`` of ``r``, its seconds."""
+    vals = " ".join(f"{r[c]:>9d}" if isinstance(r[c], int) else f"{r[c]:>9.3f}" for c in cols)
+    print(f"{r['seed']:>4} {r['config']:<{width}} {vals} {r['seconds']:>5.0f}", flush=True)
+
+
+def print_means(
+    rows: Sequence[dict[str, Any]], configs: Sequence[str], cols: Sequence[str], width: int
+) -> None:
+    """The mean over seeds of each config, for ``cols`` after the first two (n, cells)."""
+    print("\nmean over seeds:")
+    for name in configs:
+        sel = [r for r in rows if r["config"] == name]
+        vals = " ".join(f"{np.mean([r[c] for r in sel]):>9.3f}" for c in cols[2:])
+        print(f"  {name:<{width}} {'':>19} {vals}")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     ap.add_argument("--seeds", type=int, nargs="+", default=[3, 4, 5])
@@ -189,15 +207,8 @@ def main() -> None:
                 r = breakdown(outcome, hikers, ipp_ll)
                 r.update(seed=seed, config=name, seconds=time.perf_counter() - t0)
                 rows.append(r)
-                vals = " ".join(
-                    f"{r[c]:>9d}" if isinstance(r[c], int) else f"{r[c]:>9.3f}" for c in cols
-                )
-                print(f"{seed:>4} {name:<11} {vals} {r['seconds']:>5.0f}", flush=True)
-    print("\nmean over seeds:")
-    for name in a.configs:
-        sel = [r for r in rows if r["config"] == name]
-        vals = " ".join(f"{np.mean([r[c] for r in sel]):>9.3f}" for c in cols[2:])
-        print(f"  {name:<11} {'':>19} {vals}")
+                print_row(r, cols, 11)
+    print_means(rows, a.configs, cols, 11)
     if a.json:
         Path(a.json).write_text(json.dumps(rows, indent=1))
 
