@@ -66,6 +66,8 @@ class PlannerParams:
         )
         _check(self.dwell_s >= 0, "planner", "dwell_s must be >= 0")
         _check(self.restarts >= 1, "planner", f"restarts must be >= 1, got {self.restarts}")
+        # numpy's generators take no negative seed (a ValueError deep in a planner otherwise)
+        _check(self.seed >= 0, "planner", f"seed must be >= 0, got {self.seed}")
         _check(self.turn_penalty_s >= 0, "planner", "turn_penalty_s must be >= 0")
         _check(self.safety_margin_m >= 0, "planner", "safety_margin_m must be >= 0")
         _check(
@@ -76,6 +78,31 @@ class PlannerParams:
         _check(self.threshold is None or self.threshold >= 0, "planner", "threshold must be >= 0")
         _check(self.budget_m is None or self.budget_m > 0, "planner", "budget_m must be positive")
         _check(self.budget_s is None or self.budget_s > 0, "planner", "budget_s must be positive")
+
+    def check_needs(self) -> None:
+        """Refuse, before any work, a planner without the option it cannot run without.
+
+        >>> PlannerParams(name="budget").check_needs()
+        Traceback (most recent call last):
+        ...
+        lmpath.errors.ConfigError: [planner] the budget planner needs --budget-m ([planner] \
+budget_m) or --budget-s ([planner] budget_s)
+        """
+        if self.name == "threshold":
+            _check(
+                (self.threshold is None) != (self.keep_mass is None),
+                "planner",
+                "the threshold planner needs exactly one of --threshold ([planner] threshold) or "
+                "--keep-mass ([planner] keep_mass)"
+                + (", got both" if self.threshold is not None else ""),
+            )
+        elif self.name == "budget":
+            _check(
+                self.budget_m is not None or self.budget_s is not None,
+                "planner",
+                "the budget planner needs --budget-m ([planner] budget_m) or --budget-s "
+                "([planner] budget_s)",
+            )
 
     def ignored(self) -> list[str]:
         """The planner-specific keys set away from their default that planner ``name`` ignores.

@@ -160,6 +160,7 @@ def run_plan(
     from lmpath.params_search import check_fleet_planner
 
     check_fleet_planner(params.planner.name, params.fleet)  # before any work (issue 14)
+    params.planner.check_needs()  # a threshold/budget planner without its option: before the prior
     services = services or Services()
     subject = resolve_subject(target, params.subject)
     image_like = imagery is not None or context is not None

@@ -108,9 +108,25 @@ def test_bad_option_values(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
         (["--camera", "potato"], "camera"),
         (["--launch", "x"], "LAT,LON"),
         (["--tsp-solver", "concorde"], "tsp-solver"),
+        (["--seed", "-1"], "seed must be >= 0, got -1"),  # was numpy's ValueError, a traceback
     ):
         code, _, err = run_cli(base + extra, capsys)
         assert code == 2 and needle in err and len(err.strip().splitlines()) == 1, err
+
+
+@pytest.mark.parametrize(
+    ("planner", "needle"),
+    [("threshold", "--keep-mass"), ("budget", "--budget-m")],
+)
+def test_a_planner_missing_its_option_is_refused_before_the_prior(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], planner: str, needle: str
+) -> None:
+    plan, _ = write_field(tmp_path)
+    # the imagery does not exist: the planner's missing option must be named first, not after
+    # the imagery, labels and segmentation have run (minutes on a large area)
+    args = ["plan", str(plan), "--target", "car", "--imagery", str(tmp_path / "none.tif")]
+    code, _, err = run_cli([*args, "--planner", planner, "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and needle in err and len(err.strip().splitlines()) == 1, err
 
 
 def test_console_script_exit_code(tmp_path: Path) -> None:
