@@ -12,7 +12,7 @@ from lmpath.params import Params
 from lmpath.pipeline import run_plan, write_outputs
 from lmpath.planning.detection import expected_time_looks
 from lmpath.replan.run import run_replan
-from tests.cli.runner import run_ok
+from tests.cli.runner import run_cli, run_ok
 from tests.scenes import write_field
 
 
@@ -32,11 +32,11 @@ def test_next_mission_beats_the_rest_of_the_old_one(tmp_path: Path, p_detect: fl
     photos = [k for k, it in enumerate(items) if it["command"] == 2000]
     half = len(photos) // 2
     reached = photos[half - 1]  # the first half of the photos were taken
-    nxt, post, n = run_replan(
+    nxt, paths, n = run_replan(
         plan, tmp_path / "first" / "heatmap.tif", mission, _params(p_detect),
         tmp_path / "next", reached=reached,
     )  # fmt: skip
-    assert n == half and post.is_file()
+    assert n == half and paths["posterior"].is_file() and paths["mission"].is_file()
     # same lattice, so the old order's remainder can be priced under the posterior
     assert np.allclose(nxt.waypoints.xy, first.waypoints.xy)
     rest = first.route.order[half:]
@@ -89,3 +89,60 @@ def test_replan_from_two_launch_points(tmp_path: Path, capsys: pytest.CaptureFix
         for f in (tmp_path / "b" / "missions").glob("uav*_sortie1.plan")
     }
     assert len(homes) == 2
+
+
+def _photos(tmp_path: Path, xy: list[tuple[float, float]]) -> Path:
+    from lmpath.geo.frame import LocalFrame
+    from tests.scenes import CRS, _ll
+
+    pts = _ll(LocalFrame(CRS), xy) if xy else []
+    feats = [{"type": "Feature", "geometry": {"type": "Point", "coordinates": [lon, lat]},
+              "properties": {}} for lat, lon in pts]  # fmt: skip
+    f = tmp_path / "photos.geojson"
+    f.write_text(json.dumps({"type": "FeatureCollection", "features": feats}))
+    return f
+
+
+def test_photos_of_another_area_are_an_error_naming_the_record(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plan, heat = write_field(tmp_path)
+    far = _photos(tmp_path, [(5000.0, 5000.0), (5040.0, 5000.0)])  # 5 km off the 300 m field
+    args = ["replan", str(plan), "--prior", str(heat), "--flown", str(far), "--out"]
+    code, _, err = run_cli([*args, str(tmp_path / "o"), "--time-limit", "1"], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1, err
+    assert "photos.geojson" in err and "none of its 2 photos touches the fence" in err
+    assert not (tmp_path / "o").exists()  # refused before anything was written
+
+
+def test_photos_off_the_fence_and_no_photos_are_warnings(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plan, heat = write_field(tmp_path)
+    args = ["replan", str(plan), "--prior", str(heat), "--altitude", "30", "--time-limit", "1"]
+    some = _photos(tmp_path, [(100.0, 100.0), (5000.0, 5000.0)])
+    code, _, err = run_cli([*args, "--flown", str(some), "--out", str(tmp_path / "a")], capsys)
+    assert code == 0 and "1 of 2 photos lie outside the fence" in err, err
+    s = json.loads((tmp_path / "a" / "summary.json").read_text())
+    assert any("outside the fence" in w for w in s["warnings"])
+    assert s["prior"]["source"] == str(tmp_path / "a" / "posterior.tif")
+    none = _photos(tmp_path, [])
+    code, _, err = run_cli([*args, "--flown", str(none), "--out", str(tmp_path / "b")], capsys)
+    assert code == 0 and "no photo was taken" in err, err
+
+
+def test_replan_outputs_are_checked_first_and_swapped_in_as_one_set(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plan, heat = write_field(tmp_path)
+    (tmp_path / "afile").write_text("mine")
+    some = _photos(tmp_path, [(100.0, 100.0)])
+    args = ["replan", str(plan), "--prior", str(heat), "--flown", str(some), "--time-limit", "1"]
+    code, _, err = run_cli([*args, "--out", str(tmp_path / "afile" / "x")], capsys)
+    assert code == 2 and "is a file, not a folder" in err and "Traceback" not in err, err
+    # a run that fails after the posterior leaves no posterior.tif of its own in --out
+    code, _, err = run_cli([*args, "--planner", "nope", "--out", str(tmp_path / "o")], capsys)
+    assert code == 2 and not (tmp_path / "o" / "posterior.tif").exists(), err
+    run_ok([*args, "--out", str(tmp_path / "o")], capsys)
+    listed = (tmp_path / "o" / ".lmpath-outputs").read_text()
+    assert "posterior.tif" in listed and "mission.plan" in listed

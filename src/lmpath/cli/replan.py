@@ -62,14 +62,13 @@ def replan_cmd(
     **planner_values: Any,
 ) -> None:
     """Posterior of the prior after the FLOWN photos missed (x (1 - P) each), then plan on it."""
-    from lmpath.pipeline import write_outputs
     from lmpath.replan.run import run_replan
 
     params = load_params(config_path)
     params = params.replace("survey", altitude_m=altitude_m, speed_m_s=speed_m_s, camera=camera)
     params = apply_planner_options(params, planner_values)
     params, launch_lonlat = apply_launch_options(params, launch)
-    outcome, post, n = run_replan(
+    outcome, paths, n = run_replan(
         plan_path,
         prior_path,
         flown_path,
@@ -78,10 +77,11 @@ def replan_cmd(
         reached=reached,
         launch_lonlat=launch_lonlat,
     )
-    paths = write_outputs(outcome, out_dir, input_plan=plan_path)
+    for w in outcome.warnings:
+        click.echo(f"warning: {w}", err=True)
     r = outcome.route
     click.echo(
-        f"{n} flown photos, p_detect {params.fleet.p_detect}: posterior in {post.name}; next "
+        f"{n} flown photos, p_detect {params.fleet.p_detect}: posterior in posterior.tif; next "
         f"{r.planner}: expected time to find {r.expected_time_s:.0f} s (under the posterior)"
     )
-    click.echo(f"outputs in {out_dir}/: {post.name}, " + ", ".join(p.name for p in paths.values()))
+    click.echo(f"outputs in {out_dir}/: " + ", ".join(p.name for p in paths.values()))
