@@ -5,6 +5,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from tests.cli.runner import run_cli, run_ok
@@ -260,3 +261,28 @@ def test_plan_on_a_real_site_reports_the_cells_left_out(
     assert s["unreachable_cells"] > 0 and 0 < s["unreachable_mass"] < 0.3
     assert f"{s['unreachable_cells']} cell(s) unreachable" in out
     assert err.count("cannot be photographed") == 1
+
+
+def test_a_warning_is_printed_once_and_not_with_quiet(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from affine import Affine
+
+    from lmpath.raster_io import write_geotiff
+    from lmpath.types import GeoRaster
+    from tests.scenes import CRS, ORIGIN
+
+    plan, _ = write_field(tmp_path)
+    # a plain grey image: no label anywhere, so the prior stage warns (a log line) and the run's
+    # warnings (which the CLI prints with its result) hold the same message
+    grey = np.full((240, 340, 3), 128, np.uint8)
+    tr = Affine(1, 0, ORIGIN[0] - 20, 0, -1, ORIGIN[1] + 220)
+    image = write_geotiff(tmp_path / "grey.tif", GeoRaster(grey, tr, CRS))
+    args = ["plan", str(plan), "--target", "car", "--imagery", str(image), "--altitude", "30"]
+    args += ["--time-limit", "1", "--budget-m", "100"]  # --budget-m: a warning only echoed
+    code, _, err = run_cli([*args, "--out", str(tmp_path / "a")], capsys)
+    assert code == 0, err
+    assert err.count("empty prior") == 1, err  # was twice: the log line and the echo
+    assert err.count("--budget-m ([planner] budget_m) is ignored") == 1, err
+    code, _, err = run_cli(["-q", *args, "--out", str(tmp_path / "b")], capsys)
+    assert code == 0 and "warning" not in err.lower(), err  # -q: only errors

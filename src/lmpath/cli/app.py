@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 import sys
+from collections.abc import Iterable
 
 import click
 
@@ -21,6 +22,7 @@ def cli(verbose: int, quiet: bool) -> None:
     )
     logger = logging.getLogger("lmpath")
     logger.setLevel(level)
+    _shown.clear()  # one invocation's log lines (in-process runs and tests invoke several)
     # off a terminal the progress bars become log lines (lmpath.progress), shown unless -q
     off_tty = not sys.stderr.isatty()
     logging.getLogger("lmpath.progress").setLevel(
@@ -32,12 +34,30 @@ def cli(verbose: int, quiet: bool) -> None:
         logger.addHandler(handler)
 
 
+#: The WARNING (and worse) messages the log has shown in this invocation: see :func:`echo_warnings`.
+_shown: set[str] = set()
+
+
+def echo_warnings(warnings: Iterable[str]) -> None:
+    """Print a run's warnings on stderr, one ``warning:`` line each, none with ``-q``.
+
+    A warning the log already showed as an ``lmpath: WARNING:`` line is not printed again.
+    """
+    if not logging.getLogger("lmpath").isEnabledFor(logging.WARNING):
+        return
+    for w in warnings:
+        if w not in _shown:
+            click.echo(f"warning: {w}", err=True)
+
+
 class _StderrHandler(logging.Handler):
     """Log lines to whatever ``sys.stderr`` is when they are emitted (in-process runs and tests
     swap it; a handler holding the first stream would write into a closed one)."""
 
     def emit(self, record: logging.LogRecord) -> None:
         try:
+            if record.levelno >= logging.WARNING:
+                _shown.add(record.getMessage())
             sys.stderr.write(self.format(record) + "\n")
         except Exception:  # pragma: no cover - logging must never raise
             self.handleError(record)

@@ -8,7 +8,7 @@ from typing import Any
 
 import click
 
-from lmpath.cli.app import cli
+from lmpath.cli.app import cli, echo_warnings
 from lmpath.cli.export import apply_export_options, drone_option
 from lmpath.cli.options import (
     apply_launch_options,
@@ -270,8 +270,7 @@ def _report_done(outcome: Any, paths: dict[str, Path]) -> None:
             else ""
         )
     )
-    for w in outcome.warnings:
-        click.echo(f"warning: {w}", err=True)
+    echo_warnings(outcome.warnings)
     click.echo(
         f"outputs in {paths['summary'].parent}/: " + ", ".join(p.name for p in paths.values())
     )

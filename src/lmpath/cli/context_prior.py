@@ -8,6 +8,7 @@ import click
 import numpy as np
 from pyproj import CRS
 
+from lmpath.cli.app import echo_warnings
 from lmpath.errors import ConfigError
 from lmpath.params import Params
 from lmpath.types import GeoRaster, LabelSet
@@ -61,8 +62,7 @@ def context_prior(
     prior = map_prior(
         spec, labels, params.context, grid=grid, mask=mask, fusion=params.prior.fusion
     )
-    for note in prior.warnings:
-        click.echo(f"warning: {note}", err=True)
+    echo_warnings(prior.warnings)
     counts = ", ".join(f"{k} {v}" for k, v in prior.feature_counts.items())
     click.echo(f"map features: {counts or '-'} ({prior.attribution or prior.source})")
     paths: list[Path] = []

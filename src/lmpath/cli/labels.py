@@ -13,7 +13,7 @@ from pathlib import Path
 
 import click
 
-from lmpath.cli.app import cli
+from lmpath.cli.app import cli, echo_warnings
 from lmpath.cli.options import config_option, env, load_params, split_labels
 from lmpath.labels import get_labels, label_sources
 from lmpath.labels.similarity import SIMILARITIES
@@ -113,8 +113,7 @@ def labels_command(
         no_cache=no_cache,
     )
     result = get_labels(word, params, api_key=env("OPENAI_API_KEY"))
-    for w in result.warnings:
-        click.echo(f"warning: {w}", err=True)
+    echo_warnings(result.warnings)
     if as_json:
         rows = [
             {"label": x.label, "weight": x.weight, "rationale": x.rationale} for x in result.labels

@@ -8,7 +8,7 @@ import click
 import numpy as np
 
 from lmpath.atomic import check_output_dir, check_output_file
-from lmpath.cli.app import cli
+from lmpath.cli.app import cli, echo_warnings
 from lmpath.errors import ConfigError
 from lmpath.params import Params
 from lmpath.prior import as_rgb8, build_prior, segmenters, write_prior
@@ -149,8 +149,7 @@ def prior_command(
         if labels_text is not None
         else _target_labels(str(target), params)
     )
-    for w in labels.warnings:
-        click.echo(f"warning: {w}", err=True)
+    echo_warnings(labels.warnings)
     if image is None:
         from lmpath.cli.context_prior import context_prior
         from lmpath.raster_io import write_geotiff

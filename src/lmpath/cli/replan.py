@@ -7,7 +7,7 @@ from typing import Any
 
 import click
 
-from lmpath.cli.app import cli
+from lmpath.cli.app import cli, echo_warnings
 from lmpath.cli.options import (
     apply_launch_options,
     apply_planner_options,
@@ -77,8 +77,7 @@ def replan_cmd(
         reached=reached,
         launch_lonlat=launch_lonlat,
     )
-    for w in outcome.warnings:
-        click.echo(f"warning: {w}", err=True)
+    echo_warnings(outcome.warnings)
     r = outcome.route
     click.echo(
         f"{n} flown photos, p_detect {params.fleet.p_detect}: posterior in posterior.tif; next "
