@@ -161,6 +161,9 @@ def run_plan(
 
     check_fleet_planner(params.planner.name, params.fleet)  # before any work (issue 14)
     params.planner.check_needs()  # a threshold/budget planner without its option: before the prior
+    from lmpath.planning import planners
+
+    planners.get(params.planner.name)  # an unknown name lists the choices, before any work
     services = services or Services()
     subject = resolve_subject(target, params.subject)
     image_like = imagery is not None or context is not None

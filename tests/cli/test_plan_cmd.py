@@ -117,9 +117,9 @@ def test_bad_option_values(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -
 
 @pytest.mark.parametrize(
     ("planner", "needle"),
-    [("threshold", "--keep-mass"), ("budget", "--budget-m")],
+    [("threshold", "--keep-mass"), ("budget", "--budget-m"), ("nope", "choose one of")],
 )
-def test_a_planner_missing_its_option_is_refused_before_the_prior(
+def test_a_planner_unknown_or_missing_its_option_is_refused_before_the_prior(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], planner: str, needle: str
 ) -> None:
     plan, _ = write_field(tmp_path)

@@ -32,7 +32,7 @@ def planner_options(f: F) -> F:
         click.option(
             "--planner",
             default=None,
-            help="min-time (default), greedy, paper-ilp, threshold, "
+            help="min-time (default), greedy, paper-ilp, exact, threshold, "
             "budget, lawnmower, coverage-tsp.",
         ),
         click.option(
