@@ -82,6 +82,11 @@ def test_user_errors_exit_2_with_one_line(
             ["export", str(plan), "--to", str(tmp_path / "a.kmz"), "--drone", "phantom"],
             "unknown drone 'phantom'",
         ),
+        # was "cannot write: File exists" (the mkdir of the parent)
+        "under a file": (
+            ["export", str(plan), "--to", str(not_plan / "a.kmz")],
+            "summary.json is a file, not a folder",
+        ),
     }
     for name, (args, needle) in cases.items():
         code, _, err = run_cli(args, capsys)
