@@ -286,3 +286,29 @@ def test_a_warning_is_printed_once_and_not_with_quiet(
     assert err.count("--budget-m ([planner] budget_m) is ignored") == 1, err
     code, _, err = run_cli(["-q", *args, "--out", str(tmp_path / "b")], capsys)
     assert code == 0 and "warning" not in err.lower(), err  # -q: only errors
+
+
+def test_sigterm_while_writing_leaves_the_previous_set_and_no_staging_folder(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import os
+    import signal
+
+    import lmpath.report
+
+    plan, heat = write_field(tmp_path)
+    args = ["plan", str(plan), "--target", "car", "--prior", str(heat), "--planner", "greedy"]
+    args += ["--altitude", "30", "--out", str(tmp_path / "o")]
+    run_ok(args, capsys)
+    before = (tmp_path / "o" / "mission.plan").read_bytes()
+
+    def killed(*a: object, **k: object) -> None:  # `kill PID` while the outputs are staged
+        os.kill(os.getpid(), signal.SIGTERM)
+
+    monkeypatch.setattr(lmpath.report, "write_overview", killed)
+    code, _, err = run_cli([*args, "--seed", "3"], capsys)
+    # was Python's silent death: the hidden .o.*.partial folder stayed beside --out
+    assert code == 143 and err.strip().splitlines()[-1] == "lmpath: terminated", err
+    assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".")) == []
+    assert (tmp_path / "o" / "mission.plan").read_bytes() == before
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL  # restored after the run

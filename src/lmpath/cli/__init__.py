@@ -6,8 +6,11 @@ User errors (:class:`~lmpath.errors.LmpathError`, bad options) print one line on
 from __future__ import annotations
 
 import logging
+import os
+import signal
 import sys
 import warnings
+from types import FrameType
 from typing import TextIO
 
 import click
@@ -38,13 +41,38 @@ def _log_warning(
     logging.getLogger("lmpath").warning("%s: %s", category.__name__, message)
 
 
+class _Terminated(BaseException):
+    """SIGTERM (``kill``, a job scheduler's time limit), raised where the program is."""
+
+
+_MAIN_PID: list[int] = []  # the process that installed the handler (workers fork it)
+
+
+def _on_sigterm(signum: int, frame: FrameType | None) -> None:
+    if os.getpid() not in _MAIN_PID:  # a forked worker (the default segmenter's pool): die
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        os.kill(os.getpid(), signal.SIGTERM)
+        return
+    # as an exception, not Python's silent death: the output set's staging folder is removed
+    # and the previous outputs stay, as after Ctrl-C
+    raise _Terminated
+
+
 def main(argv: list[str] | None = None) -> None:
     """Console-script entry point."""
+    import threading
+
+    handle = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if handle else None
+    _MAIN_PID[:] = [os.getpid()]
     try:
         # a library's warning that lmpath does not handle itself is one "lmpath: WARNING:" line
         with warnings.catch_warnings():
             warnings.showwarning = _log_warning
             cli.main(args=argv, standalone_mode=False, prog_name="lmpath")
+    except _Terminated:
+        click.echo("lmpath: terminated", err=True)
+        sys.exit(128 + signal.SIGTERM)
     except LmpathError as exc:
         click.echo(f"lmpath: error: {exc}", err=True)
         sys.exit(2)
@@ -56,6 +84,9 @@ def main(argv: list[str] | None = None) -> None:
     except click.ClickException as exc:
         click.echo(f"lmpath: error: {exc.format_message()}", err=True)
         sys.exit(2)
+    finally:
+        if handle:
+            signal.signal(signal.SIGTERM, previous)
 
 
 __all__ = ["cli", "main"]
