@@ -69,6 +69,17 @@ def test_tiles_errors_are_one_line(
     assert not (tmp_path / "x.tif").exists()
 
 
+def test_a_raster_file_given_as_tile_source_is_named(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    tif = tmp_path / "ortho.tif"
+    tif.write_bytes(b"II*\x00")
+    args = ["tiles", str(_plan(tmp_path)), "--url", str(tif), "--zoom", "17"]
+    code, _, err = _run([*args, "--out", str(tmp_path / "x.tif")], capsys)
+    assert code == 2 and len(err.strip().splitlines()) == 1, err
+    assert "ortho.tif: a raster file is not a tile source" in err and "--imagery" in err
+
+
 @pytest.mark.parametrize(
     "opts",
     [

@@ -112,6 +112,12 @@ def _open_tiles(
         with local_tiles(open_local_tiles(path), padded, params) as src:
             yield src
         return
+    if path.is_file():  # was "neither an existing file or folder, ..." about an existing file
+        raise ConfigError(
+            f"{source}: a raster file is not a tile source (an .mbtiles file, a z/x/y folder, a "
+            "provider or a URL template); a GeoTIFF is used as it is: lmpath plan --imagery "
+            f"{source}"
+        )
     if "{" not in source and source not in PROVIDERS and ("/" in source or "." in source):
         raise ConfigError(
             f"imagery source {source!r} is neither an existing file or folder, nor a tile "
