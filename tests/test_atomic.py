@@ -135,3 +135,28 @@ def test_a_set_into_the_working_folder_is_replaced_in_place(
         "summary.json",
     ]
     assert (tmp_path / "summary.json").read_text() == "two"
+
+
+def test_an_input_inside_the_output_set_is_refused(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    with output_set(out) as d:
+        (d / "heatmap.tif").write_bytes(b"prior")
+        (d / "missions").mkdir()
+        (d / "missions" / "uav1.plan").write_text("{}")
+    (out / "ortho.tif").write_bytes(b"mine")  # the user's own file: not part of the set
+    for inp in (out / "heatmap.tif", out / "missions" / "uav1.plan"):
+        with pytest.raises(OutputError, match="is part of the output set this run replaces"):
+            check_output_dir(out, inputs=[None, "esri", inp])
+    assert check_output_dir(out, inputs=[out / "ortho.tif", tmp_path / "elsewhere.tif"]) == out
+    assert check_output_dir(tmp_path / "new", inputs=[out / "heatmap.tif"]) == tmp_path / "new"
+
+
+def test_an_output_file_that_is_an_input_is_refused(tmp_path: Path) -> None:
+    image = tmp_path / "ortho.tif"
+    image.write_bytes(b"mine")
+    os.link(image, tmp_path / "same.tif")  # another name, one file
+    for target in (image, tmp_path / "." / "ortho.tif", tmp_path / "same.tif"):
+        with pytest.raises(OutputError, match=r"is the input .*refusing to overwrite it"):
+            check_output_file(target, inputs=[None, image])
+    assert check_output_file(tmp_path / "h.tif", inputs=[image]) == tmp_path / "h.tif"
+    assert image.read_bytes() == b"mine"

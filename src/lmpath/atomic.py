@@ -10,7 +10,7 @@ import json
 import os
 import shutil
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any
 
@@ -87,9 +87,31 @@ def _probe(folder: Path, option: str, target: Path) -> None:
         ) from None
 
 
-def check_output_dir(target: str | Path, *, option: str = "--out") -> Path:
+#: Inputs a command names (a path, or None / an unused option); strings that are not existing
+#: files (a provider name, a URL) are skipped.
+Inputs = Iterable[str | Path | None]
+
+
+def _existing(inputs: Inputs) -> list[Path]:
+    return [Path(p) for p in inputs if p is not None and Path(p).is_file()]
+
+
+def _same(a: Path, b: Path) -> bool:
+    if a.absolute().resolve() == b.absolute().resolve():
+        return True
+    try:
+        return os.path.samefile(a, b)
+    except OSError:  # the output does not exist yet
+        return False
+
+
+def check_output_dir(target: str | Path, *, option: str = "--out", inputs: Inputs = ()) -> Path:
     """Raise :class:`~lmpath.errors.OutputError` unless ``target`` is, or can be made, a
-    writable folder (nothing is left behind).
+    writable folder (nothing is left behind) whose output set holds none of ``inputs``.
+
+    A run replaces the set in ``target`` whole (:func:`output_set`): an input inside it (the
+    ``heatmap.tif`` or ``mission.plan`` of an earlier run given back as ``--prior`` or
+    ``--flown`` with the same ``--out``) would be replaced or removed.
 
     >>> import tempfile
     >>> check_output_dir(Path(tempfile.gettempdir()) / "lmpath-doc" / "out").name
@@ -102,15 +124,31 @@ def check_output_dir(target: str | Path, *, option: str = "--out") -> Path:
     _probe(_nearest_existing(target.absolute().parent, option, target), option, target)
     if target.is_dir():
         _probe(target, option, target)
+        root, owned = target.absolute().resolve(), _old_set(target)
+        for inp in _existing(inputs):
+            rel = inp.absolute().resolve()
+            if rel.is_relative_to(root) and rel.relative_to(root).parts[0] in owned:
+                raise OutputError(
+                    f"{option}: the input {inp} is part of the output set this run replaces; "
+                    f"choose another {option} (or copy the input out of it first)",
+                    path=target,
+                )
     return target
 
 
-def check_output_file(target: str | Path, *, option: str = "--out") -> Path:
-    """Raise :class:`~lmpath.errors.OutputError` unless ``target`` can be written as a file."""
+def check_output_file(target: str | Path, *, option: str = "--out", inputs: Inputs = ()) -> Path:
+    """Raise :class:`~lmpath.errors.OutputError` unless ``target`` can be written as a file
+    that is none of ``inputs``."""
     target = Path(target)
     if target.is_dir():
         raise OutputError(f"{option} must be a file, but it is a folder", path=target)
     _probe(_nearest_existing(target.absolute().parent, option, target), option, target)
+    for inp in _existing(inputs):
+        if _same(target, inp):
+            raise OutputError(
+                f"{option} is the input {inp}: refusing to overwrite it; choose another {option}",
+                path=target,
+            )
     return target
 
 

@@ -8,7 +8,7 @@ to keep that module to the order of the stages.
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -173,13 +173,19 @@ def write_outputs(
     return {name: final / p.relative_to(out) for name, p in paths.items()}
 
 
-def check_outputs(out_dir: str | Path, *, input_plan: str | Path | None = None) -> None:
-    """Refuse, before any work, an ``--out`` that cannot be written or would replace the input.
+def check_outputs(
+    out_dir: str | Path,
+    *,
+    input_plan: str | Path | None = None,
+    inputs: Iterable[str | Path | None] = (),
+) -> None:
+    """Refuse, before any work, an ``--out`` that cannot be written or would replace an input.
 
     Raises
     ------
     OutputError
-        ``out_dir`` is a file, or a folder lmpath cannot write in.
+        ``out_dir`` is a file, a folder lmpath cannot write in, or one whose output set holds
+        one of ``inputs`` (the run would replace it).
     PlanFileError
         ``out_dir/mission.plan`` is the input plan.
     """
@@ -193,6 +199,7 @@ def check_outputs(out_dir: str | Path, *, input_plan: str | Path | None = None) 
             f"refusing to overwrite the input plan {input_plan}; choose another --out",
             path=out / "mission.plan",
         )
+    check_output_dir(out_dir, inputs=[input_plan, *inputs])
 
 
 def _render_exports(outcome: PlanOutcome, out: Path) -> list[tuple[Path, bytes]]:

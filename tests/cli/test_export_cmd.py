@@ -82,6 +82,11 @@ def test_user_errors_exit_2_with_one_line(
             ["export", str(plan), "--to", str(tmp_path / "a.kmz"), "--drone", "phantom"],
             "unknown drone 'phantom'",
         ),
+        # the waypoints.geojson beside the plan, read for p (was overwritten)
+        "its waypoints": (
+            ["export", str(plan), "--to", str(out / "waypoints.geojson"), "--format", "geojson"],
+            "refusing to overwrite it",
+        ),
         # was "cannot write: File exists" (the mkdir of the parent)
         "under a file": (
             ["export", str(plan), "--to", str(not_plan / "a.kmz")],

@@ -312,3 +312,22 @@ def test_sigterm_while_writing_leaves_the_previous_set_and_no_staging_folder(
     assert sorted(p.name for p in tmp_path.iterdir() if p.name.startswith(".")) == []
     assert (tmp_path / "o" / "mission.plan").read_bytes() == before
     assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL  # restored after the run
+
+
+def test_an_input_in_the_output_set_is_refused_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plan, heat = write_field(tmp_path)
+    base = ["plan", str(plan), "--target", "car", "--planner", "greedy", "--altitude", "30"]
+    run_ok([*base, "--prior", str(heat), "--out", str(tmp_path / "run")], capsys)
+    prior = tmp_path / "run" / "heatmap.tif"
+    before = prior.read_bytes()
+    # planning again on the run's heatmap into the same --out would replace that input
+    code, _, err = run_cli([*base, "--prior", str(prior), "--out", str(tmp_path / "run")], capsys)
+    assert code == 2 and "the input" in err and "heatmap.tif" in err, err
+    assert len(err.strip().splitlines()) == 1 and prior.read_bytes() == before
+    # simulate over the run's own mission and heatmap: the same
+    sim = ["simulate", str(tmp_path / "run" / "mission.plan"), "--prior", str(prior)]
+    sim += ["--n-targets", "5", "--targets", str(tmp_path / "none.geojson")]
+    code, _, err = run_cli([*sim, "--out", str(tmp_path / "run")], capsys)
+    assert code == 2 and "is part of the output set" in err and prior.read_bytes() == before, err

@@ -69,6 +69,17 @@ def test_tiles_errors_are_one_line(
     assert not (tmp_path / "x.tif").exists()
 
 
+def test_the_mosaic_never_overwrites_the_plan(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plan = _plan(tmp_path)
+    text = plan.read_text()
+    args = ["tiles", str(plan), "--provider", "esri", "--zoom", "17", "--offline"]
+    code, _, err = _run([*args, "--allow-missing", "--out", str(plan)], capsys)
+    assert code == 2 and "--out is the input" in err and len(err.strip().splitlines()) == 1, err
+    assert plan.read_text() == text  # was a TIFF of blank tiles
+
+
 def test_a_raster_file_given_as_tile_source_is_named(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:

@@ -56,6 +56,10 @@ def test_usage_and_user_errors_are_one_line_exit_2(
         ["prior", str(town_tif), "--target", "car", "--segmenter", "context",
          "--model", str(tmp_path / "missing.npz"), "--out", out],
         ["prior", str(town_tif), "--target", "car", "--segmenter", "learned", "--out", out],
+        # an output over the input image (was overwritten: the user's orthophoto lost)
+        ["prior", str(town_tif), "--target", "car", "--out", str(town_tif)],
+        ["prior", str(town_tif), "--target", "car", "--out", out, "--overlay", str(town_tif)],
+        ["prior", str(town_tif), "--target", "car", "--out", out, "--overlay", out],
     ):  # fmt: skip
         with pytest.raises(SystemExit) as exc:
             main(argv)
@@ -63,6 +67,7 @@ def test_usage_and_user_errors_are_one_line_exit_2(
         err = capsys.readouterr().err
         assert err.startswith("lmpath: error:") and err.count("\n") == 1, err
     assert not Path(out).exists()
+    assert read_geotiff(town_tif).data.dtype == np.uint8  # still the image
 
 
 def test_both_segmenters_are_offered() -> None:

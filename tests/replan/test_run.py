@@ -146,3 +146,19 @@ def test_replan_outputs_are_checked_first_and_swapped_in_as_one_set(
     run_ok([*args, "--out", str(tmp_path / "o")], capsys)
     listed = (tmp_path / "o" / ".lmpath-outputs").read_text()
     assert "posterior.tif" in listed and "mission.plan" in listed
+
+
+def test_replan_into_the_flown_run_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plan, heat = write_field(tmp_path)
+    common = ["--altitude", "30", "--time-limit", "1", "--restarts", "2"]
+    run_ok(["plan", str(plan), "--target", "car", "--prior", str(heat), "--out",
+            str(tmp_path / "a"), *common], capsys)  # fmt: skip
+    prior, flown = tmp_path / "a" / "heatmap.tif", tmp_path / "a" / "mission.plan"
+    before = prior.read_bytes(), flown.read_bytes()
+    # was: the posterior replaced the prior and the next mission the flown one
+    code, _, err = run_cli(["replan", str(plan), "--prior", str(prior), "--flown", str(flown),
+                            "--reached", "12", "--out", str(tmp_path / "a"), *common], capsys)  # fmt: skip
+    assert code == 2 and "is part of the output set this run replaces" in err, err
+    assert (prior.read_bytes(), flown.read_bytes()) == before

@@ -195,7 +195,9 @@ def plan_cmd(
     """Plan a search mission for TARGET over the geofence of PLAN."""
     from lmpath.pipeline import check_outputs, run_plan, write_outputs
 
-    check_outputs(out_dir, input_plan=plan_path)  # before any work
+    # before any work; an input inside --out's output set (an earlier run's heatmap.tif as
+    # --prior) would be replaced by this run's
+    check_outputs(out_dir, input_plan=plan_path, inputs=(prior_path, imagery, context))
     params = load_params(config_path)
     params = params.replace("survey", altitude_m=altitude_m, speed_m_s=speed_m_s, camera=camera)
     params = params.replace(

@@ -97,13 +97,17 @@ def export_cmd(
     """Write the mission of MISSION.plan in another ground station's format."""
     from lmpath.atomic import check_output_file
     from lmpath.export import ExportOptions, export_file, format_for, load_mission
+    from lmpath.export.io import WAYPOINTS_FILE
 
     params = load_params(config_path).replace("export", drone=drone, rc_lost_action=rc_lost_action)
     if target.resolve() == plan_path.resolve():
         raise ExportError(
             "refusing to overwrite the input plan; choose another --to path", path=target
         )
-    check_output_file(target, option="--to")  # a folder, or a path under a file, named plainly
+    beside = plan_path.with_name(WAYPOINTS_FILE)  # read for p when --waypoints is not given
+    check_output_file(
+        target, option="--to", inputs=(waypoints_path or beside, config_path)
+    )  # a folder, or a path under a file, named plainly
     fmt = format_for(target, fmt)
     if fmt != "kmz" and (drone or rc_lost_action):
         log.warning("--drone and --rc-lost apply to .kmz only; ignored for %s", fmt)

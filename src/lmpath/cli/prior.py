@@ -9,7 +9,7 @@ import numpy as np
 
 from lmpath.atomic import check_output_dir, check_output_file
 from lmpath.cli.app import cli, echo_warnings
-from lmpath.errors import ConfigError
+from lmpath.errors import ConfigError, OutputError
 from lmpath.params import Params
 from lmpath.prior import as_rgb8, build_prior, segmenters, write_prior
 from lmpath.prior.fusion import Fusion
@@ -127,9 +127,13 @@ def prior_command(
     if image is None and context is None:
         raise click.UsageError("give an IMAGE, --context, or both")
     # every output location is checked before the (long) segmentation
-    check_output_file(out_path)
+    inputs = (image, plan_path, context, config_path)  # never overwritten by an output
+    check_output_file(out_path, inputs=inputs)
     if overlay_path is not None:
-        check_output_file(overlay_path, option="--overlay")
+        check_output_file(overlay_path, option="--overlay", inputs=inputs)
+        if overlay_path.absolute().resolve() == out_path.absolute().resolve():
+            raise OutputError("--overlay and --out are one file; give the PNG its own name",
+                              path=overlay_path)  # fmt: skip
     if per_label_dir is not None:
         check_output_dir(per_label_dir, option="--per-label-dir")
     params = Params.from_toml(config_path) if config_path else Params()

@@ -217,7 +217,8 @@ def simulate_cmd(
     from lmpath.report import write_report
     from lmpath.simulation.evaluate import evaluate_routes
 
-    check_output_dir(out_dir)  # before any work
+    # before any work; an input inside --out's output set would be replaced by this run's
+    check_output_dir(out_dir, inputs=(plan_path, prior_path, points_path, raster_path, imagery))
     if n_targets is not None and n_targets < 1:
         raise ConfigError(f"--n-targets must be >= 1, got {n_targets}")
     if not 0 < p_detect <= 1:

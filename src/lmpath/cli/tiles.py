@@ -77,7 +77,8 @@ def tiles_cmd(
     if gsd_m is not None and zoom is not None:
         raise click.UsageError("give --gsd or --zoom, not both")
     source = provider if provider is not None else str(template)
-    check_output_file(out_path)  # before any tile is fetched
+    # before any tile is fetched; never over the plan (or a local tile source)
+    check_output_file(out_path, inputs=(plan_path, template, config_path))
     params = load_params(config_path).replace(
         "imagery",
         source=source,

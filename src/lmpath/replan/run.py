@@ -52,7 +52,8 @@ def run_replan(
     from lmpath.pipeline import check_outputs, run_plan, write_outputs
     from lmpath.pipeline_priors import prior_from_file
 
-    check_outputs(out_dir, input_plan=plan)  # before any work
+    # before any work; the prior or the flown mission inside --out's set would be replaced
+    check_outputs(out_dir, input_plan=plan, inputs=(prior, flown))
     params.planner.check_needs()
     area = build_search_area(read_plan(plan))
     heat, _, _ = prior_from_file(Path(prior), area)
