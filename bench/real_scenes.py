@@ -18,7 +18,8 @@ the *other* scenes, visible protocol), ``context-loso`` (``--segmenter context``
 ``bench/train_context.py`` fits on the *other* nine scenes' erased images; ``context-loso-v2``
 the same with the version-2 training, penalty and power by inner folds), ``context-kit`` (the
 same fitted on the two KIT crops only, the CC-BY ones that could be shipped; on a KIT scene, on the
-other KIT crop alone), the bounds ``oracle-10m`` and ``oracle-20m`` (NOT priors: the
+other KIT crop alone), ``context-kit2`` (the same fitted on both images of each KIT crop,
+``image_context.tif`` and ``image.tif``: the packaged-model candidate), the bounds ``oracle-10m`` and ``oracle-20m`` (NOT priors: the
 true target density blurred by a Gaussian of 10 or 20 m, an upper reference for what a context
 map at that scale could give) and the trivial priors of :mod:`lmpath.prior.trivial` in the same run: ``uniform``, ``grey`` (unsaturated, not dark), ``not-veg`` (excess green < 0.05) and
 ``threshold``: the single-feature hand threshold with the best mean rank score over the *other*
@@ -113,7 +114,7 @@ def fingerprint(source: str) -> str:
         files += [src / "vocabulary.py", src / "labels" / "table.json"]
         if source == "default+ev-loso":  # the sweep and its pick live there
             files.append(ROOT / "bench" / "target_evidence.py")
-        if source in ("context-loso", "context-loso-v2", "context-kit"):  # trained there
+        if source in ("context-loso", "context-loso-v2", "context-kit", "context-kit2"):
             files.append(ROOT / "bench" / "train_context.py")
     h = hashlib.sha256(BENCH_VERSION.encode())
     for f in files:
@@ -346,6 +347,15 @@ def sources_for(
         kept = "+".join(n for n in KIT_SCENES if n != scene.name)
         return heat, f"--segmenter context fitted on {kept}"
 
+    def context_kit2() -> tuple[np.ndarray, str]:
+        from train_context import without
+
+        both = ("context", "visible")
+        path = without(scene.folder.parent, KIT_SCENES, scene.name, cache / "context-models", both)
+        heat = segmenter_prior(scene, protocol, "context", model=str(path))
+        kept = "+".join(n for n in KIT_SCENES if n != scene.name)
+        return heat, f"--segmenter context fitted on both images of {kept}"
+
     def oracle(sigma_m: float) -> tuple[np.ndarray, str]:
         dens = np.zeros(scene.mask.shape, np.float64)
         np.add.at(dens, (scene.targets_rc[:, 0], scene.targets_rc[:, 1]), 1.0)
@@ -357,6 +367,7 @@ def sources_for(
         "context-loso": context_loso,
         "context-loso-v2": context_loso_v2,
         "context-kit": context_kit,
+        "context-kit2": context_kit2,
         **{k: (lambda v=v: oracle(v)) for k, v in ORACLE_M.items()},
         "default": lambda: (default_heat(scene, protocol, cache), "offline table labels"),
         "learned": lambda: (

@@ -17,6 +17,13 @@ Usage::
     nice python bench/train_context.py --out context.npz [--scenes a,b] [--exclude c]
     nice python bench/train_context.py --loso .cache/context-models [--score-on visible]
     nice python bench/train_context.py --version 2 --out context.npz   # opt-in nested training
+    nice python bench/train_context.py --scenes kit_munich_mos179,kit_munich_munichstreet02_mos90 \
+        --images context,visible --out context_car.npz   # the packaged-model candidate
+    nice python bench/train_context.py --kit DIR --images context,visible [--score-on visible]
+
+``--images context,visible`` fits on both images of every training scene (``image_context.tif``
+and ``image.tif``, same labels, each image weighted as a scene), so the model cannot key on
+whether the targets are in the image; ``--kit DIR`` scores such KIT-only models like ``--loso``.
 
 ``--version 2`` (:func:`lmpath.prior.context_train.train_nested`) picks the L2 penalty and the
 power by inner leave-one-scene-out folds on the training scenes; it scores better held out but
@@ -43,6 +50,7 @@ from scipy.spatial import cKDTree
 from lmpath.prior.context_model import ContextModel, context_map, read_context_model
 from lmpath.prior.context_train import (
     CAP,
+    IMAGES,
     L2,
     L2_GRID,
     POWERS,
@@ -59,6 +67,8 @@ from lmpath.simulation.real_scenes import RealScene, load_scene, scene_names
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT.parent / "shared" / "data" / "scenes"
+#: The two CC-BY 3.0 KIT crops, the only scenes a shipped model may be fitted on.
+KIT_SCENES = ("kit_munich_mos179", "kit_munich_munichstreet02_mos90")
 
 
 def model_key(radius_m: float = RADIUS_M, l2: float = L2, version: int = 1) -> str:
@@ -172,14 +182,26 @@ def loso_models(data: Path, out: Path, version: int = 1) -> dict[str, Path]:
     return paths
 
 
-def without(data: Path, names: tuple[str, ...], held_out: str, out: Path) -> Path:
-    """A model fitted on ``names`` minus ``held_out`` (cached by key)."""
+def without(
+    data: Path,
+    names: tuple[str, ...],
+    held_out: str,
+    out: Path,
+    images: tuple[str, ...] = IMAGES,
+) -> Path:
+    """A model fitted on ``names`` minus ``held_out`` (cached by key), on ``images`` of each."""
     keep = [n for n in names if n != held_out]
-    path = out / f"context-{'+'.join(keep)}-{model_key()}.npz"
+    tag = "" if images == IMAGES else f"{'+'.join(images)}-"
+    path = out / f"context-{tag}{'+'.join(keep)}-{model_key()}.npz"
     if not path.is_file():
         out.mkdir(parents=True, exist_ok=True)
-        train([load_scene(data / n) for n in keep]).save(path)
+        train([load_scene(data / n) for n in keep], images=images).save(path)
     return path
+
+
+def kit_models(data: Path, out: Path, images: tuple[str, ...] = IMAGES) -> dict[str, Path]:
+    """Scene -> a model fitted on the two KIT crops only (on a KIT scene: the other crop)."""
+    return {n: without(data, KIT_SCENES, n, out, images) for n in scene_names(data)}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -192,6 +214,19 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--exclude", default="", help="leave these scenes out")
     ap.add_argument("--out", type=Path, default=None, help="write the model here (.npz)")
     ap.add_argument("--loso", type=Path, default=None, help="write and score every fold here")
+    ap.add_argument(
+        "--kit",
+        type=Path,
+        default=None,
+        help="like --loso, but every fold model is fitted on the KIT crops only (on a KIT "
+        "scene, the other crop), with --images",
+    )
+    ap.add_argument(
+        "--images",
+        default=",".join(IMAGES),
+        help="images of each training scene for --out / --kit: context (image_context.tif), "
+        "visible (image.tif) or both, comma-separated; version 1 only",
+    )
     ap.add_argument(
         "--score-on",
         choices=("context", "visible"),
@@ -210,9 +245,19 @@ def main(argv: list[str] | None = None) -> int:
     if not names:
         print(f"no scenes under {args.data}", file=sys.stderr)
         return 2
+    images = tuple(i for i in args.images.split(",") if i)
+    if not images or set(images) - {"context", "visible"} or len(set(images)) != len(images):
+        print(f"--images: context and/or visible, got {args.images!r}", file=sys.stderr)
+        return 2
+    if images != IMAGES and args.version != 1:
+        print("--images needs --version 1", file=sys.stderr)
+        return 2
     t0 = time.perf_counter()
-    if args.loso is not None:
-        paths = loso_models(args.data, args.loso, args.version)
+    if args.loso is not None or args.kit is not None:
+        if args.kit is not None:
+            paths = kit_models(args.data, args.kit, images)
+        else:
+            paths = loso_models(args.data, args.loso, args.version)
         print(
             "| held-out scene | lift | rank | spot | placebo | placebo at power 1 | power | l2 |\n"
             "|---|---:|---:|---:|---:|---:|---:|---:|"
@@ -249,7 +294,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"unknown scene(s): {', '.join(unknown)}", file=sys.stderr)
             return 2
         scenes = [load_scene(args.data / n) for n in keep if n not in drop]
-        model = train_nested(scenes) if args.version == 2 else train(scenes)
+        model = train_nested(scenes) if args.version == 2 else train(scenes, images=images)
         model.save(args.out)
         print(f"wrote {args.out}: trained on {', '.join(model.trained_on)}")
     print(f"{time.perf_counter() - t0:.0f} s", file=sys.stderr)

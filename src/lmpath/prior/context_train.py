@@ -1,7 +1,9 @@
 """Fit the learned context prior (:mod:`lmpath.prior.context_model`) on real scenes.
 
-Training data is each scene's ``image_context.tif`` (every target erased), never ``image.tif``.
-Each fence cell of about 1 m is labelled 1 when a target of the scene's word lies within
+Training data is each scene's ``image_context.tif`` (every target erased); with
+``images=("context", "visible")`` also its ``image.tif`` (targets present), each image a training
+unit of its own weight, with the same labels, so a model cannot key on whether the targets are in
+the image (the default, ``("context",)``, reproduces the older files). Each fence cell of about 1 m is labelled 1 when a target of the scene's word lies within
 ``radius_m`` of its centre. Every scene weighs the same and, within a scene, the positive and the
 negative cells weigh half each, so a large scene or a dense marina does not decide alone. The
 model is an L2-penalised logistic regression (numpy + scipy L-BFGS). Its sharpening power is then
@@ -19,7 +21,7 @@ True
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Literal, overload
 
 import numpy as np
@@ -45,25 +47,32 @@ L2_GRID = (1.0, 10.0, 30.0, 100.0, 300.0)
 POWERS_V2 = (1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0)
 #: Most positive (and most negative) cells per scene in one fit of :func:`train`.
 CAP = 2000
+#: The images of a scene :func:`train` fits on by default (``"context"``: ``image_context.tif``).
+IMAGES: tuple[str, ...] = ("context",)
 
 Cells = tuple[np.ndarray, np.ndarray]
 
 
 @overload
-def scene_cells(scene: RealScene, with_targets: Literal[False] = False) -> Cells: ...
+def scene_cells(
+    scene: RealScene, with_targets: Literal[False] = False, image: str = "context"
+) -> Cells: ...
 @overload
 def scene_cells(
-    scene: RealScene, with_targets: Literal[True]
+    scene: RealScene, with_targets: Literal[True], image: str = "context"
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
 def scene_cells(
-    scene: RealScene, with_targets: bool = False
+    scene: RealScene, with_targets: bool = False, image: str = "context"
 ) -> Cells | tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(features (n, F), distance to the nearest target in metres (n,)) of the fence cells.
 
-    Features come from the erased image (``image_context.tif``) only. ``with_targets`` adds
-    a third array: the index (into the n cells) of each target inside the fence's cells.
+    Features come from the erased image (``image_context.tif``) unless ``image`` is
+    ``"visible"`` (``image.tif``). ``with_targets`` adds a third array: the index (into the n
+    cells) of each target inside the fence's cells.
     """
-    img = np.asarray(scene.images["context"].data)
+    if image not in scene.images:
+        raise ValueError(f"unknown image {image!r}; have {', '.join(scene.images)}")
+    img = np.asarray(scene.images[image].data)
     feats, k = context_features(img, scene.gsd_m)
     hc, wc = feats.shape[1:]
     h, w = scene.mask.shape
@@ -130,10 +139,24 @@ def pick_power(model: ContextModel, cells: Sequence[Cells]) -> float:
     return best
 
 
-def train(scenes: Sequence[RealScene], radius_m: float = RADIUS_M, l2: float = L2) -> ContextModel:
-    """A version-1 context model fitted on ``scenes`` (its power picked on the same scenes)."""
-    cells = [scene_cells(s) for s in scenes]
-    return train_cells(cells, tuple(s.name for s in scenes), radius_m, l2)
+def train(
+    scenes: Sequence[RealScene],
+    radius_m: float = RADIUS_M,
+    l2: float = L2,
+    images: Sequence[str] = IMAGES,
+) -> ContextModel:
+    """A version-1 context model fitted on ``scenes`` (its power picked on the same scenes).
+
+    ``images`` names the images of each scene fitted on (``"context"``, ``"visible"``): each
+    (scene, image) pair weighs the same, the labels are the scene's targets for every image,
+    and the model records the scene names once each.
+    """
+    images = tuple(images)
+    if not images or len(set(images)) != len(images):
+        raise ValueError(f"images must be distinct and not empty, got {images!r}")
+    cells = [scene_cells(s, image=i) for s in scenes for i in images]
+    model = train_cells(cells, tuple(s.name for s in scenes for _ in images), radius_m, l2)
+    return replace(model, trained_on=tuple(s.name for s in scenes))
 
 
 def train_cells(
