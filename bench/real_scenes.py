@@ -19,7 +19,8 @@ the *other* scenes, visible protocol), ``context-loso`` (``--segmenter context``
 the same with the version-2 training, penalty and power by inner folds), ``context-kit`` (the
 same fitted on the two KIT crops only, the CC-BY ones that could be shipped; on a KIT scene, on the
 other KIT crop alone), ``context-kit2`` (the same fitted on both images of each KIT crop,
-``image_context.tif`` and ``image.tif``: the packaged-model candidate), the bounds ``oracle-10m`` and ``oracle-20m`` (NOT priors: the
+``image_context.tif`` and ``image.tif``; ``context-kit3`` also on a copy of ``image_context.tif``
+with as many extra spots inpainted, ``context_train.filled_copy``), the bounds ``oracle-10m`` and ``oracle-20m`` (NOT priors: the
 true target density blurred by a Gaussian of 10 or 20 m, an upper reference for what a context
 map at that scale could give) and the trivial priors of :mod:`lmpath.prior.trivial` in the same run: ``uniform``, ``grey`` (unsaturated, not dark), ``not-veg`` (excess green < 0.05) and
 ``threshold``: the single-feature hand threshold with the best mean rank score over the *other*
@@ -114,7 +115,7 @@ def fingerprint(source: str) -> str:
         files += [src / "vocabulary.py", src / "labels" / "table.json"]
         if source == "default+ev-loso":  # the sweep and its pick live there
             files.append(ROOT / "bench" / "target_evidence.py")
-        if source in ("context-loso", "context-loso-v2", "context-kit", "context-kit2"):
+        if source in ("context-loso", "context-loso-v2") or source.startswith("context-kit"):
             files.append(ROOT / "bench" / "train_context.py")
     h = hashlib.sha256(BENCH_VERSION.encode())
     for f in files:
@@ -347,14 +348,15 @@ def sources_for(
         kept = "+".join(n for n in KIT_SCENES if n != scene.name)
         return heat, f"--segmenter context fitted on {kept}"
 
-    def context_kit2() -> tuple[np.ndarray, str]:
+    def context_kit2(images: tuple[str, ...] = ("context", "visible")) -> tuple[np.ndarray, str]:
         from train_context import without
 
-        both = ("context", "visible")
-        path = without(scene.folder.parent, KIT_SCENES, scene.name, cache / "context-models", both)
+        path = without(
+            scene.folder.parent, KIT_SCENES, scene.name, cache / "context-models", images
+        )
         heat = segmenter_prior(scene, protocol, "context", model=str(path))
         kept = "+".join(n for n in KIT_SCENES if n != scene.name)
-        return heat, f"--segmenter context fitted on both images of {kept}"
+        return heat, f"--segmenter context fitted on the {'+'.join(images)} images of {kept}"
 
     def oracle(sigma_m: float) -> tuple[np.ndarray, str]:
         dens = np.zeros(scene.mask.shape, np.float64)
@@ -368,6 +370,7 @@ def sources_for(
         "context-loso-v2": context_loso_v2,
         "context-kit": context_kit,
         "context-kit2": context_kit2,
+        "context-kit3": lambda: context_kit2(("context", "visible", "filled")),
         **{k: (lambda v=v: oracle(v)) for k, v in ORACLE_M.items()},
         "default": lambda: (default_heat(scene, protocol, cache), "offline table labels"),
         "learned": lambda: (

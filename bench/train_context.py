@@ -224,8 +224,9 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument(
         "--images",
         default=",".join(IMAGES),
-        help="images of each training scene for --out / --kit: context (image_context.tif), "
-        "visible (image.tif) or both, comma-separated; version 1 only",
+        help="images of each training scene for --out / --kit, comma-separated: context "
+        "(image_context.tif), visible (image.tif), filled (image_context.tif with as many extra "
+        "spots inpainted, context_train.filled_copy); version 1 only",
     )
     ap.add_argument(
         "--score-on",
@@ -246,8 +247,12 @@ def main(argv: list[str] | None = None) -> int:
         print(f"no scenes under {args.data}", file=sys.stderr)
         return 2
     images = tuple(i for i in args.images.split(",") if i)
-    if not images or set(images) - {"context", "visible"} or len(set(images)) != len(images):
-        print(f"--images: context and/or visible, got {args.images!r}", file=sys.stderr)
+    if (
+        not images
+        or set(images) - {"context", "visible", "filled"}
+        or len(set(images)) != len(images)
+    ):
+        print(f"--images: context, visible, filled; got {args.images!r}", file=sys.stderr)
         return 2
     if images != IMAGES and args.version != 1:
         print("--images needs --version 1", file=sys.stderr)

@@ -70,9 +70,12 @@ def scene_cells(
     ``"visible"`` (``image.tif``). ``with_targets`` adds a third array: the index (into the n
     cells) of each target inside the fence's cells.
     """
-    if image not in scene.images:
-        raise ValueError(f"unknown image {image!r}; have {', '.join(scene.images)}")
-    img = np.asarray(scene.images[image].data)
+    if image == "filled":
+        img = filled_copy(scene)
+    elif image in scene.images:
+        img = np.asarray(scene.images[image].data)
+    else:
+        raise ValueError(f"unknown image {image!r}; have {', '.join(scene.images)}, filled")
     feats, k = context_features(img, scene.gsd_m)
     hc, wc = feats.shape[1:]
     h, w = scene.mask.shape
@@ -89,6 +92,31 @@ def scene_cells(
     tr, tc = (np.asarray(scene.targets_rc) // k).T
     at = index[np.minimum(tr, hc - 1), np.minimum(tc, wc - 1)]
     return x, dist, at[at >= 0]
+
+
+def filled_copy(scene: RealScene, seed: int = 0, min_m: float = 8.0) -> np.ndarray:
+    """``image_context.tif`` with as many extra target-sized spots filled as it has targets.
+
+    The spots are discs of the scene's erasure size at random fence pixels at least ``min_m``
+    from every target, filled by OpenCV's Telea inpainting (not the harmonic fill of the
+    scenes or of ``bench/train_context.py``'s placebo check): a training copy in which a fill
+    does not mean a target. Seeded.
+    """
+    import cv2
+
+    img = np.ascontiguousarray(np.asarray(scene.images["context"].data)[..., :3])
+    r = (0.5 * 1.25 * scene.target_length_m + 0.5) / scene.gsd_m
+    rng = np.random.default_rng(seed)
+    inside = np.argwhere(scene.mask)
+    d, _ = cKDTree(scene.targets_rc).query(inside)
+    far = inside[np.asarray(d) * scene.gsd_m >= min_m]
+    if len(far) == 0:
+        return img.copy()
+    picks = far[rng.permutation(len(far))[: len(scene.targets_rc)]]
+    hole = np.zeros(scene.mask.shape, np.uint8)
+    for rr, cc in picks:
+        cv2.circle(hole, (int(cc), int(rr)), max(1, round(r)), 1, -1)
+    return np.asarray(cv2.inpaint(img, hole, max(1, round(r / 4)), cv2.INPAINT_TELEA))
 
 
 def fit(
