@@ -171,8 +171,6 @@ def image_prior(
     }
     if prior.evidence:
         info["target_evidence"] = dict(prior.evidence)
-    if prior.model:
-        info["model"] = dict(prior.model)
     return {
         "image": image,
         "labels": labels,

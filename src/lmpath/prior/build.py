@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import logging
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
@@ -14,7 +14,6 @@ from lmpath.params import PriorParams
 from lmpath.prior.base import Segmenter, check_masks, segmenters
 from lmpath.prior.fusion import Fusion, MaskAccumulator, fuse, normalise
 from lmpath.prior.objects import fuse_evidence, object_evidence
-from lmpath.prior.packaged import model_record, packaged_model_for
 from lmpath.prior.windows import (
     WindowExecutor,
     WindowSpec,
@@ -50,9 +49,6 @@ class Prior:
     evidence
         How target evidence entered (``params.target_evidence`` > 0): its weight, source
         (``"objects"`` or the segmenter's mask of the target word), target size and objects found.
-    model
-        The model file of a ``context`` or ``learned`` segmenter (path, sha256, whether it is
-        the packaged one): :func:`lmpath.prior.packaged.model_record`; empty otherwise.
     """
 
     heatmap: GeoRaster
@@ -62,7 +58,6 @@ class Prior:
     warnings: tuple[str, ...]
     n_windows: int
     evidence: dict[str, Any] = field(default_factory=dict)
-    model: dict[str, Any] = field(default_factory=dict)
 
 
 Batch = list[tuple[WindowSpec, np.ndarray]]
@@ -270,14 +265,8 @@ def build_prior(
     search = _search_mask(image, mask)
     rule = Fusion.parse(params.fusion)
     gsd = ground_pixel_size(image)
-    model_info: dict[str, Any] = {}
     if segmenter is None:
-        if params.segmenter == "context" and params.model is None:
-            # the packaged car model, or a typed error for a word it was not trained for
-            params = replace(params, model=str(packaged_model_for(labels.target)))
         segmenter = segmenters.create(params.segmenter, params, gsd_m=float(np.mean(gsd)))
-        if params.segmenter in ("context", "learned") and params.model is not None:
-            model_info = model_record(params.model)
     served, unsupported, warnings = _split_labels(labels, segmenter)
     # A backend that can segment the target word itself (SAM 3, CLIPSeg) gives its evidence.
     word = labels.target.strip()
@@ -329,7 +318,6 @@ def build_prior(
         warnings=tuple(warnings),
         n_windows=len(specs),
         evidence=evidence,
-        model=model_info,
     )
 
 
