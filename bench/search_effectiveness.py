@@ -20,6 +20,7 @@ Usage::
 
     python bench/search_effectiveness.py --data ../shared/data [--towns grid:0,suburb:0]
         [--n-targets 50,500] [--time-limit 5] [--json OUT.json] [--reports DIR]
+        [--context-model MODEL.npz]   # also a /context row per town: --segmenter context
 """
 
 from __future__ import annotations
@@ -72,6 +73,9 @@ def _runs(args: argparse.Namespace, work: Path) -> list[tuple[str, Scenario, dic
         files = write_scenario(s, work / s.name)
         common = {"plan": files.plan, "cars": files.cars}
         runs.append((f"{s.name}/segmenter", s, {**common, "imagery": str(files.image)}))
+        if args.context_model is not None:  # the same image through --segmenter context
+            ctx = {"segmenter": "context", "model": str(args.context_model)}
+            runs.append((f"{s.name}/context", s, {**common, "imagery": str(files.image), **ctx}))
         if s.classes is not None:
             gt_path = write_geotiff(work / s.name / "gt-context.tif", context_prior(s.classes))
             runs.append((f"{s.name}/gt-context", s, {**common, "prior": gt_path}))
@@ -162,6 +166,13 @@ def _params(s: Scenario, args: argparse.Namespace) -> Params:
     return p
 
 
+def _run_params(s: Scenario, args: argparse.Namespace, inputs: dict[str, Any]) -> Params:
+    p = _params(s, args)
+    if "segmenter" in inputs:
+        p = p.replace("prior", segmenter=inputs["segmenter"], model=inputs["model"])
+    return p
+
+
 def _row(
     name: str, n: int, yaw: str, planner: str, rec: dict[str, Any], base: dict[str, Any]
 ) -> dict[str, Any]:
@@ -242,6 +253,12 @@ def main(argv: list[str] | None = None) -> int:
         default=0.0,
         help="share of the prior spread uniformly over the area ([prior] uniform_share)",
     )
+    ap.add_argument(
+        "--context-model",
+        type=Path,
+        default=None,
+        help="also plan each town with --segmenter context and this model file (row /context)",
+    )
     ap.add_argument("--mode", choices=["waypoint", "sweep"], default="waypoint")
     ap.add_argument("--yaw", default="fixed,heading", help="camera yaw models: fixed, heading")
     ap.add_argument("--json", type=Path, default=None, help="write the rows as JSON here")
@@ -267,7 +284,7 @@ def main(argv: list[str] | None = None) -> int:
             try:
                 planned = plan_all(
                     inputs["plan"],
-                    _params(scen, args),
+                    _run_params(scen, args, inputs),
                     names,
                     imagery=inputs.get("imagery"),
                     prior=inputs.get("prior"),
