@@ -1,7 +1,9 @@
 """Fit the learned context prior (:mod:`lmpath.prior.context_model`) on real scenes.
 
-Training data is each scene's ``image_context.tif`` (every target erased), never ``image.tif``.
-Each fence cell of about 1 m is labelled 1 when a target of the scene's word lies within
+Training data is each scene's ``image_context.tif`` (every target erased); with
+``images=("context", "visible")`` also its ``image.tif`` (targets present), each image a training
+unit of its own weight, with the same labels, so a model cannot key on whether the targets are in
+the image (the default, ``("context",)``, reproduces the older files). Each fence cell of about 1 m is labelled 1 when a target of the scene's word lies within
 ``radius_m`` of its centre. Every scene weighs the same and, within a scene, the positive and the
 negative cells weigh half each, so a large scene or a dense marina does not decide alone. The
 model is an L2-penalised logistic regression (numpy + scipy L-BFGS). Its sharpening power is then
@@ -19,7 +21,7 @@ True
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING, Literal, overload
 
 import numpy as np
@@ -45,25 +47,35 @@ L2_GRID = (1.0, 10.0, 30.0, 100.0, 300.0)
 POWERS_V2 = (1.0, 2.0, 3.0, 4.0, 6.0, 8.0, 12.0, 16.0)
 #: Most positive (and most negative) cells per scene in one fit of :func:`train`.
 CAP = 2000
+#: The images of a scene :func:`train` fits on by default (``"context"``: ``image_context.tif``).
+IMAGES: tuple[str, ...] = ("context",)
 
 Cells = tuple[np.ndarray, np.ndarray]
 
 
 @overload
-def scene_cells(scene: RealScene, with_targets: Literal[False] = False) -> Cells: ...
+def scene_cells(
+    scene: RealScene, with_targets: Literal[False] = False, image: str = "context"
+) -> Cells: ...
 @overload
 def scene_cells(
-    scene: RealScene, with_targets: Literal[True]
+    scene: RealScene, with_targets: Literal[True], image: str = "context"
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
 def scene_cells(
-    scene: RealScene, with_targets: bool = False
+    scene: RealScene, with_targets: bool = False, image: str = "context"
 ) -> Cells | tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(features (n, F), distance to the nearest target in metres (n,)) of the fence cells.
 
-    Features come from the erased image (``image_context.tif``) only. ``with_targets`` adds
-    a third array: the index (into the n cells) of each target inside the fence's cells.
+    Features come from the erased image (``image_context.tif``) unless ``image`` is
+    ``"visible"`` (``image.tif``). ``with_targets`` adds a third array: the index (into the n
+    cells) of each target inside the fence's cells.
     """
-    img = np.asarray(scene.images["context"].data)
+    if image == "filled":
+        img = filled_copy(scene)
+    elif image in scene.images:
+        img = np.asarray(scene.images[image].data)
+    else:
+        raise ValueError(f"unknown image {image!r}; have {', '.join(scene.images)}, filled")
     feats, k = context_features(img, scene.gsd_m)
     hc, wc = feats.shape[1:]
     h, w = scene.mask.shape
@@ -80,6 +92,31 @@ def scene_cells(
     tr, tc = (np.asarray(scene.targets_rc) // k).T
     at = index[np.minimum(tr, hc - 1), np.minimum(tc, wc - 1)]
     return x, dist, at[at >= 0]
+
+
+def filled_copy(scene: RealScene, seed: int = 0, min_m: float = 8.0) -> np.ndarray:
+    """``image_context.tif`` with as many extra target-sized spots filled as it has targets.
+
+    The spots are discs of the scene's erasure size at random fence pixels at least ``min_m``
+    from every target, filled by OpenCV's Telea inpainting (not the harmonic fill of the
+    scenes or of ``bench/train_context.py``'s placebo check): a training copy in which a fill
+    does not mean a target. Seeded.
+    """
+    import cv2
+
+    img = np.ascontiguousarray(np.asarray(scene.images["context"].data)[..., :3])
+    r = (0.5 * 1.25 * scene.target_length_m + 0.5) / scene.gsd_m
+    rng = np.random.default_rng(seed)
+    inside = np.argwhere(scene.mask)
+    d, _ = cKDTree(scene.targets_rc).query(inside)
+    far = inside[np.asarray(d) * scene.gsd_m >= min_m]
+    if len(far) == 0:
+        return img.copy()
+    picks = far[rng.permutation(len(far))[: len(scene.targets_rc)]]
+    hole = np.zeros(scene.mask.shape, np.uint8)
+    for rr, cc in picks:
+        cv2.circle(hole, (int(cc), int(rr)), max(1, round(r)), 1, -1)
+    return np.asarray(cv2.inpaint(img, hole, max(1, round(r / 4)), cv2.INPAINT_TELEA))
 
 
 def fit(
@@ -130,10 +167,24 @@ def pick_power(model: ContextModel, cells: Sequence[Cells]) -> float:
     return best
 
 
-def train(scenes: Sequence[RealScene], radius_m: float = RADIUS_M, l2: float = L2) -> ContextModel:
-    """A version-1 context model fitted on ``scenes`` (its power picked on the same scenes)."""
-    cells = [scene_cells(s) for s in scenes]
-    return train_cells(cells, tuple(s.name for s in scenes), radius_m, l2)
+def train(
+    scenes: Sequence[RealScene],
+    radius_m: float = RADIUS_M,
+    l2: float = L2,
+    images: Sequence[str] = IMAGES,
+) -> ContextModel:
+    """A version-1 context model fitted on ``scenes`` (its power picked on the same scenes).
+
+    ``images`` names the images of each scene fitted on (``"context"``, ``"visible"``): each
+    (scene, image) pair weighs the same, the labels are the scene's targets for every image,
+    and the model records the scene names once each.
+    """
+    images = tuple(images)
+    if not images or len(set(images)) != len(images):
+        raise ValueError(f"images must be distinct and not empty, got {images!r}")
+    cells = [scene_cells(s, image=i) for s in scenes for i in images]
+    model = train_cells(cells, tuple(s.name for s in scenes for _ in images), radius_m, l2)
+    return replace(model, trained_on=tuple(s.name for s in scenes))
 
 
 def train_cells(
