@@ -36,3 +36,25 @@ def test_paper_ilp_start_elsewhere(instance, brute) -> None:
     w = np.roll(weights, 2)
     w[3] = 0.0
     assert res.objective == pytest.approx(brute(times, w, 3))
+
+
+def test_ctrl_c_stops_the_solve_at_once(instance) -> None:
+    import _thread
+    import threading
+    import time
+
+    times, weights = instance(25, 3)  # far from proven within the limit
+    timer = threading.Timer(1.0, _thread.interrupt_main)  # Ctrl-C one second in
+    t0 = time.perf_counter()
+    timer.start()
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            solve_paper_ilp(times, weights, 0, time_limit_s=20.0)
+    finally:
+        timer.cancel()
+    # was: HiGHS ran in the main thread, where Python sees no signal, until the 20 s limit
+    assert time.perf_counter() - t0 < 5.0
+    solver = [t for t in threading.enumerate() if t.name == "lmpath-highs"]
+    for t in solver:  # it has stopped; its thread ends a moment after saying so
+        t.join(1.0)
+    assert not any(t.is_alive() for t in solver)

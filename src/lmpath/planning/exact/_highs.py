@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import logging
+import threading
 import time
 from dataclasses import dataclass, field
 
@@ -103,7 +104,7 @@ def solve_mip(
     t0 = time.perf_counter()
     # the clock starts after the model is built, so building counts against the caller's limit
     h.setOptionValue("time_limit", float(max(deadline - t0, 1e-3)))
-    h.run()
+    _run_interruptible(h)
     seconds = time.perf_counter() - t0
     info = h.getInfo()
     status = h.modelStatusToString(h.getModelStatus())
@@ -118,3 +119,45 @@ def solve_mip(
     values = np.asarray(h.getSolution().col_value) if has_sol else None
     bound = float(info.mip_dual_bound)
     return MipOutcome(values, bound, status, seconds, int(info.mip_node_count))
+
+
+def _run_interruptible(h: object) -> None:
+    """``h.run()`` in a worker thread, so Ctrl-C (or SIGTERM) stops HiGHS within a moment.
+
+    ``run`` blocks in C++, where Python handles no signal: Ctrl-C waited for the time limit.
+    The main thread waits in short joins, where signals arrive; on one it asks HiGHS to stop
+    through its interrupt callbacks, waits for it and re-raises.
+    """
+    from highspy._core import cb
+
+    stop, done = threading.Event(), threading.Event()
+
+    def interrupt(kind: object, message: str, out: object, inp: object, user: object) -> None:
+        if stop.is_set():
+            inp.user_interrupt = True  # type: ignore[attr-defined]
+
+    h.setCallback(interrupt, None)  # type: ignore[attr-defined]
+    kinds = cb.HighsCallbackType
+    for kind in (kinds.kCallbackMipInterrupt, kinds.kCallbackSimplexInterrupt,
+                 kinds.kCallbackIpmInterrupt):  # fmt: skip
+        h.startCallback(kind)  # type: ignore[attr-defined]
+
+    def work() -> None:
+        try:
+            h.run()  # type: ignore[attr-defined]
+        finally:
+            # as highspy's own threaded solve does: this thread's HiGHS scheduler goes with it
+            # (left behind after an interrupt, it aborted the process at exit)
+            type(h).resetThreadScheduler(False)  # type: ignore[attr-defined]
+            done.set()
+
+    threading.Thread(target=work, name="lmpath-highs", daemon=True).start()
+    # an Event, not Thread.join: a join that a signal interrupts returns at once ever after
+    # (CPython 3.11), which left HiGHS running
+    try:
+        while not done.wait(0.1):
+            pass
+    except BaseException:
+        stop.set()
+        done.wait()
+        raise
