@@ -16,7 +16,9 @@ with ``[prior] target_evidence = 0.5``: the target itself as compact objects of 
 ``default+ev-loso`` (the same with the evidence setting that ``bench/target_evidence.py`` picks on
 the *other* scenes, visible protocol), ``context-loso`` (``--segmenter context`` with the model that
 ``bench/train_context.py`` fits on the *other* nine scenes' erased images; ``context-loso-v2``
-the same with the version-2 training, penalty and power by inner folds), ``context-kit`` (the
+the same with the version-2 training, penalty and power by inner folds; ``context-loso-v3`` with
+the version-3 features, vegetation half width and edge, :mod:`lmpath.prior.context_geometry`),
+``context-kit`` (the
 same fitted on the two KIT crops only, the CC-BY ones that could be shipped; on a KIT scene, on the
 other KIT crop alone), the bounds ``oracle-10m`` and ``oracle-20m`` (NOT priors: the
 true target density blurred by a Gaussian of 10 or 20 m, an upper reference for what a context
@@ -113,7 +115,7 @@ def fingerprint(source: str) -> str:
         files += [src / "vocabulary.py", src / "labels" / "table.json"]
         if source == "default+ev-loso":  # the sweep and its pick live there
             files.append(ROOT / "bench" / "target_evidence.py")
-        if source in ("context-loso", "context-loso-v2", "context-kit"):  # trained there
+        if source in ("context-loso", "context-loso-v2", "context-loso-v3", "context-kit"):
             files.append(ROOT / "bench" / "train_context.py")
     h = hashlib.sha256(BENCH_VERSION.encode())
     for f in files:
@@ -338,6 +340,13 @@ def sources_for(
         heat = segmenter_prior(scene, protocol, "context", model=str(path))
         return heat, f"--segmenter context, the version-2 model fitted without {scene.name}"
 
+    def context_loso_v3() -> tuple[np.ndarray, str]:
+        from train_context import loso_models
+
+        path = loso_models(scene.folder.parent, cache / "context-models", version=3)[scene.name]
+        heat = segmenter_prior(scene, protocol, "context", model=str(path))
+        return heat, f"--segmenter context, the version-3 model fitted without {scene.name}"
+
     def context_kit() -> tuple[np.ndarray, str]:
         from train_context import without
 
@@ -356,6 +365,7 @@ def sources_for(
         "default+ev-loso": loso,
         "context-loso": context_loso,
         "context-loso-v2": context_loso_v2,
+        "context-loso-v3": context_loso_v3,
         "context-kit": context_kit,
         **{k: (lambda v=v: oracle(v)) for k, v in ORACLE_M.items()},
         "default": lambda: (default_heat(scene, protocol, cache), "offline table labels"),

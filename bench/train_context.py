@@ -17,6 +17,7 @@ Usage::
     nice python bench/train_context.py --out context.npz [--scenes a,b] [--exclude c]
     nice python bench/train_context.py --loso .cache/context-models [--score-on visible]
     nice python bench/train_context.py --version 2 --out context.npz   # opt-in nested training
+    nice python bench/train_context.py --version 3 --loso .cache/context-models  # + geometry
 
 ``--version 2`` (:func:`lmpath.prior.context_train.train_nested`) picks the L2 penalty and the
 power by inner leave-one-scene-out folds on the training scenes; it scores better held out but
@@ -149,7 +150,7 @@ def loso_models(data: Path, out: Path, version: int = 1) -> dict[str, Path]:
     """Scene -> the path of a model fitted on every *other* scene (made once, cached by key).
 
     ``version`` 1 is :func:`train` (the default), 2 :func:`train_nested` (penalty and power by
-    inner folds on the nine training scenes).
+    inner folds on the nine training scenes), 3 :func:`train` with the geometry features.
     """
     names = scene_names(data)
     key = model_key(version=version)
@@ -159,7 +160,7 @@ def loso_models(data: Path, out: Path, version: int = 1) -> dict[str, Path]:
         return paths
     scenes = {n: load_scene(data / n) for n in names}
     cells = {n: prepare(s) for n, s in scenes.items()} if version == 2 else {}
-    plain = {n: scene_cells(s) for n, s in scenes.items()} if version == 1 else {}
+    plain = {n: scene_cells(s, version=version) for n, s in scenes.items()} if version != 2 else {}
     out.mkdir(parents=True, exist_ok=True)
     for n, p in paths.items():
         if p.is_file():
@@ -168,7 +169,7 @@ def loso_models(data: Path, out: Path, version: int = 1) -> dict[str, Path]:
             train_nested([c for m, c in cells.items() if m != n]).save(p)
         else:  # the same fit as train(), the features made once for all folds
             keep = tuple(m for m in names if m != n)
-            train_cells([plain[m] for m in keep], keep).save(p)
+            train_cells([plain[m] for m in keep], keep, version=version).save(p)
     return paths
 
 
@@ -202,8 +203,9 @@ def main(argv: list[str] | None = None) -> int:
         "--version",
         type=int,
         default=1,
-        choices=(1, 2),
-        help="training: 1 (default) or 2 (penalty and power by inner folds; opt-in)",
+        choices=(1, 2, 3),
+        help="training: 1 (default), 2 (penalty and power by inner folds; opt-in) or 3 "
+        "(version 1's fit with the geometry features; opt-in)",
     )
     args = ap.parse_args(argv)
     names = scene_names(args.data)
@@ -249,7 +251,7 @@ def main(argv: list[str] | None = None) -> int:
             print(f"unknown scene(s): {', '.join(unknown)}", file=sys.stderr)
             return 2
         scenes = [load_scene(args.data / n) for n in keep if n not in drop]
-        model = train_nested(scenes) if args.version == 2 else train(scenes)
+        model = train_nested(scenes) if args.version == 2 else train(scenes, version=args.version)
         model.save(args.out)
         print(f"wrote {args.out}: trained on {', '.join(model.trained_on)}")
     print(f"{time.perf_counter() - t0:.0f} s", file=sys.stderr)

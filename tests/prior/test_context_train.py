@@ -108,5 +108,5 @@ def test_a_file_of_an_unknown_version_is_a_typed_error_naming_it(tmp_path: Path)
         arrays = {k: z[k] for k in z.files}
     arrays["version"] = np.array(max(VERSIONS) + 1)
     np.savez(path, **arrays)
-    with pytest.raises(SegmentationError, match=r"future\.npz.*version 3"):
+    with pytest.raises(SegmentationError, match=rf"future\.npz.*version {max(VERSIONS) + 1}"):
         read_context_model(path)

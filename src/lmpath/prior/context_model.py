@@ -18,7 +18,8 @@ licences: research use; SDD non-commercial share-alike, Minsk share-alike, DOTA 
 stated licence, so a model derived from them is not shipped inside this MIT package); give its
 path with ``[prior] model`` (``--model`` for ``lmpath prior``, ``--segmenter-model`` for
 ``lmpath plan``). The model file records the scenes it saw and how it was trained (``version``:
-1, the default fit; 2, penalty and power by inner folds, opt-in; files without it read as 1). A model fitted on the two CC-BY 3.0
+1, the default fit; 2, penalty and power by inner folds, opt-in; 3, version 1's fit with two
+geometry features added, :mod:`lmpath.prior.context_geometry`, opt-in; files without it read as 1). A model fitted on the two CC-BY 3.0
 KIT crops alone (the only scenes whose licence allows shipping it) was tried as a packaged model
 and rejected: it fails on images with the cars present (``bench/RESULTS.md``).
 """
@@ -37,6 +38,7 @@ from lmpath.atomic import write_bytes
 from lmpath.errors import SegmentationError
 from lmpath.params import PriorParams
 from lmpath.prior.base import check_window, load_model_file, segmenters
+from lmpath.prior.context_geometry import GEOMETRY_NAMES, geometry_features
 
 #: Side of a feature cell (ground metres); coarser imagery keeps its own pixel.
 CELL_M = 1.0
@@ -50,8 +52,16 @@ DISTANCE_CAP_M = 50.0
 FEATURE_NAMES = tuple(f"{c}@{s:g}m" for s in SCALES_M for c in CHANNELS) + DISTANCES
 TRAIN_HINT = "train one with `python bench/train_context.py --out MODEL.npz`"
 #: Model file versions this code reads (1: the third session's files, which have no
-#: ``version`` array; 2: penalty and power chosen by inner folds, see ``context_train``).
-VERSIONS = (1, 2)
+#: ``version`` array; 2: penalty and power chosen by inner folds, see ``context_train``;
+#: 3: version 1's fit over :data:`FEATURE_NAMES` plus the geometry features).
+VERSIONS = (1, 2, 3)
+#: Features of version 3: those of versions 1 and 2, then :data:`GEOMETRY_NAMES`.
+FEATURE_NAMES_V3 = FEATURE_NAMES + GEOMETRY_NAMES
+
+
+def feature_names(version: int = 1) -> tuple[str, ...]:
+    """The feature names a model of ``version`` reads (:data:`FEATURE_NAMES_V3` for 3)."""
+    return FEATURE_NAMES_V3 if version == 3 else FEATURE_NAMES
 
 
 def _channels(image: np.ndarray) -> np.ndarray:
@@ -99,11 +109,13 @@ def _distance(mask: np.ndarray, cell_m: float) -> np.ndarray:
     return np.minimum(d, DISTANCE_CAP_M).astype(np.float32)
 
 
-def context_features(image: np.ndarray, gsd_m: float) -> tuple[np.ndarray, int]:
+def context_features(image: np.ndarray, gsd_m: float, version: int = 1) -> tuple[np.ndarray, int]:
     """(F, hc, wc) float32 cell features of an RGB uint8 image and the cell factor ``k``.
 
-    F = len(:data:`FEATURE_NAMES`); a cell is ``k x k`` pixels (:func:`cell_factor`). An image
-    smaller than a box is padded by reflection, not skipped.
+    F = len(:func:`feature_names` (``version``)); a cell is ``k x k`` pixels
+    (:func:`cell_factor`). An image smaller than a box is padded by reflection, not skipped.
+    Version 3 appends the geometry features of :mod:`lmpath.prior.context_geometry`; the first
+    17 are the same numbers for every version.
 
     Examples
     --------
@@ -123,6 +135,8 @@ def context_features(image: np.ndarray, gsd_m: float) -> tuple[np.ndarray, int]:
     grey = ndi.uniform_filter(cells[4], size=near, mode="reflect") > 0.5
     for m in (veg, grey, ~grey):
         feats.append(np.log1p(_distance(m, cell_m))[None])
+    if version == 3:  # the 27 m box mean of the vegetation share is feats[1][5]
+        feats.append(geometry_features(veg, feats[1][CHANNELS.index("vegetation")], cell_m))
     return np.concatenate(feats).astype(np.float32), k
 
 
@@ -157,17 +171,17 @@ class ContextModel:
     l2: float = 0.0
 
     def __post_init__(self) -> None:
-        n = len(FEATURE_NAMES)
+        if self.version not in VERSIONS:
+            raise SegmentationError(
+                f"context model: version {self.version} is not one this lmpath reads {VERSIONS}"
+            )
+        n = len(feature_names(self.version))
         for name in ("mean", "scale", "coef"):
             a = getattr(self, name)
             if a.shape != (n,) or not np.all(np.isfinite(a)):
                 raise SegmentationError(f"context model: {name} must be {n} finite numbers")
         if not np.all(self.scale > 0) or not np.isfinite(self.intercept) or not self.power > 0:
             raise SegmentationError("context model: scale and power must be positive, finite")
-        if self.version not in VERSIONS:
-            raise SegmentationError(
-                f"context model: version {self.version} is not one this lmpath reads {VERSIONS}"
-            )
 
     def probability(self, features: np.ndarray) -> np.ndarray:
         """(hc, wc) float32 prior values in (0, 1] of (F, hc, wc) features."""
@@ -181,7 +195,7 @@ class ContextModel:
         buf = io.BytesIO()
         np.savez(
             buf,
-            features=np.array(FEATURE_NAMES),
+            features=np.array(feature_names(self.version)),
             mean=self.mean,
             scale=self.scale,
             coef=self.coef,
@@ -208,10 +222,12 @@ def read_context_model(path: str | Path) -> ContextModel:
     try:
         with np.load(p, allow_pickle=False) as z:
             names = tuple(str(s) for s in z["features"])
-            if names != FEATURE_NAMES:
+            version = int(z["version"]) if "version" in z.files else 1
+            want = feature_names(version)
+            if names != want:
                 raise SegmentationError(
                     f"context model {p}: its features {names[:3]}... are not this version's "
-                    f"{FEATURE_NAMES[:3]}...; {TRAIN_HINT}"
+                    f"(version {version}) {want[:3]}...; {TRAIN_HINT}"
                 )
             return ContextModel(
                 mean=np.asarray(z["mean"], np.float64),
@@ -221,7 +237,7 @@ def read_context_model(path: str | Path) -> ContextModel:
                 power=float(z["power"]),
                 radius_m=float(z["radius_m"]),
                 trained_on=tuple(str(s) for s in z["trained_on"]),
-                version=int(z["version"]) if "version" in z.files else 1,
+                version=version,
                 l2=float(z["l2"]) if "l2" in z.files else 0.0,
             )
     except FileNotFoundError:
@@ -256,7 +272,7 @@ def context_map(image: np.ndarray, gsd_m: float, model: ContextModel) -> np.ndar
     >>> context_map(np.zeros((9, 7, 3), np.uint8), 0.5, m).round(2).tolist()[0][:3]
     [0.5, 0.5, 0.5]
     """
-    feats, k = context_features(image, gsd_m)
+    feats, k = context_features(image, gsd_m, model.version)
     p = model.probability(feats)
     h, w = image.shape[:2]
     return np.ascontiguousarray(np.repeat(np.repeat(p, k, axis=0), k, axis=1)[:h, :w])

@@ -50,21 +50,24 @@ Cells = tuple[np.ndarray, np.ndarray]
 
 
 @overload
-def scene_cells(scene: RealScene, with_targets: Literal[False] = False) -> Cells: ...
+def scene_cells(
+    scene: RealScene, with_targets: Literal[False] = False, version: int = 1
+) -> Cells: ...
 @overload
 def scene_cells(
-    scene: RealScene, with_targets: Literal[True]
+    scene: RealScene, with_targets: Literal[True], version: int = 1
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
 def scene_cells(
-    scene: RealScene, with_targets: bool = False
+    scene: RealScene, with_targets: bool = False, version: int = 1
 ) -> Cells | tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(features (n, F), distance to the nearest target in metres (n,)) of the fence cells.
 
-    Features come from the erased image (``image_context.tif``) only. ``with_targets`` adds
-    a third array: the index (into the n cells) of each target inside the fence's cells.
+    Features (those of model ``version``) come from the erased image (``image_context.tif``)
+    only. ``with_targets`` adds a third array: the index (into the n cells) of each target
+    inside the fence's cells.
     """
     img = np.asarray(scene.images["context"].data)
-    feats, k = context_features(img, scene.gsd_m)
+    feats, k = context_features(img, scene.gsd_m, version)
     hc, wc = feats.shape[1:]
     h, w = scene.mask.shape
     pad = np.pad(scene.mask, ((0, hc * k - h), (0, wc * k - w)))
@@ -130,24 +133,29 @@ def pick_power(model: ContextModel, cells: Sequence[Cells]) -> float:
     return best
 
 
-def train(scenes: Sequence[RealScene], radius_m: float = RADIUS_M, l2: float = L2) -> ContextModel:
-    """A version-1 context model fitted on ``scenes`` (its power picked on the same scenes)."""
-    cells = [scene_cells(s) for s in scenes]
-    return train_cells(cells, tuple(s.name for s in scenes), radius_m, l2)
+def train(
+    scenes: Sequence[RealScene], radius_m: float = RADIUS_M, l2: float = L2, version: int = 1
+) -> ContextModel:
+    """A version-1 (or 3: the same fit with geometry features) context model fitted on ``scenes``.
+
+    Its power is picked on the same scenes.
+    """
+    cells = [scene_cells(s, version=version) for s in scenes]
+    return train_cells(cells, tuple(s.name for s in scenes), radius_m, l2, version)
 
 
 def train_cells(
-    cells: Sequence[Cells], names: tuple[str, ...], radius_m: float = RADIUS_M, l2: float = L2
+    cells: Sequence[Cells],
+    names: tuple[str, ...],
+    radius_m: float = RADIUS_M,
+    l2: float = L2,
+    version: int = 1,
 ) -> ContextModel:
     """:func:`train` on cells already made by :func:`scene_cells` (one pair per scene, ``names``)."""
     mean, scale, coef, b = fit([(x, (d <= radius_m).astype(np.float64)) for x, d in cells], l2)
-    model = ContextModel(
-        mean, scale, coef, b, power=1.0, radius_m=radius_m, trained_on=names, version=1, l2=l2
-    )
+    model = ContextModel(mean, scale, coef, b, 1.0, radius_m, names, version=version, l2=l2)
     q = pick_power(model, cells)
-    return ContextModel(
-        mean, scale, coef, b, power=q, radius_m=radius_m, trained_on=names, version=1, l2=l2
-    )
+    return ContextModel(mean, scale, coef, b, q, radius_m, names, version=version, l2=l2)
 
 
 @dataclass(frozen=True, eq=False)
