@@ -142,3 +142,20 @@ def test_edge_energy_has_units_of_metres() -> None:
     e1, e2 = edge_energy(x1, 1.0, 9.0), edge_energy(x2, 2.0, 9.0)
     assert e1[20, 50] == pytest.approx(1 / 400, rel=0.05)
     assert e2[10, 25] == pytest.approx(e1[20, 50], rel=0.1)
+
+
+def test_version_3_trains_with_the_version_1_fit_on_its_19_features() -> None:
+    """``train_cells(..., version=3)``: version 1's fit and power pick, over 19 features; a
+    model whose targets sit on a verge's edge learns a positive edge weight."""
+    from lmpath.prior.context_train import train_cells
+
+    cells = []
+    for gsd in (0.1, 0.25):
+        f, k = context_features(_verge(gsd, 12.0), gsd, 3)
+        x = f.reshape(N3, -1).T.astype(np.float64)
+        cols = np.tile((np.arange(f.shape[2]) + 0.5) * k * gsd, f.shape[1])
+        d = np.abs(np.abs(cols - 40.0) - 6.0)  # distance to the nearer verge edge (x 34, 46 m)
+        cells.append((x, d))
+    m = train_cells(cells, ("a", "b"), version=3)
+    assert m.version == 3 and m.coef.shape == (N3,) and m.power in (1.0, 2.0, 3.0, 4.0)
+    assert m.coef[EDGE] > 0

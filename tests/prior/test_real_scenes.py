@@ -159,3 +159,51 @@ def test_context_prior_holds_its_floor_leaving_each_scene_out(
     want_lift, want_rank = floors[name]
     assert got[0] >= want_lift - LIFT_MARGIN, (name, got)
     assert got[1] >= want_rank - RANK_MARGIN, (name, got)
+
+
+#: The opt-in version 3 (geometry features; source ``context-loso-v3``), measured end to end
+#: (``bench/real_scenes.py``, 2026-12-15) and floored to two decimals.
+CONTEXT_LOSO_V3 = {
+    "dota_p0706": (2.20, 0.27),
+    "kit_munich_mos179": (1.37, 0.33),
+    "kit_munich_munichstreet02_mos90": (1.31, 0.34),
+    "minsk_dji_0005_0018": (1.19, 0.21),
+    "minsk_dji_0013_0028": (2.48, 0.54),
+    "minsk_dji_00760_00022": (1.73, 0.35),
+    "sdd_deathcircle_video2": (1.82, 0.51),
+    "sdd_nexus_video5": (1.27, 0.17),
+    "vedai_00000057": (0.84, 0.16),
+    "vedai_00000096": (1.68, 0.63),
+}
+QUICK_FLOOR_V3 = (1.54, 0.67)  # the same cheap fold, version 3: measured lift 1.547, rank 0.673
+
+
+def _context_scores_v3(
+    shared_dir: Path, name: str, train_on: tuple[str, ...], tmp_path: Path
+) -> tuple[float, float]:
+    from lmpath.prior.context_train import train
+
+    model = train([real_scene(shared_dir, n) for n in train_on], version=3)
+    assert name not in model.trained_on and model.version == 3
+    path = model.save(tmp_path / "context-v3.npz")
+    return _scores(real_scene(shared_dir, name), "context", PriorParams("context", str(path)))
+
+
+def test_context_prior_v3_holds_its_floor_on_a_scene_it_never_saw(
+    shared_dir: Path, tmp_path: Path
+) -> None:
+    got = _context_scores_v3(shared_dir, QUICK_SCENE, QUICK_TRAIN, tmp_path)
+    assert got[0] >= QUICK_FLOOR_V3[0] - LIFT_MARGIN, got
+    assert got[1] >= QUICK_FLOOR_V3[1] - RANK_MARGIN, got
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(CONTEXT_LOSO_V3))
+def test_context_prior_v3_holds_its_floor_leaving_each_scene_out(
+    shared_dir: Path, tmp_path: Path, name: str
+) -> None:
+    others = tuple(n for n in sorted(CONTEXT_LOSO_V3) if n != name)
+    got = _context_scores_v3(shared_dir, name, others, tmp_path)
+    want_lift, want_rank = CONTEXT_LOSO_V3[name]
+    assert got[0] >= want_lift - LIFT_MARGIN, (name, got)
+    assert got[1] >= want_rank - RANK_MARGIN, (name, got)
