@@ -55,20 +55,23 @@ Cells = tuple[np.ndarray, np.ndarray]
 
 @overload
 def scene_cells(
-    scene: RealScene, with_targets: Literal[False] = False, image: str = "context"
+    scene: RealScene,
+    with_targets: Literal[False] = False,
+    image: str = "context",
+    version: int = 1,
 ) -> Cells: ...
 @overload
 def scene_cells(
-    scene: RealScene, with_targets: Literal[True], image: str = "context"
+    scene: RealScene, with_targets: Literal[True], image: str = "context", version: int = 1
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]: ...
 def scene_cells(
-    scene: RealScene, with_targets: bool = False, image: str = "context"
+    scene: RealScene, with_targets: bool = False, image: str = "context", version: int = 1
 ) -> Cells | tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(features (n, F), distance to the nearest target in metres (n,)) of the fence cells.
 
-    Features come from the erased image (``image_context.tif``) unless ``image`` is
-    ``"visible"`` (``image.tif``). ``with_targets`` adds a third array: the index (into the n
-    cells) of each target inside the fence's cells.
+    Features (those of model ``version``) come from the erased image (``image_context.tif``)
+    unless ``image`` is ``"visible"`` (``image.tif``). ``with_targets`` adds a third array: the
+    index (into the n cells) of each target inside the fence's cells.
     """
     if image == "filled":
         img = filled_copy(scene)
@@ -76,7 +79,7 @@ def scene_cells(
         img = np.asarray(scene.images[image].data)
     else:
         raise ValueError(f"unknown image {image!r}; have {', '.join(scene.images)}, filled")
-    feats, k = context_features(img, scene.gsd_m)
+    feats, k = context_features(img, scene.gsd_m, version)
     hc, wc = feats.shape[1:]
     h, w = scene.mask.shape
     pad = np.pad(scene.mask, ((0, hc * k - h), (0, wc * k - w)))
@@ -172,33 +175,36 @@ def train(
     radius_m: float = RADIUS_M,
     l2: float = L2,
     images: Sequence[str] = IMAGES,
+    version: int = 1,
 ) -> ContextModel:
     """A version-1 context model fitted on ``scenes`` (its power picked on the same scenes).
 
     ``images`` names the images of each scene fitted on (``"context"``, ``"visible"``): each
     (scene, image) pair weighs the same, the labels are the scene's targets for every image,
-    and the model records the scene names once each.
+    and the model records the scene names once each. ``version`` 3 is the same fit over the
+    geometry features too.
     """
     images = tuple(images)
     if not images or len(set(images)) != len(images):
         raise ValueError(f"images must be distinct and not empty, got {images!r}")
-    cells = [scene_cells(s, image=i) for s in scenes for i in images]
-    model = train_cells(cells, tuple(s.name for s in scenes for _ in images), radius_m, l2)
+    cells = [scene_cells(s, image=i, version=version) for s in scenes for i in images]
+    names = tuple(s.name for s in scenes for _ in images)
+    model = train_cells(cells, names, radius_m, l2, version)
     return replace(model, trained_on=tuple(s.name for s in scenes))
 
 
 def train_cells(
-    cells: Sequence[Cells], names: tuple[str, ...], radius_m: float = RADIUS_M, l2: float = L2
+    cells: Sequence[Cells],
+    names: tuple[str, ...],
+    radius_m: float = RADIUS_M,
+    l2: float = L2,
+    version: int = 1,
 ) -> ContextModel:
     """:func:`train` on cells already made by :func:`scene_cells` (one pair per scene, ``names``)."""
     mean, scale, coef, b = fit([(x, (d <= radius_m).astype(np.float64)) for x, d in cells], l2)
-    model = ContextModel(
-        mean, scale, coef, b, power=1.0, radius_m=radius_m, trained_on=names, version=1, l2=l2
-    )
+    model = ContextModel(mean, scale, coef, b, 1.0, radius_m, names, version=version, l2=l2)
     q = pick_power(model, cells)
-    return ContextModel(
-        mean, scale, coef, b, power=q, radius_m=radius_m, trained_on=names, version=1, l2=l2
-    )
+    return ContextModel(mean, scale, coef, b, q, radius_m, names, version=version, l2=l2)
 
 
 @dataclass(frozen=True, eq=False)
