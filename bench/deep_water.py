@@ -131,7 +131,12 @@ def dota(scenes: Path = SCENES) -> None:
         # Reference regions: the rule's water, and the dark pixels over 2 m off it (cast shadows,
         # cars, the erased boats' fill and water next to it).
         dark_rest = (f.value < 0.25) & ~ndi.binary_dilation(water, iterations=round(2 / g))
-        print(f"## {protocol}: water share of the fence {water[scene.mask].mean():.3f} "
+        # Cast shadows: dark pixels within 1.5 m of a lit surface (value > 0.55: a roof, a quay,
+        # a palm's ground), over 12 m from the rule's water (so not the basin's lit edge).
+        lit = ndi.binary_dilation(f.value > 0.55, iterations=px(1.5, g))
+        far = ndi.distance_transform_edt(~water) * g > 12.0
+        shadow = (f.value < 0.2) & lit & far
+        print(f"## {protocol}: cast-shadow pixels {int(shadow.sum())}; water share of the fence {water[scene.mask].mean():.3f} "
               f"(before {(before[SurfaceClass.WATER] > 0.5)[scene.mask].mean():.3f}); "
               f"boats on it {water[tuple(scene.targets_rc.T)].mean():.3f}")  # fmt: skip
         smooth = sigmoid(f.texture, 0.03, -0.008)
@@ -145,9 +150,12 @@ def dota(scenes: Path = SCENES) -> None:
         factors |= {"old: blue-dominant": old_blue, "old: 1 - dark": old_lit}
         factors |= {"old: product (> 0.5?)": old_blue * smooth * old_lit}
         factors |= deep_factors(f, smooth)
-        print(f"{'median of':22} {'water':>8} {'dark, off it':>12}")
+        print(f"{'median of':22} {'water':>8} {'dark, off it':>12} {'cast shadow':>11}")
         for name, v in factors.items():
-            print(f"{name:22} {np.median(v[water]):8.3f} {np.median(v[dark_rest]):12.3f}")
+            print(
+                f"{name:22} {np.median(v[water]):8.3f} {np.median(v[dark_rest]):12.3f} "
+                f"{np.median(v[shadow]):11.3f}"
+            )
         dist = ndi.distance_transform_edt(~water) * g
         r = 3.0 / g
         print(f"{'band (m)':>8} {'share':>6} {'lift':>6} {'rank':>7} | full boat label set")
