@@ -9,12 +9,15 @@ to :mod:`lmpath.prior.default` by a patch (:func:`patched`), and measures it:
 * ``--dota``: the diagnosis (each factor, old and new, over the water and over the dark pixels
   more than 2 m off it: cast shadows, cars, the erased boats' fill), the share of the boats on the detected water, and the lift / rank of the water mask grown by a band of
   0-20 m (a bound for a "berth" label: boats moor at the water's edge, not on open water);
+* ``--synthetic``: a 100 m window at 0.1 and 0.5 m per pixel with a dark teal basin and an
+  8 m cast-shadow strip beside a roof (what the default's unit tests would assert if adopted);
 * ``--real-scenes ARGS...``: ``bench/real_scenes.py`` with the rule. Its cache is keyed by the
   files of ``lmpath.prior``, which the patch leaves as they are: without ``--cache DIR`` (a folder
   of its own) every row is recomputed (``--no-cache``);
 * ``--segmentation ARGS...``: ``bench/segmentation.py`` with the rule (real crops, ``--demo``).
 
-Run the same scripts without this one for the figures before the rule.
+Run the same scripts without this one for the figures before the rule. ``--smooth-m M`` first
+(before the mode) runs the post-hoc variant :data:`SMOOTH_M`.
 
 The rule (``deep``): dark but not black, darker than asphalt, smooth, dull, not warm and not
 canopy (green without blue); kept where a disk of ``RADIUS_M`` fits (wider than a building's cast
@@ -23,6 +26,7 @@ shadow strip); water = max(the default's water, deep); cast shadow (BACKGROUND) 
 Usage::
 
     nice python bench/deep_water.py --dota
+    nice python bench/deep_water.py --synthetic
     nice python bench/deep_water.py --real-scenes --sources default,uniform --cache /tmp/dw
     nice python bench/deep_water.py --segmentation --demo --seeds 0 1
 """
@@ -47,6 +51,10 @@ SCENES = ROOT.parent / "shared" / "data" / "scenes"
 #: Dark water must hold a disk of this radius (a 12 m wide body); a building's cast shadow strip
 #: (a 10 m building under a 45-60 degree sun: 6-10 m) does not.
 RADIUS_M = 6.0
+#: Post-hoc variant (``--smooth-m M``, found by ``--synthetic``, not part of the registered rule):
+#: average ``deep`` over M metres before the 0.5 cut, so that pixel noise on dark water (a few
+#: DN are large in chromatic terms) does not punch pinholes that the 6 m opening then spreads.
+SMOOTH_M = 0.0
 
 
 def deep_factors(f: Features, smooth: np.ndarray) -> dict[str, np.ndarray]:
@@ -64,6 +72,8 @@ def deep_factors(f: Features, smooth: np.ndarray) -> dict[str, np.ndarray]:
 def deep_water(f: Features, smooth: np.ndarray, gsd_m: float, ops: ScipyOps) -> np.ndarray:
     """Soft membership of dark water, kept where a disk of ``RADIUS_M`` fits in it."""
     deep = np.prod(np.stack(list(deep_factors(f, smooth).values())), axis=0)
+    if SMOOTH_M > 0:
+        deep = ndi.uniform_filter(deep, size=px(SMOOTH_M, gsd_m), mode="reflect")
     return np.asarray(deep * ops.opening(deep > 0.5, RADIUS_M / gsd_m), dtype=np.float32)
 
 
@@ -171,11 +181,43 @@ def dota(scenes: Path = SCENES) -> None:
                   f"{rank_score(full, scene.mask, scene.targets_rc):7.3f}")  # fmt: skip
 
 
+def synthetic(seed: int = 0) -> None:
+    """A 100 m window at 0.1 and 0.5 m: dark water is water, a roof's cast shadow strip is not."""
+    for gsd in (0.1, 0.5):
+        n = round(100 / gsd)
+        rng = np.random.default_rng(seed)
+        img = np.empty((n, n, 3), np.float64)
+        img[:] = (118, 116, 112)  # pavement
+        water = np.zeros((n, n), bool)
+        water[round(10 / gsd) : round(50 / gsd), round(10 / gsd) : round(70 / gsd)] = True
+        img[water] = (45, 52, 50)  # dark teal harbour water
+        roof = np.zeros((n, n), bool)
+        roof[round(60 / gsd) : round(90 / gsd), round(20 / gsd) : round(40 / gsd)] = True
+        img[roof] = (205, 200, 195)
+        shadow = np.zeros((n, n), bool)  # 8 m strip on the roof's east side (a 10 m building)
+        shadow[round(60 / gsd) : round(90 / gsd), round(40 / gsd) : round(48 / gsd)] = True
+        img[shadow] = (38, 41, 48)  # bluish: lit by the sky
+        img += rng.normal(0, 2.0, img.shape)
+        rgb = np.clip(img, 0, 255).astype(np.uint8)
+        before = default.class_scores(rgb, gsd)[SurfaceClass.WATER] > 0.5
+        with patched():
+            after = default.class_scores(rgb, gsd)[SurfaceClass.WATER] > 0.5
+        print(f"gsd {gsd} m: water called water {before[water].mean():.3f} -> "
+              f"{after[water].mean():.3f}; shadow strip called water {before[shadow].mean():.3f} "
+              f"-> {after[shadow].mean():.3f}; elsewhere {after[~water & ~shadow].mean():.4f}")  # fmt: skip
+
+
 def main(argv: list[str]) -> int:
     """Dispatch: ``--dota``, ``--real-scenes ARGS``, ``--segmentation ARGS``."""
+    global SMOOTH_M
     sys.path.insert(0, str(ROOT / "bench"))
+    if argv[:1] == ["--smooth-m"]:
+        SMOOTH_M, argv = float(argv[1]), argv[2:]
     if argv[:1] == ["--dota"]:
         dota()
+        return 0
+    if argv[:1] == ["--synthetic"]:
+        synthetic()
         return 0
     if argv[:1] in (["--real-scenes"], ["--segmentation"]):
         import real_scenes
