@@ -33,7 +33,8 @@ steps, whose zero-overlap footprint fits at least 80 times into the fence; lower
 lattice holds >= 60 waypoints. 10 m/s, 1 m safety margin, solver limit ``--time-limit`` s, seed 0.
 
 Results are cached per scene x protocol x source under ``--cache`` (keyed by a hash of the prior
-code, the label table and this file), so a rerun only redoes what changed; ``--scenes`` and
+code, the label table and this file; a row's search figures only for the same ``--time-limit``),
+so a rerun only redoes what changed; ``--scenes`` and
 ``--sources`` filter (the threshold's leave-one-out choice always looks at every scene).
 
 Usage::
@@ -279,7 +280,8 @@ def score_row(
     cpath = _cache_path(args.cache, scene.name, protocol, source)
     if not args.no_cache and cpath.is_file():
         row: dict[str, Any] = json.loads(cpath.read_text())
-        if row.get("fingerprint") == fp and (args.no_search or "ratio" in row):
+        searched = "ratio" in row and row.get("time_limit_s") == args.time_limit
+        if row.get("fingerprint") == fp and (args.no_search or searched):
             return row
     t0 = time.perf_counter()
     heat, note = make()
@@ -300,6 +302,7 @@ def score_row(
         assert abs(closed[1] - row["rank"]) < 1e-6 and abs(closed[0] - row["lift"]) < 1e-6
     if not args.no_search:
         row.update(search(scene, heat, protocol, work, args.time_limit))
+        row["time_limit_s"] = args.time_limit  # a cached search counts only for the same limit
     args.cache.mkdir(parents=True, exist_ok=True)
     cpath.write_text(json.dumps(row, indent=1))
     return row
