@@ -413,7 +413,8 @@ def main(argv: list[str] | None = None) -> int:
         "context-loso,context-kit,oracle-10m,oracle-20m",
     )
     ap.add_argument("--protocols", default=",".join(PROTOCOLS))
-    ap.add_argument("--time-limit", type=float, default=1.0, help="solver limit per planner (s)")
+    ap.add_argument("--time-limit", type=float, default=120.0,
+                    help="solver limit per planner (s); at 120 s the search ends on its iterations, so runs repeat")  # fmt: skip
     ap.add_argument("--no-search", action="store_true", help="lift and rank only")
     ap.add_argument("--cache", type=Path, default=ROOT / ".cache" / "real_scenes")
     ap.add_argument("--no-cache", action="store_true", help="recompute every row")
