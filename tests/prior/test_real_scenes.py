@@ -118,49 +118,6 @@ CONTEXT_LOSO_V2 = {
 QUICK_FLOOR_V2 = (1.43, 0.81)  # the same cheap fold, version 2: measured lift 1.43, rank 0.814
 
 
-def _context_scores(
-    shared_dir: Path, name: str, train_on: tuple[str, ...], tmp_path: Path, nested: bool = False
-) -> tuple[float, float]:
-    from lmpath.prior.context_train import train, train_nested
-
-    fit = train_nested if nested else train
-    model = fit([real_scene(shared_dir, n) for n in train_on])
-    assert name not in model.trained_on
-    path = model.save(tmp_path / "context.npz")
-    return _scores(real_scene(shared_dir, name), "context", PriorParams("context", str(path)))
-
-
-#: version 1 (False) or the nested version 2 (True) -> its quick floor and its per-scene floors.
-QUICK_FLOORS = {False: QUICK_FLOOR, True: QUICK_FLOOR_V2}
-LOSO_FLOORS = {False: CONTEXT_LOSO, True: CONTEXT_LOSO_V2}
-
-
-@pytest.mark.parametrize("nested", [False, True], ids=["v1", "v2-nested"])
-def test_context_prior_holds_its_floor_on_a_scene_it_never_saw(
-    shared_dir: Path, tmp_path: Path, nested: bool
-) -> None:
-    """A model fitted on three small scenes still ranks the fourth's targets above uniform
-    (version 2: penalty and power by inner folds over the three training scenes)."""
-    got = _context_scores(shared_dir, QUICK_SCENE, QUICK_TRAIN, tmp_path, nested=nested)
-    assert got[0] >= QUICK_FLOORS[nested][0] - LIFT_MARGIN, got
-    assert got[1] >= QUICK_FLOORS[nested][1] - RANK_MARGIN, got
-
-
-@pytest.mark.slow
-@pytest.mark.parametrize(
-    ("nested", "name"), [(v, n) for v in (False, True) for n in sorted(LOSO_FLOORS[v])]
-)
-def test_context_prior_holds_its_floor_leaving_each_scene_out(
-    shared_dir: Path, tmp_path: Path, nested: bool, name: str
-) -> None:
-    floors = LOSO_FLOORS[nested]
-    others = tuple(n for n in sorted(floors) if n != name)
-    got = _context_scores(shared_dir, name, others, tmp_path, nested=nested)
-    want_lift, want_rank = floors[name]
-    assert got[0] >= want_lift - LIFT_MARGIN, (name, got)
-    assert got[1] >= want_rank - RANK_MARGIN, (name, got)
-
-
 #: The opt-in version 3 (geometry features; source ``context-loso-v3``), measured end to end
 #: (``bench/real_scenes.py``, 2026-12-15) and floored to two decimals.
 CONTEXT_LOSO_V3 = {
@@ -178,32 +135,48 @@ CONTEXT_LOSO_V3 = {
 QUICK_FLOOR_V3 = (1.54, 0.67)  # the same cheap fold, version 3: measured lift 1.547, rank 0.673
 
 
-def _context_scores_v3(
-    shared_dir: Path, name: str, train_on: tuple[str, ...], tmp_path: Path
+def _context_scores(
+    shared_dir: Path, name: str, train_on: tuple[str, ...], tmp_path: Path, variant: str
 ) -> tuple[float, float]:
-    from lmpath.prior.context_train import train
+    from lmpath.prior.context_train import train, train_nested
 
-    model = train([real_scene(shared_dir, n) for n in train_on], version=3)
-    assert name not in model.trained_on and model.version == 3
-    path = model.save(tmp_path / "context-v3.npz")
+    scenes = [real_scene(shared_dir, n) for n in train_on]
+    model = (
+        train_nested(scenes) if variant == "v2-nested" else train(scenes, version=VERSIONS[variant])
+    )
+    assert name not in model.trained_on and model.version == VERSIONS[variant]
+    path = model.save(tmp_path / "context.npz")
     return _scores(real_scene(shared_dir, name), "context", PriorParams("context", str(path)))
 
 
-def test_context_prior_v3_holds_its_floor_on_a_scene_it_never_saw(
-    shared_dir: Path, tmp_path: Path
+#: variant -> its model version, its quick floor and its per-scene floors.
+VERSIONS = {"v1": 1, "v2-nested": 2, "v3": 3}
+QUICK_FLOORS = {"v1": QUICK_FLOOR, "v2-nested": QUICK_FLOOR_V2, "v3": QUICK_FLOOR_V3}
+LOSO_FLOORS = {"v1": CONTEXT_LOSO, "v2-nested": CONTEXT_LOSO_V2, "v3": CONTEXT_LOSO_V3}
+
+
+@pytest.mark.parametrize("variant", sorted(VERSIONS))
+def test_context_prior_holds_its_floor_on_a_scene_it_never_saw(
+    shared_dir: Path, tmp_path: Path, variant: str
 ) -> None:
-    got = _context_scores_v3(shared_dir, QUICK_SCENE, QUICK_TRAIN, tmp_path)
-    assert got[0] >= QUICK_FLOOR_V3[0] - LIFT_MARGIN, got
-    assert got[1] >= QUICK_FLOOR_V3[1] - RANK_MARGIN, got
+    """A model fitted on three small scenes still ranks the fourth's targets above uniform
+    (version 2: penalty and power by inner folds over the three training scenes; version 3:
+    the geometry features)."""
+    got = _context_scores(shared_dir, QUICK_SCENE, QUICK_TRAIN, tmp_path, variant)
+    assert got[0] >= QUICK_FLOORS[variant][0] - LIFT_MARGIN, got
+    assert got[1] >= QUICK_FLOORS[variant][1] - RANK_MARGIN, got
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("name", sorted(CONTEXT_LOSO_V3))
-def test_context_prior_v3_holds_its_floor_leaving_each_scene_out(
-    shared_dir: Path, tmp_path: Path, name: str
+@pytest.mark.parametrize(
+    ("variant", "name"), [(v, n) for v in sorted(VERSIONS) for n in sorted(LOSO_FLOORS[v])]
+)
+def test_context_prior_holds_its_floor_leaving_each_scene_out(
+    shared_dir: Path, tmp_path: Path, variant: str, name: str
 ) -> None:
-    others = tuple(n for n in sorted(CONTEXT_LOSO_V3) if n != name)
-    got = _context_scores_v3(shared_dir, name, others, tmp_path)
-    want_lift, want_rank = CONTEXT_LOSO_V3[name]
+    floors = LOSO_FLOORS[variant]
+    others = tuple(n for n in sorted(floors) if n != name)
+    got = _context_scores(shared_dir, name, others, tmp_path, variant)
+    want_lift, want_rank = floors[name]
     assert got[0] >= want_lift - LIFT_MARGIN, (name, got)
     assert got[1] >= want_rank - RANK_MARGIN, (name, got)
