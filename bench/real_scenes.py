@@ -33,8 +33,8 @@ steps, whose zero-overlap footprint fits at least 80 times into the fence; lower
 lattice holds >= 60 waypoints. 10 m/s, 1 m safety margin, solver limit ``--time-limit`` s, seed 0.
 
 Results are cached per scene x protocol x source under ``--cache`` (keyed by a hash of the prior
-code, the label table and this file; a row's search figures only for the same ``--time-limit``),
-so a rerun only redoes what changed; ``--scenes`` and
+code, the label table and ``BENCH_VERSION``; a row's search figures count only for the same
+``--time-limit``), so a rerun only redoes what changed; ``--scenes`` and
 ``--sources`` filter (the threshold's leave-one-out choice always looks at every scene).
 
 Usage::

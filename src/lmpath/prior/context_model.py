@@ -21,7 +21,10 @@ path with ``[prior] model`` (``--model`` for ``lmpath prior``, ``--segmenter-mod
 1, the default fit; 2, penalty and power by inner folds, opt-in; 3, version 1's fit with two
 geometry features added, :mod:`lmpath.prior.context_geometry`, opt-in; files without it read as 1). A model fitted on the two CC-BY 3.0
 KIT crops alone (the only scenes whose licence allows shipping it) was tried as a packaged model
-and rejected: it fails on images with the cars present (``bench/RESULTS.md``).
+and rejected: fitted on the erased images it fails on images with the cars present; fitted on
+both images of each crop (``context_train.train(images=...)``) it holds there, but its prior moves
+at placebo fills more than the limit set before the run (``bench/RESULTS.md``,
+``docs/model-provenance.md``).
 """
 
 from __future__ import annotations
