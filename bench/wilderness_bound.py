@@ -23,7 +23,8 @@ the find-share rule, ring x the map's find shares per ring, :mod:`lmpath.subject
 ``alt60`` / ``alt100`` / ``alt120`` (the same at 60, 100, 120 m: the lattice scale; any
 ``altN`` is accepted, e.g. ``alt40``, which runs the whole pipeline at N m),
 ``hedge`` (``[prior] uniform_share = 0.3``), ``lognormal`` (``[subject] ring_model``), and
-``oracle`` / ``oracle@ALT`` (the hikers' true density: see ``bench/wilderness.py``). When
+``oracle`` / ``oracle@ALT`` (the hikers' true density: see ``bench/wilderness.py``) and
+``oracle-x3`` (the oracle with 3x min-time's restarts: whether more search raises it). When
 ``demo`` runs first, the altitude and hedge configurations plan on its heatmap (written as a
 GeoTIFF and read back with ``--prior``) instead of segmenting the image again; ``alt80`` is the
 demo that way, the check that the reuse changes nothing but run-to-run noise.
@@ -32,7 +33,9 @@ Protocol: choose on seeds 3-5 (the rule: the highest mean win rate among the con
 mean ratio is <= 0.6, else the highest win rate; ``alt80``, the reuse check, is no candidate),
 report the demo, the choice and the oracle (at the demo's and the choice's altitude) on seeds
 6-11. Seeds 0-2 were used before. ``--time-limit S`` sets min-time's limit for every configuration
-(default 30 s, the demo's): the convergence check.
+(default 30 s, the demo's): the convergence check. Each row says whether min-time may have
+ended on that clock (``clock``) and carries a hash of both routes (``route``), so a rerun of a seed
+shows whether the search repeats; the means come with a 95 % t-interval of the win rate over seeds.
 
     nice python bench/wilderness_bound.py --seeds 3 4 5 --configs demo alt60 alt100 alt120 hedge
         lognormal [--json OUT]
@@ -41,6 +44,7 @@ report the demo, the choice and the oracle (at the demo's and the choice's altit
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import sys
 import tempfile
@@ -50,6 +54,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from scipy import stats
 from scipy.spatial import cKDTree
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
@@ -65,9 +70,17 @@ from lmpath.simulation.targets import inside_area
 from lmpath.subjects import get_profile
 from wilderness import ALTITUDE_M, oracle_prior
 
-CONFIGS = ("demo", "weights", "alt60", "alt80", "alt100", "alt120", "hedge", "lognormal", "oracle")
+CONFIGS = (
+    "demo", "weights", "alt60", "alt80", "alt100", "alt120", "hedge", "lognormal", "oracle",
+    "oracle-x3",
+)  # fmt: skip
 #: configurations planned on the demo's heatmap (run ``demo`` first in the same call)
 REUSE = ("alt60", "alt80", "alt100", "alt120", "hedge")
+RESTARTS = 3  # min-time's GRASP restarts, as the demo; ``oracle-x3`` searches 3x as many
+#: min-time surely ended on its iteration limits when its wall time is below this share of its
+#: limit: the deadline is its only other way out (a restart is declined only within one GRASP
+#: construction, milliseconds here, of it)
+CLOCK_SHARE = 0.5
 
 
 def config_params(
@@ -80,7 +93,8 @@ def config_params(
     if name.startswith("oracle@"):
         alt = float(name.split("@")[1])
     base = Params().replace("survey", altitude_m=alt)
-    base = base.replace("planner", restarts=3, seed=seed, time_limit_s=time_limit_s)
+    restarts = 3 * RESTARTS if name == "oracle-x3" else RESTARTS
+    base = base.replace("planner", restarts=restarts, seed=seed, time_limit_s=time_limit_s)
     if name.startswith("oracle"):
         return base, alt, True
     p = base.replace("prior", fusion="weighted").replace(
@@ -104,6 +118,34 @@ def _altitude_config(name: str) -> bool:
             except ValueError:
                 return False
     return False
+
+
+def route_hash(*orders: np.ndarray) -> str:
+    """A short hash of visit orders: equal for two runs that flew the same routes.
+
+    >>> route_hash(np.array([2, 0, 1])) == route_hash(np.array([2, 0, 1]))
+    True
+    >>> route_hash(np.array([2, 0, 1])) == route_hash(np.array([0, 2, 1]))
+    False
+    """
+    h = hashlib.sha1()
+    for o in orders:
+        h.update(np.asarray(o, dtype=np.int64).tobytes() + b"|")
+    return h.hexdigest()[:8]
+
+
+def t_interval(values: Sequence[float], level: float = 0.95) -> tuple[float, float]:
+    """Student-t interval of the mean of ``values`` (one value per seed); (nan, nan) below two.
+
+    >>> lo, hi = t_interval([0.70, 0.80, 0.75])
+    >>> round(lo, 3), round(hi, 3)
+    (0.626, 0.874)
+    """
+    v = np.asarray(values, dtype=np.float64)
+    if len(v) < 2:
+        return float("nan"), float("nan")
+    half = float(stats.t.ppf(0.5 + level / 2, len(v) - 1) * v.std(ddof=1) / np.sqrt(len(v)))
+    return float(v.mean()) - half, float(v.mean()) + half
 
 
 def tie_sources(
@@ -187,6 +229,11 @@ def breakdown(
         "loss_within_q25": float((loss & (dist <= q25)).sum() / max(loss.sum(), 1)),
         "hikers_within_q25": float((dist <= q25).mean()),
         "win_rate_reported": ev.comparison.score("min-time").win.rate,
+        "found": float(np.isfinite(tm).mean()),
+        "found_cov": float(np.isfinite(tc).mean()),
+        "mt_s": float(outcome.route.solver_seconds),
+        "cov_s": float(cov.solver_seconds),
+        "route": route_hash(outcome.route.order, cov.order),
         # the planner's own objective: E[T] under the prior it planned on, over coverage-tsp's
         "prior_ratio": outcome.route.expected_time_s / cov.expected_time_s,
         **tie_sources(tm, tc, outcome.route, cov, feats),
@@ -195,7 +242,7 @@ def breakdown(
 
 def print_row(r: dict[str, Any], cols: Sequence[str], width: int) -> None:
     """One table line: seed, config (``width`` wide), the ``cols`` of ``r``, its seconds."""
-    vals = " ".join(f"{r[c]:>9d}" if isinstance(r[c], int) else f"{r[c]:>9.3f}" for c in cols)
+    vals = " ".join(f"{r[c]:>9}" if isinstance(r[c], int | str) else f"{r[c]:>9.3f}" for c in cols)
     print(f"{r['seed']:>4} {r['config']:<{width}} {vals} {r['seconds']:>5.0f}", flush=True)
 
 
@@ -203,11 +250,15 @@ def print_means(
     rows: Sequence[dict[str, Any]], configs: Sequence[str], cols: Sequence[str], width: int
 ) -> None:
     """The mean over seeds of each config, for ``cols`` after the first two (n, cells)."""
-    print("\nmean over seeds:")
+    print("\nmean over seeds (win95: 95 % t-interval of the mean win rate over seeds; clock: rows")
+    print("that may have ended on min-time's time limit):")
+    num = [c for c in cols[2:] if c not in ("route", "clock")]
     for name in configs:
         sel = [r for r in rows if r["config"] == name]
-        vals = " ".join(f"{np.mean([r[c] for r in sel]):>9.3f}" for c in cols[2:])
-        print(f"  {name:<{width}} {'':>19} {vals}")
+        vals = " ".join(f"{c}={np.mean([r[c] for r in sel]):.3f}" for c in num)
+        lo, hi = t_interval([r["win"] for r in sel])
+        clock = sum(r["clock"] for r in sel)
+        print(f"  {name:<{width}} {vals} win95=[{lo:.3f}, {hi:.3f}] clock={clock}/{len(sel)}")
 
 
 def main() -> None:
@@ -220,8 +271,9 @@ def main() -> None:
     for c in a.configs:
         if c not in CONFIGS and not _altitude_config(c):
             ap.error(f"unknown configuration {c!r}; choose from {CONFIGS}, altALT or oracle@ALT")
-    cols = ("n", "cells", "ratio", "win", "ties", "win_half_ties", "beatable", "win_vs_reverse",
-            "reverse_ratio", "loss_within_q25", "prior_ratio", "prefix", "ties_in_prefix")  # fmt: skip
+    cols = ("n", "cells", "ratio", "win", "ties", "win_half_ties", "found", "found_cov",
+            "beatable", "win_vs_reverse", "prior_ratio", "prefix", "mt_s", "cov_s", "clock",
+            "route")  # fmt: skip
     print(f"{'seed':>4} {'config':<11} " + " ".join(f"{c[:9]:>9}" for c in cols) + "     s")
     rows = []
     for seed in a.seeds:
@@ -259,11 +311,12 @@ def main() -> None:
                     demo_tif = write_geotiff(Path(tmp) / "demo_heatmap.tif", outcome.heatmap)
                 r = breakdown(outcome, hikers, ipp_ll, wild.hiker_feature)
                 r.update(seed=seed, config=name, seconds=time.perf_counter() - t0)
+                r["clock"] = int(r["mt_s"] >= CLOCK_SHARE * a.time_limit)
                 rows.append(r)
                 print_row(r, cols, 11)
+                if a.json:  # after every row: a long run that is stopped keeps what it measured
+                    Path(a.json).write_text(json.dumps(rows, indent=1))
     print_means(rows, a.configs, cols, 11)
-    if a.json:
-        Path(a.json).write_text(json.dumps(rows, indent=1))
 
 
 if __name__ == "__main__":
