@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy import ndimage
 
 from lmpath.demo import LAYOUTS, TOWN_CRS, Town, cars_geojson, make_town, write_town
 from lmpath.errors import ConfigError
@@ -165,3 +166,25 @@ def test_small_towns_still_give_a_valid_plan(layout: str, seed: int) -> None:
     area = build_search_area(plan_file(t.plan))
     assert len(area.no_fly) == 2 and area.area.area > 0.3 * area.fence.area
     assert len(t.cars_xy) == 18
+
+
+def test_context_image_is_the_town_without_its_cars() -> None:
+    plain = make_town(7, size_m=(240.0, 200.0), gsd_m=0.25)
+    town = make_town(7, size_m=(240.0, 200.0), gsd_m=0.25, context_image=True)
+    assert plain.context_image is None and town.context_image is not None
+    np.testing.assert_array_equal(town.image.data, plain.image.data)  # unchanged by the option
+    empty, full = town.context_image.data, town.image.data
+    assert empty.shape == full.shape and empty.dtype == np.uint8
+    assert town.context_image.transform == town.image.transform
+    # pixels (row, col) of the car centres, and the distance of every pixel to the nearest one
+    gsd, (ox, top) = 0.25, (town.image.transform.c, town.image.transform.f)
+    rc = np.column_stack([(top - town.cars_xy[:, 1]) / gsd, (town.cars_xy[:, 0] - ox) / gsd])
+    near = np.zeros(full.shape[:2], bool)
+    near[np.clip(rc[:, 0].astype(int), 0, full.shape[0] - 1), rc[:, 1].astype(int)] = True
+    dist_m = ndimage.distance_transform_edt(~near) * gsd
+    diff = np.any(empty != full, axis=2)
+    assert diff.any()  # the cars were there
+    assert not diff[dist_m > 5.0].any()  # and nothing else moved (a car is 4.5 m long)
+    # every car's centre pixel changed: the body is gone there
+    r, c = np.clip(rc.astype(int), 0, np.array(full.shape[:2]) - 1).T
+    assert diff[r, c].all()

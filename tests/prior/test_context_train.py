@@ -21,6 +21,7 @@ from lmpath.prior.context_train import (
     SceneCells,
     cell_scores,
     choose,
+    image_cells,
     train_nested,
 )
 from lmpath.simulation.prior_scores import rank_score
@@ -110,3 +111,25 @@ def test_a_file_of_an_unknown_version_is_a_typed_error_naming_it(tmp_path: Path)
     np.savez(path, **arrays)
     with pytest.raises(SegmentationError, match=rf"future\.npz.*version {max(VERSIONS) + 1}"):
         read_context_model(path)
+
+
+def test_image_cells_are_the_scene_cells_of_any_image_and_targets() -> None:
+    from types import SimpleNamespace
+
+    from lmpath.prior.context_train import scene_cells
+
+    rng = np.random.default_rng(5)
+    img = rng.integers(0, 256, (90, 70, 3)).astype(np.uint8)
+    mask = np.zeros((90, 70), bool)
+    mask[5:80, 3:66] = True
+    targets = np.array([[10, 10], [40, 33], [79, 65]])
+    scene = SimpleNamespace(
+        gsd_m=0.25, images={"context": SimpleNamespace(data=img)}, mask=mask, targets_rc=targets
+    )
+    x, d, at = image_cells(img, 0.25, mask, targets)
+    for a, b in zip((x, d, at), scene_cells(scene, with_targets=True), strict=True):  # type: ignore[call-overload]
+        np.testing.assert_array_equal(a, b)
+    # 4 x 4-pixel cells with more than half their pixels in the mask
+    assert len(x) == 19 * 15 and x.shape[1] == N  # cell rows 1-19, cols 1-15
+    assert at.tolist() == [16, 142]  # (79, 65) lies in column 16, half outside: not a cell
+    assert d.min() < 0.5 and d.max() > 10.0

@@ -163,8 +163,15 @@ def render_image(
     cars_xy: np.ndarray,
     cars_heading: np.ndarray,
     rng: np.random.Generator,
+    *,
+    draw_cars: bool = True,
 ) -> np.ndarray:
-    """The (H, W, 3) uint8 overhead image of ``bp`` with the given cars (town metres, degrees)."""
+    """The (H, W, 3) uint8 overhead image of ``bp`` with the given cars (town metres, degrees).
+
+    ``draw_cars=False`` leaves the cars and their shadows out but draws the same random numbers,
+    so the same ``rng`` state gives the same image everywhere but within a pixel or two of a car
+    body or its shadow (the town's exact "context" image).
+    """
     shape = grid.shape
     img = _BASE[classes].copy()
     for table, field in ((_LOW, noise(rng, shape, 40)), (_MID, noise(rng, shape, 5))):
@@ -174,8 +181,9 @@ def render_image(
     building = _paint_roofs(bp, grid, img, rng)
     trees = _paint_trees(bp, grid, img, rng)
     _paint_markings(bp, grid, img, classes)
-    car_mask = _paint_cars(grid, img, cars_xy, cars_heading, rng)
-    _paint_shadows(bp, grid, img, building | trees, car_mask, cars_xy, cars_heading)
+    car_mask = _paint_cars(grid, img, cars_xy, cars_heading, rng, draw_cars)
+    shown = slice(None) if draw_cars else slice(0)
+    _paint_shadows(bp, grid, img, building | trees, car_mask, cars_xy[shown], cars_heading[shown])
     for c in range(3):  # slight optical blur, then sensor noise
         img[:, :, c] = ndimage.gaussian_filter(img[:, :, c], 0.55)
     img += rng.normal(0.0, 1.6, img.shape).astype(np.float32)
@@ -293,15 +301,22 @@ def _paint_markings(bp: Blueprint, grid: Grid, img: np.ndarray, classes: np.ndar
 
 
 def _paint_cars(
-    grid: Grid, img: np.ndarray, xy: np.ndarray, heading: np.ndarray, rng: np.random.Generator
+    grid: Grid,
+    img: np.ndarray,
+    xy: np.ndarray,
+    heading: np.ndarray,
+    rng: np.random.Generator,
+    draw: bool = True,
 ) -> np.ndarray:
     if len(xy) == 0:
+        return np.zeros(grid.shape, bool)
+    colours = _CAR_COLOURS[rng.choice(len(_CAR_COLOURS), len(xy), p=_CAR_WEIGHTS)]
+    colours *= rng.uniform(0.92, 1.06, (len(xy), 1)).astype(np.float32)
+    if not draw:  # the same draws, nothing painted
         return np.zeros(grid.shape, bool)
     bodies, glass = car_polygons(xy, heading)
     body_id = grid.burn([(b, i + 1) for i, b in enumerate(bodies)])
     glass_id = grid.burn([(g, 1) for g in glass])
-    colours = _CAR_COLOURS[rng.choice(len(_CAR_COLOURS), len(xy), p=_CAR_WEIGHTS)]
-    colours *= rng.uniform(0.92, 1.06, (len(xy), 1)).astype(np.float32)
     mask = body_id > 0
     img[mask] = colours[body_id[mask] - 1]
     win = mask & (glass_id > 0)

@@ -9,6 +9,7 @@ bytes.
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 from collections.abc import Callable
@@ -61,6 +62,10 @@ class Town:
         (n,) car headings, degrees counter-clockwise from east.
     car_placement
         (n,) which rule placed each car: ``parking``, ``kerb``, ``driveway`` or ``other``.
+    context_image
+        With ``make_town(..., context_image=True)``: the same town rendered without its cars
+        (same noise; differs from ``image`` only within a pixel or two of a car or its shadow),
+        else None.
     """
 
     image: GeoRaster
@@ -73,6 +78,7 @@ class Town:
     car_heading_deg: np.ndarray
     car_placement: np.ndarray
     blueprint: Blueprint | None = None  # the vector town, for its map (map.osm)
+    context_image: GeoRaster | None = None
 
     @property
     def frame(self) -> LocalFrame:
@@ -111,6 +117,7 @@ def make_town(
     layout: str = "grid",
     size_m: tuple[float, float] = (600.0, 400.0),
     gsd_m: float = 0.5,
+    context_image: bool = False,
 ) -> Town:
     """Generate the synthetic town for ``seed`` and ``layout`` (deterministic, offline).
 
@@ -124,6 +131,9 @@ def make_town(
         (width, height) of the image in metres, each in [200, 4000].
     gsd_m
         Pixel size in metres, in [0.1, 2].
+    context_image
+        Also render the town without its cars (:attr:`Town.context_image`); ``image`` and the
+        rest are the same bytes either way.
 
     Raises
     ------
@@ -148,11 +158,16 @@ def make_town(
     grid = Grid.for_blueprint(bp, gsd_m)
     classes = burn_classes(bp, grid)
     cars = place_cars(bp, grid, classes, rng_cars, car_count(bp.width_m, bp.height_m))
+    rng_context = copy.deepcopy(rng_render) if context_image else None
     rgb = render_image(bp, grid, classes, cars.xy, cars.heading, rng_render)
     frame = LocalFrame(TOWN_CRS)
     plan = make_plan(bp, grid, classes, frame, TOWN_ORIGIN, rng_plan)
     ox, oy = TOWN_ORIGIN
     transform = Affine(gsd_m, 0.0, ox, 0.0, -gsd_m, oy + hpx * gsd_m)
+    empty = None
+    if rng_context is not None:
+        bare = render_image(bp, grid, classes, cars.xy, cars.heading, rng_context, draw_cars=False)
+        empty = GeoRaster(bare, transform, TOWN_CRS)
     rows, cols = (
         np.floor((grid.height * gsd_m - cars.xy[:, 1]) / gsd_m).astype(int),
         np.floor(cars.xy[:, 0] / gsd_m).astype(int),
@@ -172,6 +187,7 @@ def make_town(
         car_heading_deg=cars.heading,
         car_placement=cars.placement,
         blueprint=bp,
+        context_image=empty,
     )
 
 

@@ -79,20 +79,42 @@ def scene_cells(
         img = np.asarray(scene.images[image].data)
     else:
         raise ValueError(f"unknown image {image!r}; have {', '.join(scene.images)}, filled")
-    feats, k = context_features(img, scene.gsd_m, version)
+    x, dist, at = image_cells(img, scene.gsd_m, scene.mask, scene.targets_rc, version)
+    return (x, dist, at) if with_targets else (x, dist)
+
+
+def image_cells(
+    image: np.ndarray,
+    gsd_m: float,
+    mask: np.ndarray,
+    targets_rc: np.ndarray,
+    version: int = 1,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(features (n, F), target distance in metres (n,), targets' cell indices) of any image.
+
+    The cells are those of :func:`lmpath.prior.context_model.context_features` with more than
+    half their pixels in ``mask``; ``targets_rc`` (m, 2) are target pixels (row, col). This is
+    :func:`scene_cells` for an image that is no :class:`RealScene` (a synthetic town).
+
+    Examples
+    --------
+    >>> img = np.full((40, 40, 3), 120, np.uint8)
+    >>> x, d, at = image_cells(img, 0.5, np.ones((40, 40), bool), np.array([[1, 1]]))
+    >>> x.shape, round(float(d.min()), 2), at.tolist()
+    ((400, 17), 0.35, [0])
+    """
+    feats, k = context_features(image, gsd_m, version)
     hc, wc = feats.shape[1:]
-    h, w = scene.mask.shape
-    pad = np.pad(scene.mask, ((0, hc * k - h), (0, wc * k - w)))
+    h, w = mask.shape
+    pad = np.pad(mask, ((0, hc * k - h), (0, wc * k - w)))
     inside = pad.reshape(hc, k, wc, k).mean(axis=(1, 3)) > 0.5
     rows, cols = np.nonzero(inside)
     centres = np.column_stack([(rows + 0.5) * k, (cols + 0.5) * k])  # pixel (row, col)
-    d, _ = cKDTree(scene.targets_rc + 0.5).query(centres)
-    x, dist = feats[:, rows, cols].T.astype(np.float64), np.asarray(d) * scene.gsd_m
-    if not with_targets:
-        return x, dist
+    d, _ = cKDTree(np.asarray(targets_rc) + 0.5).query(centres)
+    x, dist = feats[:, rows, cols].T.astype(np.float64), np.asarray(d) * gsd_m
     index = -np.ones((hc, wc), np.int64)
     index[rows, cols] = np.arange(len(rows))
-    tr, tc = (np.asarray(scene.targets_rc) // k).T
+    tr, tc = (np.asarray(targets_rc) // k).T
     at = index[np.minimum(tr, hc - 1), np.minimum(tc, wc - 1)]
     return x, dist, at[at >= 0]
 
