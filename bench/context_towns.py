@@ -210,15 +210,25 @@ def select(version: int = 1, cache: Path = CACHE, verbose: bool = True) -> dict[
     }  # fmt: skip
 
 
+def _choice_path(version: int, cache: Path) -> Path:
+    return cache / f"choice-v{version}-{demo_key()}.json"
+
+
+def save_choice(pick: dict[str, Any], version: int, cache: Path = CACHE) -> Path:
+    """Write :func:`select`'s radius, L2, power and placebos as JSON under ``cache``."""
+    keep = {k: pick[k] for k in ("radius_m", "l2", "power")}
+    keep["placebo"] = {str(q): v for q, v in pick["placebo"].items()}
+    cache.mkdir(parents=True, exist_ok=True)
+    path = _choice_path(version, cache)
+    path.write_text(json.dumps(keep, indent=1))
+    return path
+
+
 def choice(version: int, cache: Path = CACHE) -> dict[str, Any]:
-    """:func:`select`'s radius, L2, power and placebos, cached as JSON under ``cache``."""
-    path = cache / f"choice-v{version}-{demo_key()}.json"
+    """:func:`select`'s choice for ``version``, made once per code key (see :func:`save_choice`)."""
+    path = _choice_path(version, cache)
     if not path.is_file():
-        pick = select(version, cache, verbose=False)
-        keep = {k: pick[k] for k in ("radius_m", "l2", "power")}
-        keep["placebo"] = {str(q): v for q, v in pick["placebo"].items()}
-        cache.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(keep, indent=1))
+        save_choice(select(version, cache, verbose=False), version, cache)
     return dict(json.loads(path.read_text()))
 
 
@@ -265,10 +275,7 @@ def main(argv: list[str] | None = None) -> int:
         pl = ", ".join(f"power {q:g}: {v:.3f}" for q, v in pick["placebo"].items())
         print(f"validation-town placebo of radius {pick['radius_m']:g}, L2 {pick['l2']:g}: {pl}")
         print(f"choice: radius {pick['radius_m']:g} m, L2 {pick['l2']:g}, power {pick['power']:g}")
-        kept = choice(args.version, args.cache)  # the same rule, cached for --out
-        assert (kept["radius_m"], kept["l2"], kept["power"]) == (
-            pick["radius_m"], pick["l2"], pick["power"]
-        ), kept  # fmt: skip
+        print(f"wrote {save_choice(pick, args.version, args.cache)}")
     if args.out is not None:
         model = candidate(args.candidate, args.cache)
         model.save(args.out)

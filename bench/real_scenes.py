@@ -20,7 +20,8 @@ the same with the version-2 training, penalty and power by inner folds; ``contex
 the version-3 features, vegetation half width and edge, :mod:`lmpath.prior.context_geometry`),
 ``context-kit`` (the
 same fitted on the two KIT crops only, the CC-BY ones that could be shipped; on a KIT scene, on the
-other KIT crop alone), ``context-kit2`` (the same fitted on both images of each KIT crop,
+other KIT crop alone), ``context-towns`` / ``context-towns2`` (the two candidates of
+``bench/context_towns.py``, fitted on both images of 18 synthetic demo towns, no real scene), ``context-kit2`` (the same fitted on both images of each KIT crop,
 ``image_context.tif`` and ``image.tif``; ``context-kit3`` also on a copy of ``image_context.tif``
 with as many extra spots inpainted, ``context_train.filled_copy``), the bounds ``oracle-10m`` and ``oracle-20m`` (NOT priors: the
 true target density blurred by a Gaussian of 10 or 20 m, an upper reference for what a context
@@ -119,6 +120,9 @@ def fingerprint(source: str) -> str:
             files.append(ROOT / "bench" / "target_evidence.py")
         if source.startswith("context-loso") or source.startswith("context-kit"):
             files.append(ROOT / "bench" / "train_context.py")
+        if source.startswith("context-towns"):  # the towns, the fit and its choice rule
+            files += [ROOT / "bench" / "context_towns.py", ROOT / "bench" / "train_context.py"]
+            files += sorted((src / "demo").glob("*.py"))
     h = hashlib.sha256(BENCH_VERSION.encode())
     for f in files:
         if f.is_file():
@@ -369,6 +373,13 @@ def sources_for(
         kept = "+".join(n for n in KIT_SCENES if n != scene.name)
         return heat, f"--segmenter context fitted on the {'+'.join(images)} images of {kept}"
 
+    def context_towns(n: int) -> tuple[np.ndarray, str]:
+        from context_towns import candidate_path
+
+        path = candidate_path(n)  # fitted on 18 synthetic towns only, under .cache/context-towns
+        heat = segmenter_prior(scene, protocol, "context", model=str(path))
+        return heat, f"--segmenter context, town candidate {n} (bench/context_towns.py)"
+
     def oracle(sigma_m: float) -> tuple[np.ndarray, str]:
         dens = np.zeros(scene.mask.shape, np.float64)
         np.add.at(dens, (scene.targets_rc[:, 0], scene.targets_rc[:, 1]), 1.0)
@@ -383,6 +394,8 @@ def sources_for(
         "context-kit": context_kit,
         "context-kit2": context_kit2,
         "context-kit3": lambda: context_kit2(("context", "visible", "filled")),
+        "context-towns": lambda: context_towns(1),
+        "context-towns2": lambda: context_towns(2),
         **{k: (lambda v=v: oracle(v)) for k, v in ORACLE_M.items()},
         "default": lambda: (default_heat(scene, protocol, cache), "offline table labels"),
         "learned": lambda: (
