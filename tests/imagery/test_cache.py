@@ -2,6 +2,8 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import sqlite3
+import threading
+import time
 from pathlib import Path
 
 import pytest
@@ -61,3 +63,41 @@ def test_memory_store() -> None:
     assert m.get("a", Tile(1, 1, 1)) == b"q" and m.get("b", Tile(1, 1, 1)) is None
     m.close()
     assert not m.has("a", Tile(1, 1, 1))
+
+
+def test_opening_waits_for_another_process_write_lock(tmp_path: Path) -> None:
+    """A new cache file another process is writing (rollback mode, its write lock held) must not
+    fail at once: SQLite refuses the WAL switch without waiting there, so the opening retries."""
+    path = tmp_path / CACHE_FILE
+    other = sqlite3.connect(path, isolation_level=None, check_same_thread=False)
+    other.execute("CREATE TABLE scratch (a)")
+    other.execute("BEGIN IMMEDIATE")  # the write lock, as a process mid-write holds it
+    other.execute("INSERT INTO scratch VALUES (1)")
+    release = threading.Timer(0.3, lambda: other.execute("COMMIT"))
+    release.start()
+    try:
+        t0 = time.monotonic()
+        c = SqliteTileCache(tmp_path, timeout_s=10.0)
+        waited = time.monotonic() - t0
+        release.join()
+        c.put("p", Tile(1, 0, 0), b"x")
+        assert c.get("p", Tile(1, 0, 0)) == b"x"
+        assert c._db.execute("PRAGMA journal_mode").fetchone()[0] == "wal"
+        assert waited >= 0.25  # it waited for the lock rather than racing past it
+        c.close()
+    finally:
+        release.cancel()
+        other.close()
+
+
+def test_opening_gives_up_after_its_timeout(tmp_path: Path) -> None:
+    path = tmp_path / CACHE_FILE
+    other = sqlite3.connect(path, isolation_level=None)
+    other.execute("CREATE TABLE scratch (a)")
+    other.execute("BEGIN IMMEDIATE")
+    try:
+        with pytest.raises(ImageryError, match="cannot open the tile cache: database is locked"):
+            SqliteTileCache(tmp_path, timeout_s=0.3)
+    finally:
+        other.execute("ROLLBACK")
+        other.close()

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import sqlite3
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Protocol
 
@@ -86,15 +87,18 @@ class SqliteTileCache:
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
             self._db = sqlite3.connect(self.path, timeout=timeout_s, isolation_level=None)
-            self._db.execute("PRAGMA journal_mode=WAL")
-            self._db.execute("PRAGMA synchronous=NORMAL")
-            self._db.execute(
-                "CREATE TABLE IF NOT EXISTS tiles (provider TEXT NOT NULL, z INTEGER NOT NULL, "
-                "x INTEGER NOT NULL, y INTEGER NOT NULL, data BLOB NOT NULL, fetched REAL NOT NULL, "
-                "PRIMARY KEY (provider, z, x, y)) WITHOUT ROWID"
-            )
+            _retry_busy(self._open_schema, timeout_s)
         except (OSError, sqlite3.Error) as exc:
             raise ImageryError(f"cannot open the tile cache: {exc}", path=self.path) from None
+
+    def _open_schema(self) -> None:
+        self._db.execute("PRAGMA journal_mode=WAL")
+        self._db.execute("PRAGMA synchronous=NORMAL")
+        self._db.execute(
+            "CREATE TABLE IF NOT EXISTS tiles (provider TEXT NOT NULL, z INTEGER NOT NULL, "
+            "x INTEGER NOT NULL, y INTEGER NOT NULL, data BLOB NOT NULL, fetched REAL NOT NULL, "
+            "PRIMARY KEY (provider, z, x, y)) WITHOUT ROWID"
+        )
 
     def get(self, provider: str, tile: Tile) -> bytes | None:
         """The stored bytes, or None."""
@@ -140,3 +144,22 @@ class SqliteTileCache:
         except sqlite3.Error as exc:
             raise ImageryError(f"cannot read the tile cache: {exc}", path=self.path) from None
         return row
+
+
+def _retry_busy(step: Callable[[], None], timeout_s: float) -> None:
+    """Run ``step`` again while SQLite says the file is locked, up to ``timeout_s`` seconds.
+
+    SQLite's busy timeout does not cover every lock: switching a new file to WAL while another
+    process holds its write lock (the first run creating the cache) fails at once with
+    "database is locked" rather than waiting, to rule out a deadlock.
+    """
+    deadline = time.monotonic() + timeout_s
+    while True:
+        try:
+            step()
+            return
+        except sqlite3.OperationalError as exc:
+            text = str(exc).lower()
+            if ("locked" not in text and "busy" not in text) or time.monotonic() >= deadline:
+                raise
+            time.sleep(0.02)
