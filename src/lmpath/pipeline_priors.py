@@ -146,7 +146,11 @@ def image_prior(
         image = to_local_grid(imagery.raster, area)
     with timer.stage("labels"):
         labels = given_labels or get_labels(
-            target, params.labels, client=services.llm_http, api_key=services.llm_api_key
+            target,
+            params.labels,
+            client=services.llm_http,
+            api_key=services.llm_api_key,
+            progress=services.progress,
         )
     with timer.stage("prior"):
         mask = area_mask(image, area.area)
@@ -201,7 +205,11 @@ def context_prior(
             from lmpath.labels import get_labels
 
             labels = given_labels or get_labels(
-                target, params.labels, client=services.llm_http, api_key=services.llm_api_key
+                target,
+                params.labels,
+                client=services.llm_http,
+                api_key=services.llm_api_key,
+                progress=services.progress,
             )
         grid = fence_grid(area, params.context.gsd_m)
         mask = area_mask(grid, area.area)

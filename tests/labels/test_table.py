@@ -147,3 +147,51 @@ def test_blended_weights_stay_in_range_and_sorted() -> None:
     assert 1 <= len(got.labels) <= 6
     w = list(got.weights)
     assert w == sorted(w, reverse=True) and all(0 < x <= 1 for x in w)
+
+
+class _Bars:
+    """A progress factory that records the bars it made and whether each was closed."""
+
+    def __init__(self) -> None:
+        self.made: list[tuple[int | None, str]] = []
+        self.closed = 0
+
+    def __call__(self, total: int | None, desc: str) -> _Bars:
+        self.made.append((total, desc))
+        return self
+
+    def update(self, n: int = 1) -> None:
+        pass
+
+    def set_postfix_str(self, s: str) -> None:
+        pass
+
+    def close(self) -> None:
+        self.closed += 1
+
+
+def test_the_model_load_for_an_unseen_word_shows_a_bar(monkeypatch: pytest.MonkeyPatch) -> None:
+    import lmpath.labels.table as table_mod
+
+    loads: list[str] = []
+
+    def fake_resolve(similarity: str) -> StringMatcher:
+        loads.append(similarity)
+        return StringMatcher()
+
+    monkeypatch.setattr(table_mod, "resolve_matcher", fake_resolve)
+    bars = _Bars()
+    src = table_mod.OfflineSource(progress=bars)
+    assert src.labels("car", 2).source == "offline"  # a table word: no model, no bar
+    assert bars.made == [] and loads == []
+    assert src.labels("carr", 2).source == "offline:nearest=car"  # unseen: the matcher loads
+    src.labels("hikerr", 2)  # the matcher is kept: one load, one bar
+    assert loads == ["auto"]
+    assert bars.made == [(None, "loading the word-matching model")] and bars.closed == 1
+
+
+def test_string_matching_loads_nothing_and_shows_no_bar() -> None:
+    bars = _Bars()
+    src = OfflineSource(similarity="string", progress=bars)
+    assert src.labels("carr", 2).source == "offline:nearest=car"
+    assert bars.made == []

@@ -18,6 +18,7 @@ from lmpath.cli.options import config_option, env, load_params, split_labels
 from lmpath.labels import get_labels, label_sources
 from lmpath.labels.similarity import SIMILARITIES
 from lmpath.params import LabelParams, Params
+from lmpath.progress import tqdm_progress
 
 
 def default_cache_dir() -> Path:
@@ -112,7 +113,7 @@ def labels_command(
         cache_dir=cache_dir,
         no_cache=no_cache,
     )
-    result = get_labels(word, params, api_key=env("OPENAI_API_KEY"))
+    result = get_labels(word, params, api_key=env("OPENAI_API_KEY"), progress=tqdm_progress)
     echo_warnings(result.warnings)
     if as_json:
         rows = [

@@ -41,7 +41,7 @@ def parse_labels(text: str) -> LabelSet:
 def _target_labels(target: str, params: Params) -> LabelSet:
     from lmpath.labels import get_labels
 
-    return get_labels(target, params.labels)
+    return get_labels(target, params.labels, progress=tqdm_progress)
 
 
 def plan_mask(plan_path: Path, image: GeoRaster) -> np.ndarray:

@@ -16,6 +16,7 @@ if TYPE_CHECKING:
     import httpx
 
     from lmpath.params import LabelParams
+    from lmpath.progress import ProgressFactory
 
 log = logging.getLogger("lmpath")
 
@@ -54,6 +55,7 @@ def get_labels(
     *,
     client: httpx.Client | None = None,
     api_key: str | None = None,
+    progress: ProgressFactory | None = None,
 ) -> LabelSet:
     """Overhead-visible context labels for ``target``.
 
@@ -70,6 +72,8 @@ def get_labels(
         HTTP client for network backends (tests pass one on a loopback server).
     api_key
         Credential for network backends; never logged, cached or put in errors.
+    progress
+        Progress for slow steps (the offline source's embedding-model load); None shows nothing.
 
     Examples
     --------
@@ -91,7 +95,9 @@ def get_labels(
             f"or a short phrase (at most {MAX_TARGET_CHARS} characters); give the context "
             "labels with --labels, or use --llm openai"
         )
-    source = label_sources.create(params.llm, params, client=client, api_key=api_key)
+    source = label_sources.create(
+        params.llm, params, client=client, api_key=api_key, progress=progress
+    )
     key = source.cache_key
     if key is not None and params.cache_dir is not None:
         hit = cache.load(params.cache_dir, key, clean, params.n_labels)

@@ -231,7 +231,11 @@ class OpenAISource:
 
 @label_sources.register("openai")
 def _openai(
-    params: Any, *, client: httpx.Client | None = None, api_key: str | None = None
+    params: Any,
+    *,
+    client: httpx.Client | None = None,
+    api_key: str | None = None,
+    progress: Any = None,
 ) -> OpenAISource:
     return OpenAISource(
         model=params.model,

@@ -18,6 +18,7 @@ from typing import Any
 from lmpath.errors import LabelError
 from lmpath.labels.base import label_sources
 from lmpath.labels.similarity import Matcher, Neighbour, resolve_matcher
+from lmpath.progress import ProgressFactory, get_progress
 from lmpath.types import Label, LabelSet
 from lmpath.vocabulary import LABEL_CLASSES, normalise_label
 
@@ -139,6 +140,9 @@ class OfflineSource:
         (the sentence-embedding model if installed, else string similarity).
     similarity
         ``"auto"``, ``"embedding"`` or ``"string"``: which matcher ``None`` stands for.
+    progress
+        Shows the seconds-long load of the sentence-embedding model (an unseen target's first
+        match) as a bar of unknown length; None shows nothing.
 
     Examples
     --------
@@ -149,16 +153,30 @@ class OfflineSource:
 
     cache_key: str | None = None
 
-    def __init__(self, matcher: Matcher | None = None, *, similarity: str = "auto") -> None:
+    def __init__(
+        self,
+        matcher: Matcher | None = None,
+        *,
+        similarity: str = "auto",
+        progress: ProgressFactory | None = None,
+    ) -> None:
         self._matcher = matcher
         self._similarity = similarity
+        self._progress = progress
         self.table = load_table()
 
     @property
     def matcher(self) -> Matcher:
         """The matcher for unseen targets (resolved on first use: loading a model takes seconds)."""
         if self._matcher is None:
-            self._matcher = resolve_matcher(self._similarity)
+            if self._similarity == "string":
+                self._matcher = resolve_matcher(self._similarity)
+            else:
+                bar = get_progress(self._progress)(None, "loading the word-matching model")
+                try:
+                    self._matcher = resolve_matcher(self._similarity)
+                finally:
+                    bar.close()
         return self._matcher
 
     def labels(self, target: str, n: int) -> LabelSet:
@@ -191,5 +209,11 @@ class OfflineSource:
 
 
 @label_sources.register("offline")
-def _offline(params: Any, *, client: Any = None, api_key: str | None = None) -> OfflineSource:
-    return OfflineSource(similarity=params.similarity)
+def _offline(
+    params: Any,
+    *,
+    client: Any = None,
+    api_key: str | None = None,
+    progress: ProgressFactory | None = None,
+) -> OfflineSource:
+    return OfflineSource(similarity=params.similarity, progress=progress)
