@@ -1,12 +1,14 @@
 from __future__ import annotations
 
 import os
+import signal
 import stat
 import threading
 from pathlib import Path
 
 import pytest
 
+from lmpath import atomic
 from lmpath.atomic import (
     MANIFEST,
     atomic_path,
@@ -100,6 +102,43 @@ def test_an_interrupted_set_leaves_the_old_one(tmp_path: Path) -> None:
         raise KeyboardInterrupt
     assert {(out / n).read_text() for n in ("mission.plan", "summary.json")} == {"one"}
     assert [p.name for p in tmp_path.iterdir()] == ["out"]
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_a_signal_during_the_swap_waits_until_the_new_set_is_in(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch, signum: int
+) -> None:
+    """The signal lands right after the old set is moved aside: before, neither set was left at
+    ``out``; now the swap finishes and the signal is delivered after it."""
+    out = tmp_path / "out"
+    with output_set(out) as d:
+        _write_set(d, "one", ("mission.plan", "summary.json"))
+    (out / "notes.txt").write_text("mine")
+    real_rename = os.rename
+
+    def rename_then_signal(src: os.PathLike[str] | str, dst: os.PathLike[str] | str) -> None:
+        real_rename(src, dst)
+        if Path(src) == out.absolute():  # the old set just went aside
+            os.kill(os.getpid(), signum)
+
+    class Stop(BaseException):
+        pass
+
+    def stop(signum: int, frame: object) -> None:
+        raise Stop
+
+    previous = signal.signal(signal.SIGTERM, stop)
+    monkeypatch.setattr(atomic.os, "rename", rename_then_signal)
+    try:
+        with pytest.raises((KeyboardInterrupt, Stop)), output_set(out) as d:
+            _write_set(d, "two", ("mission.plan", "summary.json"))
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    monkeypatch.undo()
+    assert {(out / n).read_text() for n in ("mission.plan", "summary.json")} == {"two"}
+    assert (out / "notes.txt").read_text() == "mine"
+    assert [p.name for p in tmp_path.iterdir()] == ["out"]  # no staging or old folder left
+    assert signal.getsignal(signal.SIGTERM) is previous
 
 
 def test_concurrent_sets_never_mix(tmp_path: Path) -> None:

@@ -9,7 +9,9 @@ import contextlib
 import json
 import os
 import shutil
+import signal
 import tempfile
+import threading
 from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import Any
@@ -189,11 +191,34 @@ def output_set(target: str | Path) -> Iterator[Path]:
         yield staging
         names = sorted(p.name for p in staging.iterdir())
         (staging / MANIFEST).write_text("".join(f"{n}\n" for n in names), encoding="utf-8")
-        with _locked(parent):
+        with _locked(parent), _signals_deferred():
             _swap_in(staging, target.absolute(), set(names))
     finally:
         if staging.exists():
             shutil.rmtree(staging, ignore_errors=True)
+
+
+@contextlib.contextmanager
+def _signals_deferred() -> Iterator[None]:
+    """Hold Ctrl-C and SIGTERM until the block ends, then deliver them.
+
+    The swap moves the old set aside and the new one in with two renames; an interrupt between
+    them would leave neither at ``target`` (and the staging folder removed). Python runs signal
+    handlers in the main thread only, so elsewhere there is nothing to hold.
+    """
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    pending: list[int] = []
+    held = (signal.SIGINT, signal.SIGTERM)
+    previous = {s: signal.signal(s, lambda signum, frame: pending.append(signum)) for s in held}
+    try:
+        yield
+    finally:
+        for s, handler in previous.items():
+            signal.signal(s, handler)
+        for signum in pending:
+            signal.raise_signal(signum)
 
 
 def _old_set(folder: Path) -> set[str]:
