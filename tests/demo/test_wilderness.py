@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -117,3 +118,25 @@ def test_demo_wilderness_end_to_end(tmp_path: Path, capsys: pytest.CaptureFixtur
     html = (out / "report.html").read_text()
     assert "lost hikers of the wilderness scene" in html and "coverage-tsp" in html
     assert "distance ring x map find shares" in html
+
+
+def test_demo_wilderness_search_ends_on_its_iterations_not_the_clock(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The demo's min-time gets a cap it does not reach (the default 30 s stopped its ~400 cells on
+    the clock, so the mission depended on the machine); ``--time-limit`` still wins."""
+    import lmpath.cli.demo as demo_cli
+
+    seen: list[tuple[float, int]] = []
+
+    def capture(
+        out_dir: Path, scene_dir: Path, wild: object, target: str, params: Any, *a: Any
+    ) -> None:
+        seen.append((params.planner.time_limit_s, params.planner.restarts))
+
+    monkeypatch.setattr(demo_cli, "_demo_wilderness_run", capture)
+    for extra in ([], ["--time-limit", "2"]):
+        args = ["demo", "--scene", "wilderness", "--size", "800x600", "--out"]
+        run_ok([*args, str(tmp_path / f"w{len(seen)}"), *extra], capsys)
+    assert seen == [(demo_cli.WILDERNESS_TIME_LIMIT_S, 3), (2.0, 3)]
+    assert demo_cli.WILDERNESS_TIME_LIMIT_S >= 600

@@ -26,6 +26,10 @@ log = logging.getLogger("lmpath")
 DEMO_RESTARTS = 3
 #: Survey altitude of the wilderness demo (m AGL).
 WILDERNESS_ALTITUDE_M = 80.0
+#: min-time's time limit in the wilderness demo (s): a cap, not the stop. Its ~400 cells end on the
+#: search's iteration limits in 70-120 s here, so the mission is the same on every machine; the
+#: default 30 s stopped it on the clock (a faster machine, another mission).
+WILDERNESS_TIME_LIMIT_S = 900.0
 DEMO_GSD_M = 0.5  # make_town's default resolution, which the demo uses
 
 
@@ -181,8 +185,11 @@ def _demo_wilderness(
     from lmpath.demo.wilderness import make_wilderness
 
     params = load_params(config_path)
-    if planner_values.get("restarts") is None and config_path is None:
-        params = params.replace("planner", restarts=DEMO_RESTARTS)
+    if config_path is None:
+        if planner_values.get("restarts") is None:
+            params = params.replace("planner", restarts=DEMO_RESTARTS)
+        if planner_values.get("time_limit_s") is None:
+            params = params.replace("planner", time_limit_s=WILDERNESS_TIME_LIMIT_S)
     params = apply_planner_options(params, planner_values)
     params = apply_export_options(
         params, planner_values.get("export_formats"), planner_values.get("drone")
