@@ -99,13 +99,10 @@ def town_scene(town: Town, cache: Path = CACHE) -> SimpleNamespace:
     if not path.is_file():
         t = make_town(seed, layout=layout, size_m=SIZE_M, gsd_m=gsd, context_image=True)
         assert t.context_image is not None
-        tf = t.image.transform
-        rc = np.column_stack([(tf.f - t.cars_xy[:, 1]) / gsd, (t.cars_xy[:, 0] - tf.c) / gsd])
+        rc = np.column_stack(t.image.xy_to_rowcol(t.cars_xy))
         cache.mkdir(parents=True, exist_ok=True)
         tmp = path.with_suffix(".tmp.npz")
-        np.savez_compressed(
-            tmp, context=t.context_image.data, visible=t.image.data, targets=np.floor(rc)
-        )
+        np.savez_compressed(tmp, context=t.context_image.data, visible=t.image.data, targets=rc)
         tmp.replace(path)
     with np.load(path) as z:
         ctx, vis, rc = z["context"], z["visible"], z["targets"].astype(np.int64)

@@ -177,14 +177,12 @@ def test_context_image_is_the_town_without_its_cars() -> None:
     assert empty.shape == full.shape and empty.dtype == np.uint8
     assert town.context_image.transform == town.image.transform
     # pixels (row, col) of the car centres, and the distance of every pixel to the nearest one
-    gsd, (ox, top) = 0.25, (town.image.transform.c, town.image.transform.f)
-    rc = np.column_stack([(top - town.cars_xy[:, 1]) / gsd, (town.cars_xy[:, 0] - ox) / gsd])
+    rows, cols = town.image.xy_to_rowcol(town.cars_xy)
+    r, c = np.clip(rows, 0, full.shape[0] - 1), np.clip(cols, 0, full.shape[1] - 1)
     near = np.zeros(full.shape[:2], bool)
-    near[np.clip(rc[:, 0].astype(int), 0, full.shape[0] - 1), rc[:, 1].astype(int)] = True
-    dist_m = ndimage.distance_transform_edt(~near) * gsd
+    near[r, c] = True
+    dist_m = ndimage.distance_transform_edt(~near) * 0.25
     diff = np.any(empty != full, axis=2)
     assert diff.any()  # the cars were there
     assert not diff[dist_m > 5.0].any()  # and nothing else moved (a car is 4.5 m long)
-    # every car's centre pixel changed: the body is gone there
-    r, c = np.clip(rc.astype(int), 0, np.array(full.shape[:2]) - 1).T
-    assert diff[r, c].all()
+    assert diff[r, c].all()  # every car's centre pixel changed: the body is gone there

@@ -18,10 +18,8 @@ GSD = 0.5
 
 
 def _cells(town: Town, image: np.ndarray) -> SceneCells:
-    tf = town.image.transform
-    rc = np.column_stack([(tf.f - town.cars_xy[:, 1]) / GSD, (town.cars_xy[:, 0] - tf.c) / GSD])
-    mask = np.ones(image.shape[:2], bool)
-    x, d, at = image_cells(image, GSD, mask, np.floor(rc).astype(np.int64))
+    rc = np.column_stack(town.image.xy_to_rowcol(town.cars_xy))
+    x, d, at = image_cells(image, GSD, np.ones(image.shape[:2], bool), rc)
     return SceneCells("t", x, d, at, x, d)
 
 

@@ -169,14 +169,12 @@ class OfflineSource:
     def matcher(self) -> Matcher:
         """The matcher for unseen targets (resolved on first use: loading a model takes seconds)."""
         if self._matcher is None:
-            if self._similarity == "string":
+            shown = None if self._similarity == "string" else self._progress  # nothing to load
+            bar = get_progress(shown)(None, "loading the word-matching model")
+            try:
                 self._matcher = resolve_matcher(self._similarity)
-            else:
-                bar = get_progress(self._progress)(None, "loading the word-matching model")
-                try:
-                    self._matcher = resolve_matcher(self._similarity)
-                finally:
-                    bar.close()
+            finally:
+                bar.close()
         return self._matcher
 
     def labels(self, target: str, n: int) -> LabelSet:
