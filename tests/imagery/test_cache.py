@@ -101,3 +101,39 @@ def test_opening_gives_up_after_its_timeout(tmp_path: Path) -> None:
     finally:
         other.execute("ROLLBACK")
         other.close()
+
+
+def test_a_failed_opening_closes_its_connection(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """The connection of an opening that gives up is closed, not left to the garbage collector."""
+    opened: list[_Recorder] = []
+
+    class _Recorder:
+        def __init__(self, db: sqlite3.Connection) -> None:
+            self.db, self.closed = db, False
+
+        def execute(self, *args: object) -> sqlite3.Cursor:
+            return self.db.execute(*args)  # type: ignore[arg-type]
+
+        def close(self) -> None:
+            self.closed = True
+            self.db.close()
+
+    real_connect = sqlite3.connect
+
+    def connect(*args: object, **kwargs: object) -> _Recorder:
+        opened.append(_Recorder(real_connect(*args, **kwargs)))  # type: ignore[arg-type]
+        return opened[-1]
+
+    other = sqlite3.connect(tmp_path / CACHE_FILE, isolation_level=None)
+    other.execute("CREATE TABLE scratch (a)")
+    other.execute("BEGIN IMMEDIATE")
+    monkeypatch.setattr("lmpath.imagery.cache.sqlite3.connect", connect)
+    try:
+        with pytest.raises(ImageryError, match="database is locked"):
+            SqliteTileCache(tmp_path, timeout_s=0.1)
+    finally:
+        other.execute("ROLLBACK")
+        other.close()
+    assert len(opened) == 1 and opened[0].closed
