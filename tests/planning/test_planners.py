@@ -1,5 +1,7 @@
 from __future__ import annotations
 
+import importlib
+
 import numpy as np
 import pytest
 from shapely.geometry import box
@@ -229,3 +231,25 @@ def test_budget_planner_refuses_a_budget_below_the_shortest_round_trip(
     # just enough for that trip: one waypoint is visited
     params = PlannerParams(name="budget", time_limit_s=2, **{key: shortest * 1.001})
     assert len(plan_route(square_problem, params).order) >= 1
+
+
+@pytest.mark.parametrize("solver", ["lkh", "fast-tsp"])
+def test_the_coverage_tour_gets_its_solver_cap(
+    square_problem: PlanningProblem, solver: str, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """LKH, which ends on its trials, may use the planner's whole limit; fast-tsp at most 10 s."""
+    planners = importlib.import_module(
+        "lmpath.planning.planners"
+    )  # the package re-exports a registry
+    if solver == "lkh":
+        pytest.importorskip("elkai", reason="LKH needs elkai (pip install 'lmpath[lkh]')")
+    caps: list[float] = []
+    real = planners.problem_tour
+
+    def spy(*args: object, time_limit_s: float, **kwargs: object) -> np.ndarray:
+        caps.append(time_limit_s)
+        return real(*args, time_limit_s=time_limit_s, **kwargs)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(planners, "problem_tour", spy)
+    plan_route(square_problem, PlannerParams(name="coverage-tsp", tsp_solver=solver))
+    assert caps == [30.0 if solver == "lkh" else 10.0]

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from lmpath.errors import MissingDependencyError, PlanningError
-from lmpath.planning.tsp import problem_tour, tsp_tour, tsp_tour_xy
+from lmpath.planning.tsp import problem_tour, tour_time_cap, tsp_tour, tsp_tour_xy
 
 needs_elkai = pytest.mark.skipif(
     importlib.util.find_spec("elkai") is None,
@@ -124,3 +124,24 @@ def test_problem_tour_skips_the_matrix_only_when_every_leg_is_straight(
     assert len(zoned.blocked.i)
     problem_tour(zoned, np.arange(1, zoned.m + 1), time_limit_s=1.0)
     assert "dist_m" in zoned.__dict__  # legs round the zone need the matrix's path lengths
+
+
+@needs_elkai
+def test_a_run_cut_by_its_time_limit_says_so(caplog: pytest.LogCaptureFixture) -> None:
+    """LKH checks its clock between trials: a run that lasts its limit may differ by machine."""
+    d = _points(801, 3)
+    with caplog.at_level(logging.WARNING, logger="lmpath"):
+        tsp_tour(d, np.arange(1, 801), time_limit_s=0.01)
+    assert "may have stopped on its 0.01 s time limit before its 500 trials" in caplog.text
+    caplog.clear()
+    with caplog.at_level(logging.WARNING, logger="lmpath"):
+        tsp_tour(d[:31, :31], np.arange(1, 31), time_limit_s=5.0)
+    assert "time limit" not in caplog.text
+
+
+def test_lkh_gets_the_planner_limit_and_fast_tsp_at_most_10_s() -> None:
+    assert tour_time_cap("fast-tsp", 30.0) == 10.0
+    assert tour_time_cap("fast-tsp", 2.0) == 2.0
+    if importlib.util.find_spec("elkai") is not None:
+        assert tour_time_cap("lkh", 30.0) == 30.0
+        assert tour_time_cap("auto", 900.0) == 900.0

@@ -16,7 +16,7 @@ from lmpath.planning.orienteering import solve_orienteering
 from lmpath.planning.problem import PlanningProblem
 from lmpath.planning.route import best_direction, route_from_order
 from lmpath.planning.solve import exact_module, solve_min_latency
-from lmpath.planning.tsp import TspSolver, problem_tour
+from lmpath.planning.tsp import TspSolver, problem_tour, tour_time_cap
 from lmpath.progress import ProgressFactory, get_progress
 from lmpath.registry import Registry
 from lmpath.types import Route
@@ -93,8 +93,8 @@ class TourPlanner:
         """TSP over the selection (LKH if installed, see :func:`problem_tour`), the faster way."""
         t0 = time.perf_counter()
         keep = self.select(problem, params)
-        cap = min(params.time_limit_s, 10.0)
         solver = cast(TspSolver, params.tsp_solver)
+        cap = tour_time_cap(solver, params.time_limit_s)
         order = problem_tour(problem, keep + 1, time_limit_s=cap, seed=params.seed, solver=solver)
         order = order - 1
         order = best_direction(problem, order)

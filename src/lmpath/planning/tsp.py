@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import importlib.util
 import logging
+import time
 from typing import TYPE_CHECKING, Literal
 
 import numpy as np
@@ -89,6 +90,17 @@ def tsp_tour(
     return sub[_canonical(cyc)]
 
 
+def tour_time_cap(solver: TspSolver, time_limit_s: float) -> float:
+    """The clock a TSP planner gives its tour: the planner's whole limit for LKH, which ends on
+    its trials well before it (so the tour repeats), at most 10 s for fast-tsp, which is cut by
+    the clock unless it converges first.
+
+    >>> tour_time_cap("fast-tsp", 30.0)
+    10.0
+    """
+    return float(time_limit_s) if _use_lkh(solver) else min(float(time_limit_s), 10.0)
+
+
 def _use_lkh(solver: TspSolver) -> bool:
     if solver == "lkh":
         require("elkai", extra="lkh")
@@ -107,8 +119,6 @@ def _use_lkh(solver: TspSolver) -> bool:
 
 def _lkh(di: np.ndarray, time_limit_s: float, seed: int) -> np.ndarray:
     """LKH-3 tour (0-based cycle) on an integer symmetric matrix."""
-    from elkai import _elkai
-
     n = len(di)
     params = (
         f"RUNS = 1\nMAX_TRIALS = {min(n, _MAX_TRIALS)}\nINITIAL_PERIOD = {_ASCENT_PERIOD}\n"
@@ -121,9 +131,32 @@ def _lkh(di: np.ndarray, time_limit_s: float, seed: int) -> np.ndarray:
         + " ".join(map(str, di.ravel().tolist()))
         + "\nEOF\n"
     )
+    return _solve_lkh(params, problem, n, time_limit_s)
+
+
+def _solve_lkh(params: str, problem: str, n: int, time_limit_s: float) -> np.ndarray:
+    """LKH's 0-based cycle over ``n`` nodes; warns when its time limit may have cut its trials.
+
+    LKH checks its clock between trials: a run that lasts the whole limit may have stopped there,
+    and then a faster or less loaded machine runs more trials and can return another tour.
+    """
+    from elkai import _elkai
+
+    t0 = time.perf_counter()
     cyc = np.asarray(_elkai.solve_problem(params, problem), dtype=np.int64) - 1
+    wall = time.perf_counter() - t0
     if len(cyc) != n or not np.array_equal(np.sort(cyc), np.arange(n)):
         raise PlanningError(f"LKH returned an invalid tour over {n} nodes")
+    if wall >= time_limit_s:
+        log.warning(
+            "the TSP tour over %d waypoints may have stopped on its %.3g s time limit before its "
+            "%d trials (it took %.1f s): it can then differ between machines; a longer "
+            "[planner] time_limit_s lets it end on its trials",
+            n,
+            time_limit_s,
+            min(n, _MAX_TRIALS),
+            wall,
+        )
     return cyc
 
 
@@ -177,8 +210,6 @@ def tsp_tour_xy(
     [3, 2, 1, 4]
     """
     require("elkai", extra="lkh")
-    from elkai import _elkai
-
     nodes = np.asarray(nodes, dtype=np.int64)
     if len(nodes) <= 2:
         return np.sort(nodes)
@@ -198,10 +229,7 @@ def tsp_tour_xy(
         f"TYPE : TSP\nDIMENSION : {n}\nEDGE_WEIGHT_TYPE : EUC_2D\nNODE_COORD_SECTION\n"
         f"{coords}\nEOF\n"
     )
-    cyc = np.asarray(_elkai.solve_problem(params, problem), dtype=np.int64) - 1
-    if len(cyc) != n or not np.array_equal(np.sort(cyc), np.arange(n)):
-        raise PlanningError(f"LKH returned an invalid tour over {n} nodes")
-    return sub[_canonical(cyc)]
+    return sub[_canonical(_solve_lkh(params, problem, n, time_limit_s))]
 
 
 def _canonical(cyc: np.ndarray) -> np.ndarray:
