@@ -90,23 +90,10 @@ def test_opening_waits_for_another_process_write_lock(tmp_path: Path) -> None:
         other.close()
 
 
-def test_opening_gives_up_after_its_timeout(tmp_path: Path) -> None:
-    path = tmp_path / CACHE_FILE
-    other = sqlite3.connect(path, isolation_level=None)
-    other.execute("CREATE TABLE scratch (a)")
-    other.execute("BEGIN IMMEDIATE")
-    try:
-        with pytest.raises(ImageryError, match="cannot open the tile cache: database is locked"):
-            SqliteTileCache(tmp_path, timeout_s=0.3)
-    finally:
-        other.execute("ROLLBACK")
-        other.close()
-
-
-def test_a_failed_opening_closes_its_connection(
+def test_opening_gives_up_after_its_timeout_and_closes_its_connection(
     tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    """The connection of an opening that gives up is closed, not left to the garbage collector."""
+    """An opening that gives up says why and closes its connection (no handle left to the GC)."""
     opened: list[_Recorder] = []
 
     class _Recorder:
@@ -131,8 +118,8 @@ def test_a_failed_opening_closes_its_connection(
     other.execute("BEGIN IMMEDIATE")
     monkeypatch.setattr("lmpath.imagery.cache.sqlite3.connect", connect)
     try:
-        with pytest.raises(ImageryError, match="database is locked"):
-            SqliteTileCache(tmp_path, timeout_s=0.1)
+        with pytest.raises(ImageryError, match="cannot open the tile cache: database is locked"):
+            SqliteTileCache(tmp_path, timeout_s=0.3)
     finally:
         other.execute("ROLLBACK")
         other.close()
