@@ -238,9 +238,8 @@ def test_the_coverage_tour_gets_its_solver_cap(
     square_problem: PlanningProblem, solver: str, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """LKH, which ends on its trials, may use the planner's whole limit; fast-tsp at most 10 s."""
-    planners = importlib.import_module(
-        "lmpath.planning.planners"
-    )  # the package re-exports a registry
+    # the module itself: the package's attribute of that name is the planner registry
+    planners = importlib.import_module("lmpath.planning.planners")
     if solver == "lkh":
         pytest.importorskip("elkai", reason="LKH needs elkai (pip install 'lmpath[lkh]')")
     caps: list[float] = []

@@ -91,9 +91,9 @@ def tsp_tour(
 
 
 def tour_time_cap(solver: TspSolver, time_limit_s: float) -> float:
-    """The clock a TSP planner gives its tour: the planner's whole limit for LKH, which ends on
-    its trials well before it (so the tour repeats), at most 10 s for fast-tsp, which is cut by
-    the clock unless it converges first.
+    """The clock a TSP planner gives its tour: the planner's whole limit for LKH, which stops on
+    its trials (so the tour repeats) unless that limit comes first; at most 10 s for fast-tsp,
+    which the clock cuts unless it converges first.
 
     >>> tour_time_cap("fast-tsp", 30.0)
     10.0
@@ -150,8 +150,8 @@ def _solve_lkh(params: str, problem: str, n: int, time_limit_s: float) -> np.nda
     if wall >= time_limit_s:
         log.warning(
             "the TSP tour over %d waypoints may have stopped on its %.3g s time limit before its "
-            "%d trials (it took %.1f s): it can then differ between machines; a longer "
-            "[planner] time_limit_s lets it end on its trials",
+            "%d trials (it took %.1f s): it can then differ between machines (for coverage-tsp "
+            "and threshold, a longer [planner] time_limit_s lets it end on its trials)",
             n,
             time_limit_s,
             min(n, _MAX_TRIALS),
