@@ -26,9 +26,10 @@ log = logging.getLogger("lmpath")
 DEMO_RESTARTS = 3
 #: Survey altitude of the wilderness demo (m AGL).
 WILDERNESS_ALTITUDE_M = 80.0
-#: min-time's time limit in the wilderness demo (s): a cap, not the stop. Its ~400 cells end on the
-#: search's iteration limits in 70-120 s here, so the mission is the same on every machine; the
-#: default 30 s stopped it on the clock (a faster machine, another mission).
+#: the planners' time limit in the wilderness demo (s): a cap, not the stop. min-time's ~400 cells
+#: end on the search's iteration limits in 70-120 s here, and the coverage-tsp baseline's LKH on
+#: its trials in ~46 s, so the mission and the comparison are the same on every machine; the
+#: default 30 s stopped both on the clock (a faster machine, another mission).
 WILDERNESS_TIME_LIMIT_S = 900.0
 DEMO_GSD_M = 0.5  # make_town's default resolution, which the demo uses
 
