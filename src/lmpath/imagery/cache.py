@@ -87,12 +87,12 @@ class SqliteTileCache:
         try:
             self.folder.mkdir(parents=True, exist_ok=True)
             self._db = sqlite3.connect(self.path, timeout=timeout_s, isolation_level=None)
+            try:
+                _retry_busy(self._open_schema, timeout_s)
+            except sqlite3.Error:
+                self._db.close()  # a failed opening keeps no file handle or lock behind
+                raise
         except (OSError, sqlite3.Error) as exc:
-            raise ImageryError(f"cannot open the tile cache: {exc}", path=self.path) from None
-        try:
-            _retry_busy(self._open_schema, timeout_s)
-        except sqlite3.Error as exc:
-            self._db.close()  # a failed opening keeps no file handle or lock behind
             raise ImageryError(f"cannot open the tile cache: {exc}", path=self.path) from None
 
     def _open_schema(self) -> None:
